@@ -1,0 +1,264 @@
+//! The bubble store: struct-of-arrays columns with a `Vec`-like API and
+//! swap-remove deletion that reports which element moved.
+
+use alloc::vec::Vec;
+
+use crate::math::Vec3;
+
+/// One bubble, as a plain value (the store keeps its fields in columns).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bubble {
+    /// Centre (m).
+    pub position: Vec3,
+    /// Velocity (m/s) used for the next step; also what renderers need for
+    /// motion blur.
+    pub velocity: Vec3,
+    /// Radius (m).
+    pub radius: f32,
+    /// Time since emission (s).
+    pub age: f32,
+    /// Unique id, never reused within a simulation.
+    pub id: u64,
+}
+
+/// Bubbles in struct-of-arrays layout: one column per field, all of one length.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bubbles {
+    position: Vec<Vec3>,
+    velocity: Vec<Vec3>,
+    radius: Vec<f32>,
+    age: Vec<f32>,
+    id: Vec<u64>,
+}
+
+impl Bubbles {
+    /// An empty store.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// An empty store with room for `n` bubbles.
+    #[must_use]
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            position: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            radius: Vec::with_capacity(n),
+            age: Vec::with_capacity(n),
+            id: Vec::with_capacity(n),
+        }
+    }
+
+    #[inline]
+    fn check(&self) {
+        debug_assert!(
+            self.velocity.len() == self.position.len()
+                && self.radius.len() == self.position.len()
+                && self.age.len() == self.position.len()
+                && self.id.len() == self.position.len(),
+            "bubble columns differ in length"
+        );
+    }
+
+    /// Number of bubbles.
+    #[inline]
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.check();
+        self.position.len()
+    }
+
+    /// True when there are no bubbles.
+    #[inline]
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Number of bubbles the columns hold without reallocating.
+    #[must_use]
+    pub fn capacity(&self) -> usize {
+        self.position
+            .capacity()
+            .min(self.velocity.capacity())
+            .min(self.radius.capacity())
+            .min(self.age.capacity())
+            .min(self.id.capacity())
+    }
+
+    /// Reserves room for `additional` more bubbles.
+    pub fn reserve(&mut self, additional: usize) {
+        self.position.reserve(additional);
+        self.velocity.reserve(additional);
+        self.radius.reserve(additional);
+        self.age.reserve(additional);
+        self.id.reserve(additional);
+    }
+
+    /// Appends a bubble.
+    pub fn push(&mut self, b: Bubble) {
+        self.position.push(b.position);
+        self.velocity.push(b.velocity);
+        self.radius.push(b.radius);
+        self.age.push(b.age);
+        self.id.push(b.id);
+        self.check();
+    }
+
+    /// The bubble at `index`, if any.
+    #[must_use]
+    pub fn get(&self, index: usize) -> Option<Bubble> {
+        (index < self.len()).then(|| Bubble {
+            position: self.position[index],
+            velocity: self.velocity[index],
+            radius: self.radius[index],
+            age: self.age[index],
+            id: self.id[index],
+        })
+    }
+
+    /// Removes the bubble at `index` by moving the last bubble into its place.
+    /// Returns the old index of the bubble that moved (`None` when `index`
+    /// was the last one), so anything indexing the store can be patched.
+    ///
+    /// # Panics
+    /// When `index >= len()`, like [`Vec::swap_remove`].
+    pub fn swap_remove(&mut self, index: usize) -> Option<usize> {
+        let last = self.len() - 1;
+        assert!(index <= last, "swap_remove index {index} out of range");
+        self.position.swap_remove(index);
+        self.velocity.swap_remove(index);
+        self.radius.swap_remove(index);
+        self.age.swap_remove(index);
+        self.id.swap_remove(index);
+        self.check();
+        (index != last).then_some(last)
+    }
+
+    /// Keeps the bubbles for which `keep` returns true. Order of the kept
+    /// bubbles is preserved.
+    pub fn retain(&mut self, mut keep: impl FnMut(&Bubble) -> bool) {
+        let mut write = 0;
+        for read in 0..self.len() {
+            let b = Bubble {
+                position: self.position[read],
+                velocity: self.velocity[read],
+                radius: self.radius[read],
+                age: self.age[read],
+                id: self.id[read],
+            };
+            if keep(&b) {
+                self.position[write] = b.position;
+                self.velocity[write] = b.velocity;
+                self.radius[write] = b.radius;
+                self.age[write] = b.age;
+                self.id[write] = b.id;
+                write += 1;
+            }
+        }
+        self.truncate(write);
+    }
+
+    /// Shortens the store to `len` bubbles.
+    pub fn truncate(&mut self, len: usize) {
+        self.position.truncate(len);
+        self.velocity.truncate(len);
+        self.radius.truncate(len);
+        self.age.truncate(len);
+        self.id.truncate(len);
+        self.check();
+    }
+
+    /// Removes every bubble, keeping the storage.
+    pub fn clear(&mut self) {
+        self.truncate(0);
+    }
+
+    /// Iterates over the bubbles as values, in store order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = Bubble> + '_ {
+        (0..self.len()).map(|i| Bubble {
+            position: self.position[i],
+            velocity: self.velocity[i],
+            radius: self.radius[i],
+            age: self.age[i],
+            id: self.id[i],
+        })
+    }
+
+    /// Centres (m).
+    #[must_use]
+    pub fn positions(&self) -> &[Vec3] {
+        &self.position
+    }
+
+    /// Velocities (m/s).
+    #[must_use]
+    pub fn velocities(&self) -> &[Vec3] {
+        &self.velocity
+    }
+
+    /// Radii (m).
+    #[must_use]
+    pub fn radii(&self) -> &[f32] {
+        &self.radius
+    }
+
+    /// Ages (s).
+    #[must_use]
+    pub fn ages(&self) -> &[f32] {
+        &self.age
+    }
+
+    /// Ids.
+    #[must_use]
+    pub fn ids(&self) -> &[u64] {
+        &self.id
+    }
+
+    /// Mutable access to the columns the engine moves: positions, velocities
+    /// and ages. Radii and ids are not handed out mutably.
+    pub(crate) fn motion_mut(&mut self) -> (&mut [Vec3], &mut [Vec3], &mut [f32]) {
+        (&mut self.position, &mut self.velocity, &mut self.age)
+    }
+
+    /// Mutable velocities with read-only positions and radii.
+    pub(crate) fn velocities_mut(&mut self) -> (&[Vec3], &mut [Vec3], &[f32]) {
+        (&self.position, &mut self.velocity, &self.radius)
+    }
+}
+
+impl FromIterator<Bubble> for Bubbles {
+    fn from_iter<T: IntoIterator<Item = Bubble>>(iter: T) -> Self {
+        let mut s = Bubbles::new();
+        for b in iter {
+            s.push(b);
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn b(id: u64) -> Bubble {
+        Bubble {
+            position: Vec3::splat(id as f32),
+            velocity: Vec3::X,
+            radius: 0.1,
+            age: 0.0,
+            id,
+        }
+    }
+
+    #[test]
+    fn swap_remove_reports_the_moved_index() {
+        let mut s: Bubbles = (0..4).map(b).collect();
+        assert_eq!(s.swap_remove(1), Some(3));
+        assert_eq!(s.ids(), &[0, 3, 2]);
+        assert_eq!(s.swap_remove(2), None);
+        assert_eq!(s.ids(), &[0, 3]);
+        assert_eq!(s.get(1).unwrap().position, Vec3::splat(3.0));
+    }
+}

@@ -1,0 +1,106 @@
+//! Stage 2: culling. Bubbles out of bounds, isolated from the water, or at the
+//! surface (by chance, more likely the larger they are) are removed.
+
+use crate::bubbles::Bubbles;
+use crate::grid::{Grid, Neighbourhood};
+use crate::math::exp_f32;
+use crate::params::Params;
+use crate::rng::burst_unit;
+
+/// Why a bubble leaves the simulation, or `Keep`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fate {
+    /// The bubble stays.
+    Keep,
+    /// Outside the container (or outside the grid's key range).
+    OutOfBounds,
+    /// In a dry voxel whose block holds too little water.
+    Isolated,
+    /// At the surface, and its burst draw came up.
+    Burst,
+}
+
+/// Counts of removed bubbles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct CullCounts {
+    pub out_of_bounds: u64,
+    pub isolated: u64,
+    pub burst: u64,
+}
+
+/// Chance that a surface bubble of radius `r` bursts during `dt` seconds.
+#[inline]
+#[must_use]
+pub fn burst_probability(params: &Params, radius: f32, dt: f32) -> f32 {
+    let scale = if params.radius_max > 0.0 {
+        radius / params.radius_max
+    } else {
+        1.0
+    };
+    1.0 - exp_f32(-params.burst_rate * scale * dt)
+}
+
+/// Decides the fate of one bubble against this frame's water.
+#[inline]
+pub(crate) fn fate(
+    grid: &Grid,
+    nb: &Neighbourhood,
+    params: &Params,
+    frame: u64,
+    dt: f32,
+    b: (crate::math::Vec3, f32, u64),
+) -> Fate {
+    let (position, radius, id) = b;
+    if params.bounds.is_some_and(|bx| !bx.contains(position)) {
+        return Fate::OutOfBounds;
+    }
+    let Some(key) = grid.mapping().cell_of(position) else {
+        return Fate::OutOfBounds;
+    };
+    if grid.is_water(key) {
+        return Fate::Keep;
+    }
+    let block = nb.block().len() as u32;
+    let dry = block - grid.count_water(key, nb.block());
+    if dry >= params.isolated_dry_min {
+        return Fate::Isolated;
+    }
+    let layer = nb.above().len() as u32;
+    let dry_above = layer - grid.count_water(key, nb.above());
+    if dry_above >= params.surface_dry_above_min
+        && grid.count_water(key, nb.below()) >= params.surface_water_below_min
+        && burst_unit(params.seed, frame, id) < burst_probability(params, radius, dt)
+    {
+        return Fate::Burst;
+    }
+    Fate::Keep
+}
+
+/// Removes the bubbles whose fate is not `Keep`, walking the store in order
+/// (swap-remove: the last bubble moves into the hole and is examined next).
+#[inline(never)]
+pub(crate) fn cull(
+    bubbles: &mut Bubbles,
+    grid: &Grid,
+    nb: &Neighbourhood,
+    params: &Params,
+    frame: u64,
+    dt: f32,
+) -> CullCounts {
+    let mut counts = CullCounts::default();
+    let mut i = 0;
+    while i < bubbles.len() {
+        let b = (bubbles.positions()[i], bubbles.radii()[i], bubbles.ids()[i]);
+        match fate(grid, nb, params, frame, dt, b) {
+            Fate::Keep => {
+                i += 1;
+                continue;
+            }
+            Fate::OutOfBounds => counts.out_of_bounds += 1,
+            Fate::Isolated => counts.isolated += 1,
+            Fate::Burst => counts.burst += 1,
+        }
+        bubbles.swap_remove(i);
+    }
+    counts
+}

@@ -1,0 +1,478 @@
+//! The sparse spatial hash: cell keys, per-cell water statistics, bubble
+//! occupancy, and the neighbourhood offsets of the method.
+//!
+//! Only occupied voxels exist. A voxel is keyed by its integer coordinates
+//! `floor((p - origin) / cell_size)`, computed in f64 so that far-from-origin
+//! scenes bin exactly like scenes at the origin. Keys are limited to
+//! `[i32::MIN + 2, i32::MAX - 2]` so that a neighbour offset never overflows;
+//! a particle outside that range is skipped and counted.
+//!
+//! Cell velocities are sums of particle velocities in fixed point (one quantum
+//! is `cell_size / 65536` per second, see [`velocity_quantum`]), so the mean
+//! of a cell does not depend on the order of its particles: the same cloud in
+//! any order, binned by one thread or many, gives the same bits.
+
+use alloc::vec::Vec;
+
+use hashbrown::HashMap;
+
+use crate::math::{IVec3, Vec3, floor_f64, icomp, set_icomp};
+use crate::params::{Dimension, Params};
+
+/// Integer coordinates of a voxel.
+pub type CellKey = IVec3;
+
+/// The hash map type of the engine: hashbrown with a fixed (unseeded) hasher,
+/// so that nothing depends on a per-run random state.
+pub type FixedHashMap<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+
+/// Smallest cell coordinate a particle may have.
+pub const KEY_MIN: i32 = i32::MIN + 2;
+/// Largest cell coordinate a particle may have.
+pub const KEY_MAX: i32 = i32::MAX - 2;
+
+/// Fixed-point velocity resolution: `2^-16` cells per second.
+const VELOCITY_FRACTION_BITS: i32 = 16;
+/// Largest accepted velocity component, in quanta (`2^36` quanta is `2^20`
+/// cells per second: a particle crossing a million voxels per second is
+/// treated as corrupt input). With i64 sums, a cell may hold `2^27` particles.
+const VELOCITY_QUANTA_MAX: f64 = (1u64 << 36) as f64;
+
+/// Size of one velocity quantum (m/s) for a cell size (m).
+#[must_use]
+pub fn velocity_quantum(cell_size: f32) -> f64 {
+    f64::from(cell_size) / f64::from(1u32 << VELOCITY_FRACTION_BITS)
+}
+
+/// Converts a velocity to fixed-point quanta, or `None` if a component is
+/// out of the accepted range or not finite.
+#[inline]
+#[must_use]
+pub fn quantize_velocity(v: Vec3, inv_quantum: f64) -> Option<[i64; 3]> {
+    let mut q = [0i64; 3];
+    for (axis, slot) in q.iter_mut().enumerate() {
+        let x = f64::from(v[axis]) * inv_quantum;
+        // NaN fails this test too.
+        if x.is_nan() || x.abs() > VELOCITY_QUANTA_MAX {
+            return None;
+        }
+        *slot = libm::round(x) as i64;
+    }
+    Some(q)
+}
+
+/// What one voxel holds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Cell {
+    /// Number of water particles in the voxel.
+    pub water: u32,
+    /// Mean velocity of the water particles (m/s); zero when `water == 0`.
+    pub velocity: Vec3,
+    vsum: [i64; 3],
+}
+
+/// How a point maps to voxels: origin, inverse cell size, 2D flattening.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellMapping {
+    origin: [f64; 3],
+    cell_size: f64,
+    inv_cell: f64,
+    /// Axis whose key is forced to 0 in 2D mode.
+    flat_axis: Option<usize>,
+}
+
+impl CellMapping {
+    /// The mapping that `params` describe (which must be valid).
+    #[must_use]
+    pub fn new(params: &Params) -> Self {
+        let h = f64::from(params.cell_size);
+        let o = params.grid_origin;
+        Self {
+            origin: [f64::from(o.x), f64::from(o.y), f64::from(o.z)],
+            cell_size: h,
+            inv_cell: 1.0 / h,
+            flat_axis: match params.dimension {
+                Dimension::Three => None,
+                Dimension::Two => Some(params.up.horizontal().1),
+            },
+        }
+    }
+
+    /// The voxel holding `p`, or `None` when `p` is not finite or its voxel
+    /// lies outside the key range.
+    #[inline]
+    #[must_use]
+    pub fn cell_of(&self, p: Vec3) -> Option<CellKey> {
+        let mut key = IVec3::ZERO;
+        for axis in 0..3 {
+            if Some(axis) == self.flat_axis {
+                continue;
+            }
+            let t = floor_f64((f64::from(p[axis]) - self.origin[axis]) * self.inv_cell);
+            if t.is_nan() || t < f64::from(KEY_MIN) || t > f64::from(KEY_MAX) {
+                return None;
+            }
+            set_icomp(&mut key, axis, t as i32);
+        }
+        Some(key)
+    }
+
+    /// The centre of a voxel (m). In 2D the flattened coordinate is the
+    /// grid origin's.
+    #[must_use]
+    pub fn centre(&self, key: CellKey) -> Vec3 {
+        let mut c = Vec3::ZERO;
+        for axis in 0..3 {
+            c[axis] = if Some(axis) == self.flat_axis {
+                self.origin[axis] as f32
+            } else {
+                (self.origin[axis] + (f64::from(icomp(key, axis)) + 0.5) * self.cell_size) as f32
+            };
+        }
+        c
+    }
+}
+
+/// Water particles that [`Grid::classify`] did not bin.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Skipped {
+    /// Position or velocity held NaN or an infinity.
+    pub non_finite: u64,
+    /// Position outside the key range or velocity beyond `2^20` cells per second.
+    pub out_of_range: u64,
+}
+
+/// The sparse voxel grid of one frame. Its storage is kept between frames:
+/// after warm-up, classifying a frame of similar size allocates nothing.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    mapping: CellMapping,
+    inv_quantum: f64,
+    quantum: f64,
+    map: FixedHashMap<CellKey, u32>,
+    keys: Vec<CellKey>,
+    cells: Vec<Cell>,
+    water_cells: usize,
+    /// Voxels holding a bubble, sorted: a second structure, so that the map
+    /// only ever holds water voxels and its size depends on the water alone.
+    bubble_keys: Vec<CellKey>,
+}
+
+impl Grid {
+    /// An empty grid for `params` (which must be valid).
+    #[must_use]
+    pub fn new(params: &Params) -> Self {
+        let quantum = velocity_quantum(params.cell_size);
+        Self {
+            mapping: CellMapping::new(params),
+            inv_quantum: 1.0 / quantum,
+            quantum,
+            map: FixedHashMap::with_hasher(foldhash::fast::FixedState::with_seed(
+                0x6165_7261_7465_2121,
+            )),
+            keys: Vec::new(),
+            cells: Vec::new(),
+            water_cells: 0,
+            bubble_keys: Vec::new(),
+        }
+    }
+
+    /// The point-to-voxel mapping.
+    #[must_use]
+    pub fn mapping(&self) -> &CellMapping {
+        &self.mapping
+    }
+
+    /// Empties the grid, keeping its storage.
+    pub fn clear(&mut self) {
+        self.map.clear();
+        self.keys.clear();
+        self.cells.clear();
+        self.water_cells = 0;
+        self.bubble_keys.clear();
+    }
+
+    /// Bins water particles: clears the grid, then counts particles and sums
+    /// their velocities per voxel, and finally computes each voxel's mean
+    /// velocity. `positions` and `velocities` must have the same length.
+    pub fn classify(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Skipped {
+        debug_assert_eq!(positions.len(), velocities.len());
+        self.clear();
+        let mut skipped = Skipped::default();
+        let mut last: Option<(CellKey, u32)> = None;
+        for (&p, &v) in positions.iter().zip(velocities) {
+            if !(p.is_finite() && v.is_finite()) {
+                skipped.non_finite += 1;
+                continue;
+            }
+            let (Some(key), Some(q)) = (
+                self.mapping.cell_of(p),
+                quantize_velocity(v, self.inv_quantum),
+            ) else {
+                skipped.out_of_range += 1;
+                continue;
+            };
+            // Solvers usually sort particles spatially: consecutive particles
+            // often share a voxel, so remember the last one.
+            let index = match last {
+                Some((k, i)) if k == key => i,
+                _ => {
+                    let i = self.index_or_insert(key);
+                    last = Some((key, i));
+                    i
+                }
+            };
+            let cell = &mut self.cells[index as usize];
+            cell.water += 1;
+            for (s, qa) in cell.vsum.iter_mut().zip(q) {
+                *s += qa;
+            }
+        }
+        self.water_cells = self.cells.len();
+        let quantum = self.quantum;
+        for cell in &mut self.cells {
+            let n = f64::from(cell.water);
+            cell.velocity = Vec3::new(
+                (cell.vsum[0] as f64 * quantum / n) as f32,
+                (cell.vsum[1] as f64 * quantum / n) as f32,
+                (cell.vsum[2] as f64 * quantum / n) as f32,
+            );
+        }
+        skipped
+    }
+
+    fn index_or_insert(&mut self, key: CellKey) -> u32 {
+        let next = self.cells.len() as u32;
+        let index = *self.map.entry(key).or_insert(next);
+        if index == next {
+            self.keys.push(key);
+            self.cells.push(Cell::default());
+        }
+        index
+    }
+
+    /// Records which voxels hold a bubble (replacing what was recorded).
+    pub fn set_bubbles(&mut self, positions: &[Vec3]) {
+        self.bubble_keys.clear();
+        let mapping = self.mapping;
+        self.bubble_keys
+            .extend(positions.iter().filter_map(|&p| mapping.cell_of(p)));
+        self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
+    }
+
+    /// True when voxel `key` holds a bubble (as of [`Grid::set_bubbles`]).
+    #[must_use]
+    pub fn has_bubble(&self, key: CellKey) -> bool {
+        self.bubble_keys
+            .binary_search_by_key(&(key.x, key.y, key.z), |k| (k.x, k.y, k.z))
+            .is_ok()
+    }
+
+    /// The voxel at `key`, if anything is in it.
+    #[inline]
+    #[must_use]
+    pub fn get(&self, key: CellKey) -> Option<&Cell> {
+        self.map.get(&key).map(|&i| &self.cells[i as usize])
+    }
+
+    /// True when voxel `key` holds water.
+    #[inline]
+    #[must_use]
+    pub fn is_water(&self, key: CellKey) -> bool {
+        self.get(key).is_some_and(|c| c.water > 0)
+    }
+
+    /// Number of voxels holding water.
+    #[must_use]
+    pub fn water_cell_count(&self) -> usize {
+        self.water_cells
+    }
+
+    /// Keys of the voxels holding water, in first-seen order.
+    #[must_use]
+    pub fn water_keys(&self) -> &[CellKey] {
+        &self.keys[..self.water_cells]
+    }
+}
+
+/// The neighbourhood shapes of the method for one up axis and dimension, as
+/// cell offsets in a fixed order (lexicographic in x, y, z), so that every
+/// sum over neighbours runs in the same order everywhere.
+#[derive(Clone, Debug)]
+pub struct Neighbourhood {
+    block: Vec<IVec3>,
+    above: Vec<IVec3>,
+    below: Vec<IVec3>,
+}
+
+impl Neighbourhood {
+    /// Offsets for `params` (which must be valid).
+    #[must_use]
+    pub fn new(params: &Params) -> Self {
+        let up = params.up.index();
+        let flat = match params.dimension {
+            Dimension::Three => None,
+            Dimension::Two => Some(params.up.horizontal().1),
+        };
+        let mut block = Vec::with_capacity(27);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let o = IVec3::new(dx, dy, dz);
+                    if flat.is_some_and(|a| icomp(o, a) != 0) {
+                        continue;
+                    }
+                    block.push(o);
+                }
+            }
+        }
+        let above = block
+            .iter()
+            .copied()
+            .filter(|o| icomp(*o, up) == 1)
+            .collect();
+        let below = block
+            .iter()
+            .copied()
+            .filter(|o| icomp(*o, up) == -1)
+            .collect();
+        Self {
+            block,
+            above,
+            below,
+        }
+    }
+
+    /// The block around a cell, the cell itself included (27 or 9 offsets).
+    #[must_use]
+    pub fn block(&self) -> &[IVec3] {
+        &self.block
+    }
+
+    /// The layer directly above a cell (9 or 3 offsets).
+    #[must_use]
+    pub fn above(&self) -> &[IVec3] {
+        &self.above
+    }
+
+    /// The layer directly below a cell (9 or 3 offsets).
+    #[must_use]
+    pub fn below(&self) -> &[IVec3] {
+        &self.below
+    }
+}
+
+/// Water around one cell: how many cells of a block hold water, and the
+/// mean of their velocities (summed in block order).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Surroundings {
+    pub water_cells: u32,
+    pub mean_velocity: Vec3,
+}
+
+impl Grid {
+    /// Counts water cells in `offsets` around `key` and averages their velocities.
+    #[inline]
+    pub(crate) fn surroundings(&self, key: CellKey, offsets: &[IVec3]) -> Surroundings {
+        let mut n = 0u32;
+        let mut sum = Vec3::ZERO;
+        for &o in offsets {
+            if let Some(c) = self.get(key + o)
+                && c.water > 0
+            {
+                n += 1;
+                sum += c.velocity;
+            }
+        }
+        Surroundings {
+            water_cells: n,
+            mean_velocity: if n > 0 { sum / n as f32 } else { Vec3::ZERO },
+        }
+    }
+
+    /// Number of cells in `offsets` around `key` that hold water.
+    #[inline]
+    pub(crate) fn count_water(&self, key: CellKey, offsets: &[IVec3]) -> u32 {
+        offsets.iter().filter(|&&o| self.is_water(key + o)).count() as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(cell: f32) -> Grid {
+        Grid::new(&Params {
+            cell_size: cell,
+            ..Params::default()
+        })
+    }
+
+    #[test]
+    fn floor_division_is_correct_for_negative_coordinates() {
+        let g = grid(0.5);
+        let m = g.mapping();
+        assert_eq!(
+            m.cell_of(Vec3::new(0.0, 0.49, 0.5)),
+            Some(IVec3::new(0, 0, 1))
+        );
+        assert_eq!(
+            m.cell_of(Vec3::new(-0.01, -0.5, -0.51)),
+            Some(IVec3::new(-1, -1, -2))
+        );
+        assert_eq!(m.centre(IVec3::new(-1, 0, 2)), Vec3::new(-0.25, 0.25, 1.25));
+    }
+
+    #[test]
+    fn far_coordinates_are_skipped_not_wrapped() {
+        let mut g = grid(1e-3);
+        let p = [
+            Vec3::new(1e30, 0.0, 0.0),
+            Vec3::new(3e6, 0.0, 0.0),
+            Vec3::ZERO,
+        ];
+        let v = [Vec3::ZERO; 3];
+        let s = g.classify(&p, &v);
+        assert_eq!(s.out_of_range, 2);
+        assert_eq!(g.water_cell_count(), 1);
+        assert!(g.is_water(IVec3::ZERO));
+    }
+
+    #[test]
+    fn mean_velocity_is_order_independent() {
+        let p = [Vec3::splat(0.01), Vec3::splat(0.02), Vec3::splat(0.03)];
+        let v = [
+            Vec3::new(0.1, 1e-7, 3.0),
+            Vec3::new(0.7, 0.3, -2.0),
+            Vec3::new(-0.2, 5.0, 1e-3),
+        ];
+        let mut a = grid(0.1);
+        a.classify(&p, &v);
+        let mut b = grid(0.1);
+        b.classify(&[p[2], p[0], p[1]], &[v[2], v[0], v[1]]);
+        let (ca, cb) = (a.get(IVec3::ZERO).unwrap(), b.get(IVec3::ZERO).unwrap());
+        assert_eq!(ca.velocity.to_array(), cb.velocity.to_array());
+        let exact = (v[0] + v[1] + v[2]) / 3.0;
+        assert!((ca.velocity - exact).abs().max_element() < 1e-5);
+    }
+
+    #[test]
+    fn neighbourhood_shapes() {
+        let n3 = Neighbourhood::new(&Params::default());
+        assert_eq!(
+            (n3.block().len(), n3.above().len(), n3.below().len()),
+            (27, 9, 9)
+        );
+        let n2 = Neighbourhood::new(&Params::default().for_dimension(Dimension::Two));
+        assert_eq!(
+            (n2.block().len(), n2.above().len(), n2.below().len()),
+            (9, 3, 3)
+        );
+        assert!(n2.block().iter().all(|o| o.z == 0));
+        let z_up = Neighbourhood::new(&Params {
+            up: crate::params::UpAxis::Z,
+            ..Params::default()
+        });
+        assert!(z_up.above().iter().all(|o| o.z == 1));
+    }
+}

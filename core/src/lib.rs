@@ -1,0 +1,83 @@
+//! # aerate-core
+//!
+//! The `no_std` engine of aerate: it adds air bubbles to a particle liquid
+//! simulation, frame by frame, after the method of J. Green, "Simulating Air
+//! Bubbles for Computer Generated Fluids" (NCCA, 2006), on a sparse voxel
+//! hash instead of a dense array, so domains may be unbounded and huge.
+//!
+//! ## Entry points
+//! - [`Params`]: every parameter, with units (metres, seconds) and defaults;
+//!   [`Params::from_spacing`] scales them to the water's particle spacing.
+//! - [`BubbleSim`]: owns the grid, the bubbles and reusable scratch space;
+//!   [`BubbleSim::step`] runs one frame on a borrowed [`WaterFrame`] and
+//!   returns [`StepStats`].
+//! - [`Bubbles`]: the struct-of-arrays bubble store (position, velocity,
+//!   radius, age, id).
+//!
+//! ## Feature flags
+//! None yet. The crate is always `no_std` + `alloc`; all scalar math goes
+//! through `libm`, so results are the same bits on every target.
+//!
+//! ## Determinism
+//! Given the same water, parameters and seed, a run gives bit-identical
+//! bubbles, whatever the order of the water particles: voxel velocities are
+//! fixed-point sums, emission sites are sorted, and every random draw comes
+//! from a stream seeded by (seed, frame, voxel or bubble id).
+//!
+//! ## Example
+//! Water with an overhang in a 1 m box: a floor layer and a slab above it,
+//! with air in between. Bubbles appear in the air right under the slab.
+//! ```
+//! use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
+//!
+//! let spacing = 0.05;
+//! let mut positions = Vec::new();
+//! for i in 0..20 {
+//!     for k in 0..20 {
+//!         for j in (0..4).chain(12..20) {
+//!             positions.push(Vec3::new(i as f32, j as f32, k as f32) * spacing);
+//!         }
+//!     }
+//! }
+//! let velocities = vec![Vec3::ZERO; positions.len()];
+//!
+//! let params = Params {
+//!     bounds: Some(Aabb::new(Vec3::ZERO, Vec3::ONE)),
+//!     ..Params::from_spacing(spacing)?
+//! };
+//! let mut sim = BubbleSim::new(params)?;
+//! let water = WaterFrame::try_new(&positions, &velocities)?;
+//! let stats = sim.step(&water, 1.0 / 25.0)?;
+//! assert!(stats.emitted > 0);
+//! for b in sim.bubbles().iter() {
+//!     assert!(b.position.y > 0.2 && b.position.y < 0.6);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![no_std]
+#![warn(missing_docs)]
+#![warn(
+    clippy::std_instead_of_core,
+    clippy::std_instead_of_alloc,
+    clippy::alloc_instead_of_core
+)]
+
+extern crate alloc;
+
+mod advect;
+mod bubbles;
+mod cull;
+mod emit;
+pub mod grid;
+pub mod math;
+mod params;
+pub mod rng;
+mod step;
+
+pub use advect::look_ahead;
+pub use bubbles::{Bubble, Bubbles};
+pub use cull::burst_probability;
+pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood};
+pub use math::{IVec3, Vec3};
+pub use params::{Aabb, Dimension, ParamError, Params, UpAxis};
+pub use step::{BubbleSim, FrameError, RestoreError, StepError, StepStats, WaterFrame};

@@ -1,0 +1,80 @@
+//! Deterministic random streams.
+//!
+//! Every random decision draws from its own stream, seeded from the user's
+//! seed, the frame number and the key of the thing deciding (a voxel for
+//! emission, a bubble id for bursting). No decision depends on how many others
+//! were drawn before it, so results do not depend on iteration order or on the
+//! number of threads.
+
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+
+use crate::grid::CellKey;
+
+/// Stream tag of the emission radius draw.
+const EMIT: u64 = 0x656d_6974_0000_0001;
+/// Stream tag of the burst draw.
+const BURST: u64 = 0x6275_7273_7400_0002;
+
+/// SplitMix64 finaliser: a bijective mix of 64 bits.
+#[inline]
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+#[inline]
+fn stream_seed(parts: &[u64]) -> u64 {
+    let mut h = 0x9e37_79b9_7f4a_7c15u64;
+    for &p in parts {
+        h = mix(h ^ p).wrapping_add(0x9e37_79b9_7f4a_7c15);
+    }
+    h
+}
+
+#[inline]
+fn unit(seed: u64) -> f32 {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    // 24 random bits: uniform in [0, 1) and exactly representable.
+    (rng.next_u64() >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+#[inline]
+fn key_bits(key: CellKey) -> [u64; 2] {
+    [
+        (u64::from(key.x as u32) << 32) | u64::from(key.y as u32),
+        u64::from(key.z as u32),
+    ]
+}
+
+/// Uniform number in `[0, 1)` that decides the radius of a bubble emitted in
+/// voxel `key` at `frame`.
+#[must_use]
+pub fn emission_unit(seed: u64, frame: u64, key: CellKey) -> f32 {
+    let [a, b] = key_bits(key);
+    unit(stream_seed(&[EMIT, seed, frame, a, b]))
+}
+
+/// Uniform number in `[0, 1)` that decides whether bubble `id` bursts at `frame`.
+#[must_use]
+pub fn burst_unit(seed: u64, frame: u64, id: u64) -> f32 {
+    unit(stream_seed(&[BURST, seed, frame, id]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_differ_and_repeat() {
+        let k = CellKey::new(1, -2, 3);
+        assert_eq!(emission_unit(7, 3, k), emission_unit(7, 3, k));
+        assert_ne!(emission_unit(7, 3, k), emission_unit(7, 4, k));
+        assert_ne!(emission_unit(7, 3, k), emission_unit(8, 3, k));
+        assert_ne!(burst_unit(7, 3, 1), burst_unit(7, 3, 2));
+        let mean: f32 = (0..10_000).map(|i| burst_unit(1, 2, i)).sum::<f32>() / 10_000.0;
+        assert!((mean - 0.5).abs() < 0.02, "{mean}");
+        assert!((0..10_000).all(|i| (0.0..1.0).contains(&burst_unit(3, 0, i))));
+    }
+}

@@ -1,0 +1,365 @@
+//! [`BubbleSim`]: one frame of the method, stage by stage.
+
+use alloc::vec::Vec;
+use core::fmt;
+
+use crate::advect::{advance, set_velocities};
+use crate::bubbles::{Bubble, Bubbles};
+use crate::cull::cull;
+use crate::emit::{emit, find_sites};
+use crate::grid::{CellKey, Grid, Neighbourhood};
+use crate::math::Vec3;
+use crate::params::{ParamError, Params};
+
+/// One frame of water, borrowed from the caller: positions (m), velocities
+/// (m/s) and optionally particle ids. Nothing is copied.
+#[derive(Clone, Copy, Debug)]
+pub struct WaterFrame<'a> {
+    positions: &'a [Vec3],
+    velocities: &'a [Vec3],
+    ids: Option<&'a [u64]>,
+}
+
+impl<'a> WaterFrame<'a> {
+    /// A frame from matching slices.
+    ///
+    /// # Errors
+    /// [`FrameError::LengthMismatch`] when the slices differ in length.
+    pub fn try_new(positions: &'a [Vec3], velocities: &'a [Vec3]) -> Result<Self, FrameError> {
+        if positions.len() != velocities.len() {
+            return Err(FrameError::LengthMismatch {
+                what: "velocities",
+                positions: positions.len(),
+                other: velocities.len(),
+            });
+        }
+        Ok(Self {
+            positions,
+            velocities,
+            ids: None,
+        })
+    }
+
+    /// Attaches particle ids (one per particle).
+    ///
+    /// # Errors
+    /// [`FrameError::LengthMismatch`] when `ids` has another length.
+    pub fn with_ids(mut self, ids: &'a [u64]) -> Result<Self, FrameError> {
+        if ids.len() != self.positions.len() {
+            return Err(FrameError::LengthMismatch {
+                what: "ids",
+                positions: self.positions.len(),
+                other: ids.len(),
+            });
+        }
+        self.ids = Some(ids);
+        Ok(self)
+    }
+
+    /// Positions (m).
+    #[must_use]
+    pub fn positions(&self) -> &'a [Vec3] {
+        self.positions
+    }
+
+    /// Velocities (m/s).
+    #[must_use]
+    pub fn velocities(&self) -> &'a [Vec3] {
+        self.velocities
+    }
+
+    /// Particle ids, when given.
+    #[must_use]
+    pub fn ids(&self) -> Option<&'a [u64]> {
+        self.ids
+    }
+
+    /// Number of particles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// True when the frame holds no particle.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+}
+
+/// A [`WaterFrame`] could not be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FrameError {
+    /// A per-particle slice has another length than the positions.
+    LengthMismatch {
+        /// Which slice.
+        what: &'static str,
+        /// Number of positions.
+        positions: usize,
+        /// Length of the other slice.
+        other: usize,
+    },
+}
+
+impl fmt::Display for FrameError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FrameError::LengthMismatch {
+                what,
+                positions,
+                other,
+            } => write!(f, "{other} {what} for {positions} positions"),
+        }
+    }
+}
+
+impl core::error::Error for FrameError {}
+
+/// A step was refused; the simulation is unchanged.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum StepError {
+    /// The time step is negative, NaN or infinite.
+    InvalidDt(f32),
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::InvalidDt(dt) => {
+                write!(f, "invalid time step {dt} s: must be finite and >= 0")
+            }
+        }
+    }
+}
+
+impl core::error::Error for StepError {}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepStats {
+    /// Frame number of the step (0 for the first).
+    pub frame: u64,
+    /// Bubbles created.
+    pub emitted: u64,
+    /// Emission sites skipped because `max_bubbles` was reached.
+    pub emission_capped: u64,
+    /// Bubbles removed for being outside the container.
+    pub culled_out_of_bounds: u64,
+    /// Bubbles removed for being isolated from the water.
+    pub culled_isolated: u64,
+    /// Bubbles that burst at the surface.
+    pub burst: u64,
+    /// Bubbles alive after the step.
+    pub alive: u64,
+    /// Water particles in the frame.
+    pub water_particles: u64,
+    /// Voxels holding water.
+    pub water_cells: u64,
+    /// Water particles skipped: NaN or infinite position or velocity.
+    pub skipped_non_finite: u64,
+    /// Water particles skipped: position outside the grid's key range, or a
+    /// velocity beyond `2^20` voxels per second.
+    pub skipped_out_of_range: u64,
+}
+
+/// The bubble engine: parameters, the sparse grid, the bubbles, and scratch
+/// space reused from frame to frame.
+#[derive(Clone, Debug)]
+pub struct BubbleSim {
+    params: Params,
+    grid: Grid,
+    nb: Neighbourhood,
+    bubbles: Bubbles,
+    sites: Vec<CellKey>,
+    frame: u64,
+    next_id: u64,
+}
+
+impl BubbleSim {
+    /// A simulation with no bubbles yet.
+    ///
+    /// # Errors
+    /// When `params` fails [`Params::validate`].
+    pub fn new(params: Params) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self {
+            grid: Grid::new(&params),
+            nb: Neighbourhood::new(&params),
+            params,
+            bubbles: Bubbles::new(),
+            sites: Vec::new(),
+            frame: 0,
+            next_id: 0,
+        })
+    }
+
+    /// Runs one frame. `water` is the liquid at this frame's time; `dt` (s)
+    /// is the time since the previous frame. In order:
+    ///
+    /// 1. classify: bin the water into voxels;
+    /// 2. advance: move the bubbles by their velocities over `dt`, kept in the
+    ///    container, so they reach this frame's time;
+    /// 3. cull: remove bubbles out of bounds, isolated, or bursting at the surface;
+    /// 4. emit: spawn bubbles in empty voxels under water;
+    /// 5. velocities: give every bubble the water's velocity plus buoyancy,
+    ///    looking one step of `dt` ahead so the next move stays in the container.
+    ///
+    /// After a step, the bubbles are at this frame's time and consistent with
+    /// this frame's water: none outside the container, none isolated.
+    ///
+    /// # Errors
+    /// [`StepError::InvalidDt`] when `dt` is negative or not finite; nothing
+    /// is changed then.
+    pub fn step(&mut self, water: &WaterFrame<'_>, dt: f32) -> Result<StepStats, StepError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(StepError::InvalidDt(dt));
+        }
+        let frame = self.frame;
+        let skipped = self.grid.classify(water.positions, water.velocities);
+        advance(&mut self.bubbles, &self.params, dt);
+        let culled = cull(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            frame,
+            dt,
+        );
+        self.grid.set_bubbles(self.bubbles.positions());
+        find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
+        let emitted = emit(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            frame,
+            &mut self.next_id,
+            &self.sites,
+        );
+        set_velocities(&mut self.bubbles, &self.grid, &self.nb, &self.params, dt);
+        self.frame += 1;
+        Ok(StepStats {
+            frame,
+            emitted: emitted.emitted,
+            emission_capped: emitted.capped,
+            culled_out_of_bounds: culled.out_of_bounds,
+            culled_isolated: culled.isolated,
+            burst: culled.burst,
+            alive: self.bubbles.len() as u64,
+            water_particles: water.len() as u64,
+            water_cells: self.grid.water_cell_count() as u64,
+            skipped_non_finite: skipped.non_finite,
+            skipped_out_of_range: skipped.out_of_range,
+        })
+    }
+
+    /// The bubbles, in store order.
+    #[must_use]
+    pub fn bubbles(&self) -> &Bubbles {
+        &self.bubbles
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The grid of the last step's water (and bubble occupancy).
+    #[must_use]
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// Number of the next frame to be stepped (also the number of steps run).
+    #[must_use]
+    pub fn frame(&self) -> u64 {
+        self.frame
+    }
+
+    /// The id the next emitted bubble will get.
+    #[must_use]
+    pub fn next_id(&self) -> u64 {
+        self.next_id
+    }
+
+    /// Starts over at frame 0 with no bubbles and the same parameters,
+    /// keeping all buffers (a rerun after warm-up allocates nothing).
+    pub fn reset(&mut self) {
+        self.bubbles.clear();
+        self.grid.clear();
+        self.sites.clear();
+        self.frame = 0;
+        self.next_id = 0;
+    }
+
+    /// Replaces the state with a saved one (for resuming a run): the frame
+    /// number, the next id and the bubbles. Ids must be below `next_id` and
+    /// all bubble fields finite.
+    ///
+    /// # Errors
+    /// [`RestoreError`] naming the first bad bubble; nothing is changed then.
+    pub fn restore(
+        &mut self,
+        frame: u64,
+        next_id: u64,
+        bubbles: impl IntoIterator<Item = Bubble>,
+    ) -> Result<(), RestoreError> {
+        let mut store = Bubbles::new();
+        for (index, b) in bubbles.into_iter().enumerate() {
+            let finite = b.position.is_finite()
+                && b.velocity.is_finite()
+                && b.radius.is_finite()
+                && b.age.is_finite();
+            if !finite {
+                return Err(RestoreError::NonFinite { index });
+            }
+            if b.id >= next_id {
+                return Err(RestoreError::IdNotBelowNext { index, id: b.id });
+            }
+            store.push(b);
+        }
+        self.bubbles = store;
+        self.frame = frame;
+        self.next_id = next_id;
+        Ok(())
+    }
+}
+
+/// A saved state was refused by [`BubbleSim::restore`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum RestoreError {
+    /// Bubble `index` has a NaN or infinite field.
+    NonFinite {
+        /// Position in the saved list.
+        index: usize,
+    },
+    /// Bubble `index` has an id at or above the saved next id.
+    IdNotBelowNext {
+        /// Position in the saved list.
+        index: usize,
+        /// Its id.
+        id: u64,
+    },
+}
+
+impl fmt::Display for RestoreError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RestoreError::NonFinite { index } => {
+                write!(f, "saved bubble {index} has a non-finite field")
+            }
+            RestoreError::IdNotBelowNext { index, id } => {
+                write!(
+                    f,
+                    "saved bubble {index} has id {id}, not below the saved next id"
+                )
+            }
+        }
+    }
+}
+
+impl core::error::Error for RestoreError {}

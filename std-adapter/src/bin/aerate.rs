@@ -1,0 +1,5 @@
+//! The `aerate` command.
+
+fn main() -> std::process::ExitCode {
+    aerate::cli::main()
+}

@@ -1,0 +1,9 @@
+//! # aerate
+//!
+//! The std side of aerate: everything that needs an operating system (files,
+//! frame sequences, the command line). The engine itself is
+//! [`aerate_core`], re-exported here as [`core`].
+
+pub use aerate_core as core;
+
+pub mod cli;

@@ -1,0 +1,153 @@
+//! Strategies and checks shared by the topic modules.
+
+use std::collections::{HashMap, HashSet};
+
+use aerate_core::{
+    Aabb, BubbleSim, CellMapping, Dimension, IVec3, Params, UpAxis, Vec3, WaterFrame,
+};
+use aerate_tests::scenes::{Water, random_cloud};
+use proptest::prelude::*;
+
+/// A random scenario: parameters and a few frames of water.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub params: Params,
+    pub frames: Vec<Water>,
+    pub dt: f32,
+}
+
+/// Random parameters and water clouds, in 2D and 3D, y-up and z-up, with and
+/// without a container.
+pub fn case() -> impl Strategy<Value = Case> {
+    (
+        any::<u64>(),
+        any::<bool>(),
+        any::<bool>(),
+        0u8..3,
+        3u32..9,
+        0.3f32..0.95,
+        1usize..5,
+        prop::sample::select(vec![0.1f32, 0.25, 0.05]),
+        prop::sample::select(vec![1.0f32 / 24.0, 1.0 / 60.0, 0.2]),
+    )
+        .prop_map(|(seed, two_d, z_up, bounds, n, fill, frames, cell, dt)| {
+            let dim = if two_d {
+                Dimension::Two
+            } else {
+                Dimension::Three
+            };
+            let mut params = Params {
+                cell_size: cell,
+                up: if z_up { UpAxis::Z } else { UpAxis::Y },
+                radius_min: 0.1 * cell,
+                radius_max: 0.5 * cell,
+                burst_rate: 20.0,
+                seed,
+                ..Params::default()
+            }
+            .for_dimension(dim);
+            let size = n as f32 * cell;
+            params.bounds = match bounds {
+                0 => None,
+                1 => Some(Aabb::new(
+                    Vec3::splat(-0.5 * cell),
+                    Vec3::splat(size + 0.5 * cell),
+                )),
+                // A box that cuts the cloud: bubbles get pushed against its walls.
+                _ => Some(Aabb::new(
+                    Vec3::splat(1.3 * cell),
+                    Vec3::splat(size - 1.7 * cell),
+                )),
+            };
+            let frames = (0..frames)
+                .map(|f| {
+                    random_cloud(
+                        seed.wrapping_add(f as u64 * 7919),
+                        n,
+                        cell,
+                        fill,
+                        1.5 * cell / dt,
+                    )
+                })
+                .collect();
+            Case { params, frames, dt }
+        })
+}
+
+/// Water voxels of a frame, binned by the test itself.
+pub fn water_cells(mapping: &CellMapping, w: &Water) -> HashSet<IVec3> {
+    w.positions
+        .iter()
+        .zip(&w.velocities)
+        .filter(|(p, v)| p.is_finite() && v.is_finite())
+        .filter_map(|(p, _)| mapping.cell_of(*p))
+        .collect()
+}
+
+/// The offset lists of the method, built independently of the engine.
+pub struct Shapes {
+    pub block: Vec<IVec3>,
+    pub above: Vec<IVec3>,
+}
+
+pub fn shapes(p: &Params) -> Shapes {
+    let up = p.up.index();
+    let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
+    let mut block = Vec::new();
+    for dx in -1..=1 {
+        for dy in -1..=1 {
+            for dz in -1..=1 {
+                let o = IVec3::new(dx, dy, dz);
+                if flat.is_none_or(|a| o[a] == 0) {
+                    block.push(o);
+                }
+            }
+        }
+    }
+    let above = block.iter().copied().filter(|o| o[up] == 1).collect();
+    Shapes { block, above }
+}
+
+pub fn count(cells: &HashSet<IVec3>, k: IVec3, offs: &[IVec3]) -> u32 {
+    offs.iter().filter(|&&o| cells.contains(&(k + o))).count() as u32
+}
+
+/// Runs a case, calling `check` after every step with the simulation, the
+/// step's statistics and the frame's water.
+pub fn run_case(case: &Case, mut check: impl FnMut(&BubbleSim, &aerate_core::StepStats, &Water)) {
+    let mut sim = BubbleSim::new(case.params.clone()).expect("valid params");
+    for w in &case.frames {
+        let frame = WaterFrame::try_new(&w.positions, &w.velocities).unwrap();
+        let stats = sim.step(&frame, case.dt).unwrap();
+        check(&sim, &stats, w);
+    }
+}
+
+/// One bubble as exact bits: id, position, velocity, radius, age.
+pub type BubbleBits = (u64, [u32; 3], [u32; 3], u32, u32);
+
+/// Every bubble as exact bits, for bit-identity comparisons.
+pub fn bits(sim: &BubbleSim) -> Vec<BubbleBits> {
+    sim.bubbles()
+        .iter()
+        .map(|b| {
+            (
+                b.id,
+                b.position.to_array().map(f32::to_bits),
+                b.velocity.to_array().map(f32::to_bits),
+                b.radius.to_bits(),
+                b.age.to_bits(),
+            )
+        })
+        .collect()
+}
+
+/// How many bubbles share each voxel.
+pub fn occupancy(mapping: &CellMapping, positions: &[Vec3]) -> HashMap<IVec3, u32> {
+    let mut m = HashMap::new();
+    for p in positions {
+        *m.entry(mapping.cell_of(*p).expect("bubble in key range"))
+            .or_default() += 1;
+    }
+    m
+}

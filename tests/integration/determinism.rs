@@ -1,0 +1,73 @@
+//! Property 5: same inputs give the same bits; so does any permutation of the
+//! water particles.
+
+use aerate_core::{BubbleSim, WaterFrame};
+use aerate_tests::scenes::{SplitMix, Water};
+use proptest::prelude::*;
+
+use crate::common::{BubbleBits, Case, bits, case};
+
+fn run(c: &Case, permute: Option<u64>) -> Vec<Vec<BubbleBits>> {
+    let mut sim = BubbleSim::new(c.params.clone()).unwrap();
+    let mut out = Vec::new();
+    for w in &c.frames {
+        let w = match permute {
+            None => w.clone(),
+            Some(seed) => shuffled(w, seed),
+        };
+        sim.step(
+            &WaterFrame::try_new(&w.positions, &w.velocities).unwrap(),
+            c.dt,
+        )
+        .unwrap();
+        out.push(bits(&sim));
+    }
+    out
+}
+
+fn shuffled(w: &Water, seed: u64) -> Water {
+    let mut rng = SplitMix::new(seed);
+    let mut order: Vec<usize> = (0..w.len()).collect();
+    for i in (1..order.len()).rev() {
+        order.swap(i, rng.below(i + 1));
+    }
+    Water {
+        positions: order.iter().map(|&i| w.positions[i]).collect(),
+        velocities: order.iter().map(|&i| w.velocities[i]).collect(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn reruns_are_bit_identical(c in case()) {
+        prop_assert_eq!(run(&c, None), run(&c, None));
+    }
+
+    #[test]
+    fn particle_order_does_not_matter(c in case(), perm in any::<u64>()) {
+        // Emission sites, burst decisions and every bit of every bubble.
+        prop_assert_eq!(run(&c, None), run(&c, Some(perm)));
+    }
+}
+
+#[test]
+fn seed_changes_the_outcome() {
+    // The determinism tests would pass for an engine that ignores its seed.
+    use aerate_core::Params;
+    let w = aerate_tests::scenes::splash_of(aerate_tests::seeds::SEED_2, 8000, 0.04);
+    let mut p = Params::from_spacing(0.04).unwrap();
+    let c1 = Case {
+        params: p.clone(),
+        frames: vec![w.clone(); 4],
+        dt: 0.04,
+    };
+    p.seed = 99;
+    let c2 = Case {
+        params: p,
+        frames: vec![w; 4],
+        dt: 0.04,
+    };
+    assert_ne!(run(&c1, None), run(&c2, None));
+}

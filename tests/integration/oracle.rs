@@ -1,0 +1,83 @@
+//! Property 4: the sparse engine agrees with the dense-array reference.
+
+use aerate_core::{BubbleSim, CellMapping, WaterFrame};
+use aerate_tests::naive::NaiveSim;
+use proptest::prelude::*;
+
+use crate::common::{Case, case};
+
+fn close(a: aerate_core::Vec3, b: aerate_core::Vec3) -> bool {
+    (a - b).abs().max_element() <= 1e-5 * (1.0 + a.abs().max_element())
+}
+
+fn compare(c: &Case) {
+    let mut sim = BubbleSim::new(c.params.clone()).unwrap();
+    let mut naive = NaiveSim::new(c.params.clone());
+    let mapping = CellMapping::new(&c.params);
+    for (f, w) in c.frames.iter().enumerate() {
+        let s = sim
+            .step(
+                &WaterFrame::try_new(&w.positions, &w.velocities).unwrap(),
+                c.dt,
+            )
+            .unwrap();
+        let n = naive.step_naive(&w.positions, &w.velocities, c.dt);
+        let bubbles = sim.bubbles();
+        let new_from = bubbles.len() - s.emitted as usize;
+        let sites: Vec<_> = bubbles.positions()[new_from..]
+            .iter()
+            .map(|p| mapping.cell_of(*p).unwrap())
+            .collect();
+        assert_eq!(sites, n.sites, "frame {f}: emission sites differ");
+        assert_eq!(
+            (s.culled_out_of_bounds, s.culled_isolated, s.burst),
+            (n.out_of_bounds, n.isolated, n.burst),
+            "frame {f}: cull counts differ"
+        );
+        assert_eq!(bubbles.len(), naive.bubbles.len(), "frame {f}");
+        for (a, b) in bubbles.iter().zip(&naive.bubbles) {
+            assert_eq!(a.id, b.id, "frame {f}: store order differs");
+            assert_eq!(a.radius, b.radius);
+            assert!(
+                close(a.position, b.position),
+                "frame {f}: {} vs {}",
+                a.position,
+                b.position
+            );
+            assert!(
+                close(a.velocity, b.velocity),
+                "frame {f}: {} vs {}",
+                a.velocity,
+                b.velocity
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn sparse_engine_matches_dense_reference(c in case()) {
+        compare(&c);
+    }
+}
+
+#[test]
+fn dense_reference_agrees_on_a_splash_over_many_frames() {
+    use aerate_core::{Aabb, Params, Vec3};
+    use aerate_tests::scenes::splash_of;
+    let params = Params {
+        bounds: Some(Aabb::new(Vec3::splat(-0.05), Vec3::new(1.0, 1.5, 1.0))),
+        ..Params::from_spacing(0.04).unwrap()
+    };
+    let frames: Vec<_> = (0..12)
+        .map(|i| splash_of(aerate_tests::seeds::SEED_1 + i, 6000, 0.04))
+        .collect();
+    let c = Case {
+        params,
+        frames,
+        dt: 1.0 / 25.0,
+    };
+    compare(&c);
+}

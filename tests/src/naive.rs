@@ -1,0 +1,310 @@
+//! `step_naive`: the method on a dense voxel array, written for clarity, not
+//! speed. The sparse engine must agree with it: exactly on emission sites and
+//! counts, and within 1e-5 on positions.
+//!
+//! It shares with the engine only what the method defines as its spec: the
+//! point-to-voxel mapping, the fixed-point velocity quantisation and the
+//! random streams. The data structures (a dense box of voxels instead of a
+//! hash, a `Vec<Bubble>` instead of columns, a full scan for emission sites
+//! instead of candidates below water) are its own.
+
+use aerate_core::grid::{quantize_velocity, velocity_quantum};
+use aerate_core::rng::{burst_unit, emission_unit};
+use aerate_core::{Bubble, CellMapping, Dimension, IVec3, Params, Vec3};
+
+#[derive(Clone, Copy, Default)]
+struct Voxel {
+    water: u32,
+    vsum: [i64; 3],
+    velocity: Vec3,
+    bubbles: u32,
+}
+
+/// A dense box of voxels from `lo` to `hi` (inclusive).
+struct Dense {
+    lo: IVec3,
+    dims: IVec3,
+    voxels: Vec<Voxel>,
+}
+
+impl Dense {
+    fn new(lo: IVec3, hi: IVec3) -> Self {
+        let dims = hi - lo + 1;
+        Self {
+            lo,
+            dims,
+            voxels: vec![Voxel::default(); (dims.x * dims.y * dims.z) as usize],
+        }
+    }
+
+    fn index(&self, k: IVec3) -> Option<usize> {
+        let r = k - self.lo;
+        if r.cmplt(IVec3::ZERO).any() || r.cmpge(self.dims).any() {
+            return None;
+        }
+        Some(((r.x * self.dims.y + r.y) * self.dims.z + r.z) as usize)
+    }
+
+    fn at(&self, k: IVec3) -> Voxel {
+        self.index(k).map(|i| self.voxels[i]).unwrap_or_default()
+    }
+
+    fn water(&self, k: IVec3) -> bool {
+        self.at(k).water > 0
+    }
+}
+
+/// The reference simulation.
+pub struct NaiveSim {
+    params: Params,
+    mapping: CellMapping,
+    /// The bubbles, in the same order the engine keeps them.
+    pub bubbles: Vec<Bubble>,
+    frame: u64,
+    next_id: u64,
+}
+
+/// What one naive step did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct NaiveStats {
+    /// Voxels that spawned a bubble, in emission order.
+    pub sites: Vec<IVec3>,
+    /// Bubbles removed outside the container.
+    pub out_of_bounds: u64,
+    /// Bubbles removed as isolated.
+    pub isolated: u64,
+    /// Bubbles that burst.
+    pub burst: u64,
+}
+
+impl NaiveSim {
+    /// A reference simulation (the parameters must be valid).
+    #[must_use]
+    pub fn new(params: Params) -> Self {
+        Self {
+            mapping: CellMapping::new(&params),
+            params,
+            bubbles: Vec::new(),
+            frame: 0,
+            next_id: 0,
+        }
+    }
+
+    fn offsets(&self) -> Vec<IVec3> {
+        let flat = (self.params.dimension == Dimension::Two).then(|| self.params.up.horizontal().1);
+        let mut v = Vec::new();
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let o = IVec3::new(dx, dy, dz);
+                    if flat.is_none_or(|a| o[a] == 0) {
+                        v.push(o);
+                    }
+                }
+            }
+        }
+        v
+    }
+
+    /// One frame, the same contract as `BubbleSim::step`.
+    pub fn step_naive(&mut self, positions: &[Vec3], velocities: &[Vec3], dt: f32) -> NaiveStats {
+        let p = self.params.clone();
+        let up = p.up.index();
+        let block = self.offsets();
+        let above: Vec<IVec3> = block.iter().copied().filter(|o| o[up] == 1).collect();
+        let below: Vec<IVec3> = block.iter().copied().filter(|o| o[up] == -1).collect();
+        let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
+        let inv_q = 1.0 / velocity_quantum(p.cell_size);
+
+        // Classify.
+        let mut binned = Vec::new();
+        for (&x, &v) in positions.iter().zip(velocities) {
+            if !(x.is_finite() && v.is_finite()) {
+                continue;
+            }
+            if let (Some(k), Some(q)) = (self.mapping.cell_of(x), quantize_velocity(v, inv_q)) {
+                binned.push((k, q));
+            }
+        }
+        // Advance (before building the box: bubbles widen it).
+        for b in &mut self.bubbles {
+            let next = b.position + b.velocity * dt;
+            if let Some(bx) = &p.bounds {
+                let c = next.clamp(bx.min, bx.max);
+                for a in 0..3 {
+                    if c[a] != next[a] && dt > 0.0 {
+                        b.velocity[a] = (c[a] - b.position[a]) / dt;
+                    }
+                }
+                b.position = c;
+            } else {
+                b.position = next;
+            }
+            b.age += dt;
+        }
+        let bubble_keys: Vec<Option<IVec3>> = self
+            .bubbles
+            .iter()
+            .map(|b| self.mapping.cell_of(b.position))
+            .collect();
+        let mut lo = IVec3::splat(i32::MAX);
+        let mut hi = IVec3::splat(i32::MIN);
+        for k in binned
+            .iter()
+            .map(|(k, _)| *k)
+            .chain(bubble_keys.iter().flatten().copied())
+        {
+            lo = lo.min(k);
+            hi = hi.max(k);
+        }
+        if binned.is_empty() && bubble_keys.iter().all(Option::is_none) {
+            lo = IVec3::ZERO;
+            hi = IVec3::ZERO;
+        }
+        let margin = IVec3::splat(2);
+        let mut dense = Dense::new(lo - margin, hi + margin);
+        for (k, q) in &binned {
+            let i = dense.index(*k).expect("inside the box");
+            let vox = &mut dense.voxels[i];
+            vox.water += 1;
+            for (s, qa) in vox.vsum.iter_mut().zip(q) {
+                *s += qa;
+            }
+        }
+        let quantum = velocity_quantum(p.cell_size);
+        for vox in &mut dense.voxels {
+            if vox.water > 0 {
+                let n = f64::from(vox.water);
+                vox.velocity = Vec3::new(
+                    (vox.vsum[0] as f64 * quantum / n) as f32,
+                    (vox.vsum[1] as f64 * quantum / n) as f32,
+                    (vox.vsum[2] as f64 * quantum / n) as f32,
+                );
+            }
+        }
+        let count = |d: &Dense, k: IVec3, offs: &[IVec3]| {
+            offs.iter().filter(|&&o| d.water(k + o)).count() as u32
+        };
+
+        // Cull, in store order with swap-remove.
+        let mut stats = NaiveStats::default();
+        let mut i = 0;
+        while i < self.bubbles.len() {
+            let b = self.bubbles[i];
+            let key = self.mapping.cell_of(b.position);
+            let inside = p.bounds.is_none_or(|bx| bx.contains(b.position));
+            let remove = if let (true, Some(k)) = (inside, key) {
+                if dense.water(k) {
+                    false
+                } else if block.len() as u32 - count(&dense, k, &block) >= p.isolated_dry_min {
+                    stats.isolated += 1;
+                    true
+                } else {
+                    let surface = above.len() as u32 - count(&dense, k, &above)
+                        >= p.surface_dry_above_min
+                        && count(&dense, k, &below) >= p.surface_water_below_min;
+                    let chance = aerate_core::burst_probability(&p, b.radius, dt);
+                    if surface && burst_unit(p.seed, self.frame, b.id) < chance {
+                        stats.burst += 1;
+                        true
+                    } else {
+                        false
+                    }
+                }
+            } else {
+                stats.out_of_bounds += 1;
+                true
+            };
+            if remove {
+                self.bubbles.swap_remove(i);
+            } else {
+                i += 1;
+            }
+        }
+
+        // Occupancy, then a full scan of the box for emission sites.
+        for b in &self.bubbles {
+            if let Some(k) = self.mapping.cell_of(b.position)
+                && let Some(i) = dense.index(k)
+            {
+                dense.voxels[i].bubbles += 1;
+            }
+        }
+        for x in dense.lo.x..dense.lo.x + dense.dims.x {
+            for y in dense.lo.y..dense.lo.y + dense.dims.y {
+                for z in dense.lo.z..dense.lo.z + dense.dims.z {
+                    let k = IVec3::new(x, y, z);
+                    let vox = dense.at(k);
+                    if vox.water > 0
+                        || vox.bubbles > 0
+                        || count(&dense, k, &above) < p.emit_water_above_min
+                    {
+                        continue;
+                    }
+                    if block.len() as u32 - count(&dense, k, &block) >= p.isolated_dry_min {
+                        continue;
+                    }
+                    let centre = self.mapping.centre(k);
+                    if p.bounds.is_some_and(|bx| !bx.contains(centre)) {
+                        continue;
+                    }
+                    if self.bubbles.len() >= p.max_bubbles {
+                        continue;
+                    }
+                    let u = emission_unit(p.seed, self.frame, k);
+                    self.bubbles.push(Bubble {
+                        position: centre,
+                        velocity: Vec3::ZERO,
+                        radius: p.radius_min + u * (p.radius_max - p.radius_min),
+                        age: 0.0,
+                        id: self.next_id,
+                    });
+                    self.next_id += 1;
+                    stats.sites.push(k);
+                }
+            }
+        }
+
+        // Velocities.
+        for b in &mut self.bubbles {
+            let Some(k) = self.mapping.cell_of(b.position) else {
+                continue;
+            };
+            let mut n = 0u32;
+            let mut sum = Vec3::ZERO;
+            for &o in &block {
+                let vox = dense.at(k + o);
+                if vox.water > 0 {
+                    n += 1;
+                    sum += vox.velocity;
+                }
+            }
+            let own = dense.at(k);
+            let mut v = if own.water > 0 {
+                own.velocity
+            } else if n > 0 {
+                sum / n as f32
+            } else {
+                Vec3::ZERO
+            };
+            if n >= p.buoyancy_water_min {
+                v[up] += p.buoyancy * b.radius;
+            }
+            if let Some(a) = flat {
+                v[a] = 0.0;
+            }
+            if let Some(bx) = &p.bounds {
+                let next = b.position + v * dt;
+                let c = next.clamp(bx.min, bx.max);
+                for a in 0..3 {
+                    if c[a] != next[a] && dt > 0.0 {
+                        v[a] = (c[a] - b.position[a]) / dt;
+                    }
+                }
+            }
+            b.velocity = v;
+        }
+        self.frame += 1;
+        stats
+    }
+}
