@@ -1,10 +1,6 @@
 //! Strategies and checks shared by the topic modules.
 
-use std::collections::{HashMap, HashSet};
-
-use aerate_core::{
-    Aabb, BubbleSim, CellMapping, Dimension, IVec3, Params, UpAxis, Vec3, WaterFrame,
-};
+use aerate_core::{Aabb, BubbleSim, Dimension, Params, UpAxis, Vec3, WaterFrame};
 use aerate_tests::scenes::{Water, random_cloud};
 use proptest::prelude::*;
 
@@ -74,44 +70,6 @@ pub fn case() -> impl Strategy<Value = Case> {
         })
 }
 
-/// Water voxels of a frame, binned by the test itself.
-pub fn water_cells(mapping: &CellMapping, w: &Water) -> HashSet<IVec3> {
-    w.positions
-        .iter()
-        .zip(&w.velocities)
-        .filter(|(p, v)| p.is_finite() && v.is_finite())
-        .filter_map(|(p, _)| mapping.cell_of(*p))
-        .collect()
-}
-
-/// The offset lists of the method, built independently of the engine.
-pub struct Shapes {
-    pub block: Vec<IVec3>,
-    pub above: Vec<IVec3>,
-}
-
-pub fn shapes(p: &Params) -> Shapes {
-    let up = p.up.index();
-    let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
-    let mut block = Vec::new();
-    for dx in -1..=1 {
-        for dy in -1..=1 {
-            for dz in -1..=1 {
-                let o = IVec3::new(dx, dy, dz);
-                if flat.is_none_or(|a| o[a] == 0) {
-                    block.push(o);
-                }
-            }
-        }
-    }
-    let above = block.iter().copied().filter(|o| o[up] == 1).collect();
-    Shapes { block, above }
-}
-
-pub fn count(cells: &HashSet<IVec3>, k: IVec3, offs: &[IVec3]) -> u32 {
-    offs.iter().filter(|&&o| cells.contains(&(k + o))).count() as u32
-}
-
 /// Runs a case, calling `check` after every step with the simulation, the
 /// step's statistics and the frame's water.
 pub fn run_case(case: &Case, mut check: impl FnMut(&BubbleSim, &aerate_core::StepStats, &Water)) {
@@ -140,14 +98,4 @@ pub fn bits(sim: &BubbleSim) -> Vec<BubbleBits> {
             )
         })
         .collect()
-}
-
-/// How many bubbles share each voxel.
-pub fn occupancy(mapping: &CellMapping, positions: &[Vec3]) -> HashMap<IVec3, u32> {
-    let mut m = HashMap::new();
-    for p in positions {
-        *m.entry(mapping.cell_of(*p).expect("bubble in key range"))
-            .or_default() += 1;
-    }
-    m
 }

@@ -1,0 +1,135 @@
+//! The method's invariants after one step (properties 1 to 3), checked from
+//! the outside: the water voxels are recomputed from the input, the
+//! neighbourhoods rebuilt here. Used by the property tests and the fuzzers.
+
+use std::collections::{HashMap, HashSet};
+
+use aerate_core::{BubbleSim, CellMapping, Dimension, IVec3, Params, StepStats, Vec3};
+
+/// Water voxels of a frame (finite particles only).
+#[must_use]
+pub fn water_cells(
+    mapping: &CellMapping,
+    positions: &[Vec3],
+    velocities: &[Vec3],
+) -> HashSet<IVec3> {
+    positions
+        .iter()
+        .zip(velocities)
+        .filter(|(p, v)| p.is_finite() && v.is_finite())
+        .filter_map(|(p, _)| mapping.cell_of(*p))
+        .collect()
+}
+
+/// The block (own cell included) and the layer above, as offsets.
+#[must_use]
+pub fn shapes(p: &Params) -> (Vec<IVec3>, Vec<IVec3>) {
+    let up = p.up.index();
+    let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
+    let mut block = Vec::new();
+    for dx in -1..=1 {
+        for dy in -1..=1 {
+            for dz in -1..=1 {
+                let o = IVec3::new(dx, dy, dz);
+                if flat.is_none_or(|a| o[a] == 0) {
+                    block.push(o);
+                }
+            }
+        }
+    }
+    let above = block.iter().copied().filter(|o| o[up] == 1).collect();
+    (block, above)
+}
+
+/// How many of `offs` around `k` are in `cells`.
+#[must_use]
+pub fn count(cells: &HashSet<IVec3>, k: IVec3, offs: &[IVec3]) -> u32 {
+    offs.iter().filter(|&&o| cells.contains(&(k + o))).count() as u32
+}
+
+/// Checks, after a step on this water:
+/// 1. no bubble was emitted in a water voxel, or in a voxel that already held
+///    a bubble (emitted bubbles are the last `stats.emitted` of the store);
+/// 2. every emitted bubble has at least the threshold of water voxels above;
+/// 3. no bubble is outside the container, none is isolated;
+///
+/// and that every bubble is finite, its radius in range, 2D bubbles in the plane.
+///
+/// # Errors
+/// A message naming the first broken invariant.
+pub fn check_step(
+    sim: &BubbleSim,
+    stats: &StepStats,
+    positions: &[Vec3],
+    velocities: &[Vec3],
+) -> Result<(), String> {
+    let p = sim.params();
+    let mapping = CellMapping::new(p);
+    let water = water_cells(&mapping, positions, velocities);
+    let (block, above) = shapes(p);
+    let bubbles = sim.bubbles();
+    let n = bubbles.len();
+    if stats.alive as usize != n {
+        return Err(format!("stats say {} alive, store holds {n}", stats.alive));
+    }
+    let new_from = n
+        .checked_sub(stats.emitted as usize)
+        .ok_or("more emitted than alive")?;
+    let mut old: HashMap<IVec3, u32> = HashMap::new();
+    for pos in &bubbles.positions()[..new_from] {
+        let k = mapping
+            .cell_of(*pos)
+            .ok_or("bubble outside the key range")?;
+        *old.entry(k).or_default() += 1;
+    }
+    let mut new_cells = HashSet::new();
+    for &pos in &bubbles.positions()[new_from..] {
+        let k = mapping
+            .cell_of(pos)
+            .ok_or("new bubble outside the key range")?;
+        if water.contains(&k) {
+            return Err(format!("bubble emitted in water voxel {k}"));
+        }
+        if old.contains_key(&k) || !new_cells.insert(k) {
+            return Err(format!("bubble emitted in occupied voxel {k}"));
+        }
+        let a = count(&water, k, &above);
+        if a < p.emit_water_above_min {
+            return Err(format!(
+                "bubble emitted in {k} with only {a} water voxels above"
+            ));
+        }
+    }
+    for b in bubbles.iter() {
+        if !(b.position.is_finite() && b.velocity.is_finite() && b.age.is_finite()) {
+            return Err(format!("bubble {} not finite: {b:?}", b.id));
+        }
+        if !(b.radius >= p.radius_min && b.radius <= p.radius_max) {
+            return Err(format!("bubble {} radius {} out of range", b.id, b.radius));
+        }
+        if let Some(bx) = &p.bounds
+            && !bx.contains(b.position)
+        {
+            return Err(format!(
+                "bubble {} outside the container at {}",
+                b.id, b.position
+            ));
+        }
+        let k = mapping
+            .cell_of(b.position)
+            .ok_or("bubble outside the key range")?;
+        if !water.contains(&k) {
+            let dry = block.len() as u32 - count(&water, k, &block);
+            if dry >= p.isolated_dry_min {
+                return Err(format!("bubble {} isolated: {dry} dry voxels around", b.id));
+            }
+        }
+        if p.dimension == Dimension::Two {
+            let a = p.up.horizontal().1;
+            if b.position[a] != p.grid_origin[a] || b.velocity[a] != 0.0 {
+                return Err(format!("2D bubble {} left the plane", b.id));
+            }
+        }
+    }
+    Ok(())
+}
