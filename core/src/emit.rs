@@ -45,9 +45,13 @@ pub(crate) fn find_sites(grid: &Grid, nb: &Neighbourhood, params: &Params, out: 
             if dry >= params.isolated_dry_min {
                 continue;
             }
-            if let Some(b) = &params.bounds
-                && !b.contains(grid.mapping().centre(site))
-            {
+            let centre = grid.mapping().centre(site);
+            if params.bounds.is_some_and(|b| !b.contains(centre)) {
+                continue;
+            }
+            // Far from the origin an f32 may not resolve a voxel: a bubble
+            // whose centre rounds into another voxel is not emitted.
+            if grid.mapping().cell_of(centre) != Some(site) {
                 continue;
             }
             out.push(site);

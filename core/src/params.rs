@@ -199,6 +199,15 @@ impl fmt::Display for ParamError {
 
 impl core::error::Error for ParamError {}
 
+/// Shortest and longest accepted lengths (m): cell size and radii. Beyond
+/// them f32 arithmetic on velocities and positions could overflow.
+const LENGTH_MIN: f32 = 1e-9;
+const LENGTH_MAX: f32 = 1e9;
+/// Largest accepted rate (1/s): buoyancy and burst rate.
+const RATE_MAX: f32 = 1e6;
+/// Longest accepted time step (s).
+pub(crate) const DT_MAX: f32 = 1e6;
+
 fn err(field: &'static str, value: f64, expected: &'static str) -> ParamError {
     ParamError {
         field,
@@ -251,8 +260,8 @@ impl Params {
     /// A [`ParamError`] for the first field out of its range.
     pub fn validate(&self) -> Result<(), ParamError> {
         let h = self.cell_size;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(err("cell_size", f64::from(h), "must be finite and > 0"));
+        if !(LENGTH_MIN..=LENGTH_MAX).contains(&h) {
+            return Err(err("cell_size", f64::from(h), "must be in [1e-9, 1e9] m"));
         }
         if !self.grid_origin.is_finite() {
             return Err(err(
@@ -284,22 +293,26 @@ impl Params {
         if !(r0.is_finite() && r0 >= 0.0) {
             return Err(err("radius_min", f64::from(r0), "must be finite and >= 0"));
         }
-        if !(r1.is_finite() && r1 >= r0) {
+        if !(r1 >= r0 && r1 <= LENGTH_MAX) {
             return Err(err(
                 "radius_max",
                 f64::from(r1),
-                "must be finite and >= radius_min",
+                "must be >= radius_min and <= 1e9 m",
             ));
         }
-        if !(self.burst_rate.is_finite() && self.burst_rate >= 0.0) {
+        if !(0.0..=RATE_MAX).contains(&self.burst_rate) {
             return Err(err(
                 "burst_rate",
                 f64::from(self.burst_rate),
-                "must be finite and >= 0",
+                "must be in [0, 1e6] 1/s",
             ));
         }
-        if !self.buoyancy.is_finite() {
-            return Err(err("buoyancy", f64::from(self.buoyancy), "must be finite"));
+        if !(self.buoyancy.abs() <= RATE_MAX) {
+            return Err(err(
+                "buoyancy",
+                f64::from(self.buoyancy),
+                "must be in [-1e6, 1e6] 1/s",
+            ));
         }
         let layer = self.dimension.layer_cells();
         let block = self.dimension.block_cells();

@@ -9,7 +9,7 @@ use crate::cull::cull;
 use crate::emit::{emit, find_sites};
 use crate::grid::{CellKey, Grid, Neighbourhood};
 use crate::math::Vec3;
-use crate::params::{ParamError, Params};
+use crate::params::{DT_MAX, ParamError, Params};
 
 /// One frame of water, borrowed from the caller: positions (m), velocities
 /// (m/s) and optionally particle ids. Nothing is copied.
@@ -120,7 +120,7 @@ impl core::error::Error for FrameError {}
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum StepError {
-    /// The time step is negative, NaN or infinite.
+    /// The time step is negative, NaN, or longer than 1e6 s.
     InvalidDt(f32),
 }
 
@@ -128,7 +128,7 @@ impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             StepError::InvalidDt(dt) => {
-                write!(f, "invalid time step {dt} s: must be finite and >= 0")
+                write!(f, "invalid time step {dt} s: must be in [0, 1e6] s")
             }
         }
     }
@@ -210,10 +210,10 @@ impl BubbleSim {
     /// this frame's water: none outside the container, none isolated.
     ///
     /// # Errors
-    /// [`StepError::InvalidDt`] when `dt` is negative or not finite; nothing
-    /// is changed then.
+    /// [`StepError::InvalidDt`] when `dt` is negative, NaN or above 1e6 s;
+    /// nothing is changed then.
     pub fn step(&mut self, water: &WaterFrame<'_>, dt: f32) -> Result<StepStats, StepError> {
-        if !(dt.is_finite() && dt >= 0.0) {
+        if !(0.0..=DT_MAX).contains(&dt) {
             return Err(StepError::InvalidDt(dt));
         }
         let frame = self.frame;

@@ -7,3 +7,4 @@
 pub use aerate_core as core;
 
 pub mod cli;
+pub mod scene;

@@ -68,7 +68,7 @@ fn bad_time_steps_and_lengths_are_errors() {
     let w = splash_of(1, 500, 0.04);
     let mut sim = BubbleSim::new(Params::from_spacing(0.04).unwrap()).unwrap();
     let frame = WaterFrame::try_new(&w.positions, &w.velocities).unwrap();
-    for dt in [f32::NAN, -0.1, f32::INFINITY] {
+    for dt in [f32::NAN, -0.1, f32::INFINITY, 2e6] {
         assert!(matches!(sim.step(&frame, dt), Err(StepError::InvalidDt(_))));
     }
     assert_eq!(sim.frame(), 0, "a refused step changes nothing");
@@ -78,6 +78,50 @@ fn bad_time_steps_and_lengths_are_errors() {
     ));
     assert!(frame.with_ids(&[1, 2, 3]).is_err());
     assert!(sim.step(&frame, 0.0).is_ok());
+}
+
+#[test]
+fn absurd_parameters_are_refused_not_panicked_on() {
+    for (p, field) in [
+        (
+            Params {
+                cell_size: 1e-30,
+                ..Params::default()
+            },
+            "cell_size",
+        ),
+        (
+            Params {
+                cell_size: 1e30,
+                ..Params::default()
+            },
+            "cell_size",
+        ),
+        (
+            Params {
+                radius_max: 2e38,
+                ..Params::default()
+            },
+            "radius_max",
+        ),
+        (
+            Params {
+                buoyancy: f32::INFINITY,
+                ..Params::default()
+            },
+            "buoyancy",
+        ),
+        (
+            Params {
+                burst_rate: f32::NAN,
+                ..Params::default()
+            },
+            "burst_rate",
+        ),
+    ] {
+        let e = BubbleSim::new(p).expect_err(field);
+        assert_eq!(e.field, field);
+    }
 }
 
 #[test]
@@ -103,8 +147,8 @@ proptest! {
     #[test]
     fn arbitrary_floats_never_panic(
         raw in prop::collection::vec((any_f32(), any_f32(), any_f32(), any_f32(), any_f32(), any_f32()), 0..300),
-        cell in prop::sample::select(vec![1e-30f32, 1e-6, 0.1, 7.0, 1e30]),
-        dt in prop::sample::select(vec![0.0f32, 0.04, 1e30]),
+        cell in prop::sample::select(vec![1e-9f32, 1e-6, 0.1, 7.0, 1e9]),
+        dt in prop::sample::select(vec![0.0f32, 0.04, 1e6]),
     ) {
         let w = Water {
             positions: raw.iter().map(|r| Vec3::new(r.0, r.1, r.2)).collect(),

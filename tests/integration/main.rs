@@ -7,4 +7,5 @@ mod determinism;
 mod far_origin;
 mod oracle;
 mod properties;
+mod regressions;
 mod store;

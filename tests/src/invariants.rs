@@ -4,20 +4,20 @@
 
 use std::collections::{HashMap, HashSet};
 
+use aerate_core::grid::{quantize_velocity, velocity_quantum};
 use aerate_core::{BubbleSim, CellMapping, Dimension, IVec3, Params, StepStats, Vec3};
 
-/// Water voxels of a frame (finite particles only).
+/// Water voxels of a frame: the voxels of particles that are finite, in the
+/// key range, and whose velocity is in the accepted range.
 #[must_use]
-pub fn water_cells(
-    mapping: &CellMapping,
-    positions: &[Vec3],
-    velocities: &[Vec3],
-) -> HashSet<IVec3> {
+pub fn water_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> HashSet<IVec3> {
+    let mapping = CellMapping::new(p);
+    let inv_q = 1.0 / velocity_quantum(p.cell_size);
     positions
         .iter()
         .zip(velocities)
-        .filter(|(p, v)| p.is_finite() && v.is_finite())
-        .filter_map(|(p, _)| mapping.cell_of(*p))
+        .filter(|(x, v)| x.is_finite() && v.is_finite() && quantize_velocity(**v, inv_q).is_some())
+        .filter_map(|(x, _)| mapping.cell_of(*x))
         .collect()
 }
 
@@ -65,7 +65,7 @@ pub fn check_step(
 ) -> Result<(), String> {
     let p = sim.params();
     let mapping = CellMapping::new(p);
-    let water = water_cells(&mapping, positions, velocities);
+    let water = water_cells(p, positions, velocities);
     let (block, above) = shapes(p);
     let bubbles = sim.bubbles();
     let n = bubbles.len();

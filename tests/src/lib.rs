@@ -12,3 +12,8 @@ pub mod seeds {
     /// A second, unrelated seed.
     pub const SEED_2: u64 = 0x5eed_0002;
 }
+
+/// The README's Rust examples, compiled and run as doctests.
+#[doc = include_str!("../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -245,7 +245,9 @@ impl NaiveSim {
                         continue;
                     }
                     let centre = self.mapping.centre(k);
-                    if p.bounds.is_some_and(|bx| !bx.contains(centre)) {
+                    if p.bounds.is_some_and(|bx| !bx.contains(centre))
+                        || self.mapping.cell_of(centre) != Some(k)
+                    {
                         continue;
                     }
                     if self.bubbles.len() >= p.max_bubbles {

@@ -1,0 +1,118 @@
+//! Structured inputs of the engine fuzz targets.
+
+use aerate_core::{Aabb, BubbleSim, Dimension, Params, UpAxis, Vec3, WaterFrame};
+use arbitrary::Arbitrary;
+
+/// Engine knobs, mapped into their valid ranges (mostly) or taken raw.
+#[derive(Arbitrary, Debug, Clone)]
+pub struct Knobs {
+    pub two_d: bool,
+    pub z_up: bool,
+    pub cell: u8,
+    pub bounds: Option<(i8, i8, i8, u8, u8, u8)>,
+    pub thresholds: [u8; 5],
+    pub radius: (u8, u8),
+    pub burst_rate: u8,
+    pub buoyancy: i8,
+    pub max_bubbles: u16,
+    pub seed: u64,
+    /// When set, use these raw floats for cell size and radii instead: the
+    /// engine must reject nonsense with an error, not a panic.
+    pub raw: Option<(f32, f32, f32)>,
+}
+
+impl Knobs {
+    /// Parameters from the knobs; may be invalid when `raw` is set.
+    pub fn params(&self) -> Params {
+        let dim = if self.two_d {
+            Dimension::Two
+        } else {
+            Dimension::Three
+        };
+        let cell = 0.05 + f32::from(self.cell) / 64.0;
+        let layer = dim.layer_cells();
+        let block = dim.block_cells();
+        let t = self.thresholds.map(u32::from);
+        let (r0, r1) = (
+            f32::from(self.radius.0) / 255.0 * cell,
+            f32::from(self.radius.1) / 255.0 * cell,
+        );
+        let mut p = Params {
+            cell_size: cell,
+            up: if self.z_up { UpAxis::Z } else { UpAxis::Y },
+            dimension: dim,
+            bounds: self.bounds.map(|(x, y, z, w, h, d)| {
+                let lo = Vec3::new(f32::from(x), f32::from(y), f32::from(z)) * cell * 0.25;
+                let size = Vec3::new(f32::from(w), f32::from(h), f32::from(d)) * cell * 0.25;
+                Aabb::new(lo, lo + size)
+            }),
+            radius_min: r0.min(r1),
+            radius_max: r0.max(r1),
+            emit_water_above_min: 1 + t[0] % layer,
+            isolated_dry_min: 1 + t[1] % block,
+            surface_dry_above_min: 1 + t[2] % layer,
+            surface_water_below_min: 1 + t[3] % layer,
+            buoyancy_water_min: t[4] % (block + 1),
+            burst_rate: f32::from(self.burst_rate),
+            buoyancy: f32::from(self.buoyancy),
+            max_bubbles: usize::from(self.max_bubbles),
+            seed: self.seed,
+            ..Params::default()
+        };
+        if let Some((c, a, b)) = self.raw {
+            p.cell_size = c;
+            p.radius_min = a;
+            p.radius_max = b;
+        }
+        p
+    }
+}
+
+/// A water particle on a lattice of quarter voxels, with an optional raw
+/// float to smuggle NaN and huge values in.
+#[derive(Arbitrary, Debug, Clone)]
+pub struct Particle {
+    pub at: (i8, i8, i8),
+    pub vel: (i8, i8, i8),
+    pub raw: Option<(u8, f32)>,
+}
+
+/// Converts particles to slices for a frame.
+pub fn water(particles: &[Particle], cell: f32) -> (Vec<Vec3>, Vec<Vec3>) {
+    let mut p = Vec::with_capacity(particles.len());
+    let mut v = Vec::with_capacity(particles.len());
+    for q in particles {
+        let mut x =
+            Vec3::new(f32::from(q.at.0), f32::from(q.at.1), f32::from(q.at.2)) * cell * 0.25;
+        let mut u =
+            Vec3::new(f32::from(q.vel.0), f32::from(q.vel.1), f32::from(q.vel.2)) * cell * 0.1;
+        if let Some((slot, value)) = q.raw {
+            match slot % 6 {
+                s @ 0..=2 => x[usize::from(s)] = value,
+                s => u[usize::from(s - 3)] = value,
+            }
+        }
+        p.push(x);
+        v.push(u);
+    }
+    (p, v)
+}
+
+/// Runs frames through a simulation and checks every invariant after every
+/// step; panics (a fuzz finding) with the broken one.
+pub fn run(knobs: &Knobs, frames: &[Vec<Particle>], dt: f32) {
+    let params = knobs.params();
+    let valid = params.validate().is_ok();
+    let Ok(mut sim) = BubbleSim::new(params.clone()) else {
+        assert!(!valid, "valid params refused");
+        return;
+    };
+    for particles in frames {
+        let (p, v) = water(particles, params.cell_size);
+        let frame = WaterFrame::try_new(&p, &v).expect("same lengths");
+        let stats = sim.step(&frame, dt).expect("dt is valid");
+        if let Err(e) = aerate_tests::invariants::check_step(&sim, &stats, &p, &v) {
+            panic!("invariant broken: {e}\nknobs: {knobs:?}");
+        }
+    }
+}
