@@ -307,7 +307,7 @@ impl Params {
                 "must be in [0, 1e6] 1/s",
             ));
         }
-        if !(self.buoyancy.abs() <= RATE_MAX) {
+        if !(-RATE_MAX..=RATE_MAX).contains(&self.buoyancy) {
             return Err(err(
                 "buoyancy",
                 f64::from(self.buoyancy),
