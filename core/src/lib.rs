@@ -72,6 +72,7 @@ pub mod grid;
 pub mod math;
 mod params;
 pub mod rng;
+mod spacing;
 mod step;
 
 pub use advect::look_ahead;
@@ -80,4 +81,5 @@ pub use cull::burst_probability;
 pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood};
 pub use math::{IVec3, Vec3};
 pub use params::{Aabb, Dimension, ParamError, Params, UpAxis};
+pub use spacing::estimate_spacing;
 pub use step::{BubbleSim, FrameError, RestoreError, StepError, StepStats, WaterFrame};

@@ -23,6 +23,42 @@ pub enum Command {
     /// Run the bubble engine on the built-in scene (a ball of water dropped
     /// into a pool) and print what happened, frame by frame.
     Demo(DemoArgs),
+    /// Describe a particle file or sequence: format, frames, gaps, counts,
+    /// attributes, bounds, measured spacing and a suggested cell size.
+    Inspect(InspectArgs),
+    /// Convert a file or a whole sequence between formats (by extension).
+    Convert(ConvertArgs),
+}
+
+/// Options of `aerate inspect`.
+#[derive(Debug, clap::Args)]
+pub struct InspectArgs {
+    /// A file, or a pattern: `fluid_####.bgeo`, `fluid_%04d.vtk`,
+    /// `fluid_$F4.ply`, or `ParticleData_Fluid_{}.bgeo` for unpadded numbers.
+    pub input: String,
+    /// Only these frames: `A-B`, `A-`, `-B` or `A`.
+    #[arg(long)]
+    pub frames: Option<String>,
+}
+
+/// Options of `aerate convert`.
+#[derive(Debug, clap::Args)]
+pub struct ConvertArgs {
+    /// The input file or pattern.
+    pub input: String,
+    /// The output file, or a pattern when the input is a sequence. The
+    /// extension picks the format: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin,
+    /// .csv, .xyz.
+    pub output: String,
+    /// Only these frames: `A-B`, `A-`, `-B` or `A`.
+    #[arg(long)]
+    pub frames: Option<String>,
+    /// Text encoding for VTK and PLY outputs (default binary).
+    #[arg(long)]
+    pub ascii: bool,
+    /// Big-endian binary PLY (default little-endian).
+    #[arg(long)]
+    pub big_endian: bool,
 }
 
 /// Options of `aerate demo`.
@@ -67,6 +103,8 @@ pub fn main() -> ExitCode {
 pub fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Demo(args) => demo(&args),
+        Command::Inspect(args) => crate::commands::inspect(&args),
+        Command::Convert(args) => crate::commands::convert(&args),
     }
 }
 

@@ -7,4 +7,8 @@
 pub use aerate_core as core;
 
 pub mod cli;
+pub mod commands;
+pub mod io;
 pub mod scene;
+pub mod sequence;
+pub mod water;

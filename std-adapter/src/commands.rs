@@ -1,0 +1,237 @@
+//! `aerate inspect` and `aerate convert`.
+
+use aerate_core::{Vec3, estimate_spacing};
+
+use crate::cli::{ConvertArgs, InspectArgs};
+use crate::io::{self, Format, Values, ply};
+use crate::sequence::{FrameRange, Pattern, Sequence, ranges};
+use crate::water::{ids_of, velocity_of};
+
+fn range(frames: Option<&String>) -> Result<FrameRange, String> {
+    frames.map_or(Ok(FrameRange::default()), |s| FrameRange::parse(s))
+}
+
+/// `aerate inspect`.
+///
+/// # Errors
+/// A missing sequence; unreadable frames are listed and make it fail at the end.
+pub fn inspect(args: &InspectArgs) -> Result<(), String> {
+    let seq =
+        Sequence::find(&args.input, range(args.frames.as_ref())?).map_err(|e| e.to_string())?;
+    let first = &seq.frames[0];
+    let last = &seq.frames[seq.frames.len() - 1];
+    println!("input:      {}", args.input);
+    println!(
+        "frames:     {} ({}..{}){}",
+        seq.frames.len(),
+        first.frame,
+        last.frame,
+        match seq.gaps() {
+            g if g.is_empty() => String::new(),
+            g => format!(", missing: {}", ranges(&g)),
+        }
+    );
+    let mut counts = Vec::new();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    let mut non_finite = 0usize;
+    let mut failures = Vec::new();
+    let mut first_cloud = None;
+    for f in &seq.frames {
+        match io::read(&f.path) {
+            Ok((format, cloud)) => {
+                for p in &cloud.positions {
+                    let v = Vec3::from_array(*p);
+                    if v.is_finite() {
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    } else {
+                        non_finite += 1;
+                    }
+                }
+                counts.push(cloud.len());
+                if first_cloud.is_none() {
+                    first_cloud = Some((format, cloud));
+                }
+            }
+            Err(e) => failures.push(format!("frame {}: {e}", f.frame)),
+        }
+    }
+    if let Some((format, cloud)) = &first_cloud {
+        println!("format:     {}", format.name());
+        let (min, max) = (
+            counts.iter().min().unwrap_or(&0),
+            counts.iter().max().unwrap_or(&0),
+        );
+        if min == max {
+            println!("particles:  {min} in every frame");
+        } else {
+            println!("particles:  {min} to {max} per frame");
+        }
+        println!("attributes: position (float x 3)");
+        for a in &cloud.attributes {
+            println!(
+                "            {} ({} x {})",
+                a.name,
+                a.values.type_name(),
+                a.components
+            );
+        }
+        println!(
+            "velocity:   {}",
+            if velocity_of(cloud).is_some() {
+                "found"
+            } else {
+                "none: `aerate run` needs --derive-velocity (ids or a stable order)"
+            }
+        );
+        println!(
+            "ids:        {}",
+            if ids_of(cloud).is_some() {
+                "found"
+            } else {
+                "none"
+            }
+        );
+        if lo.x <= hi.x {
+            println!(
+                "bounds:     ({}, {}, {}) to ({}, {}, {})",
+                lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+            );
+        }
+        if non_finite > 0 {
+            println!("non-finite: {non_finite} particle positions (skipped by the engine)");
+        }
+        let positions: Vec<Vec3> = cloud
+            .positions
+            .iter()
+            .map(|p| Vec3::from_array(*p))
+            .collect();
+        match estimate_spacing(&positions) {
+            Some(s) => println!(
+                "spacing:    {s} (median nearest-neighbour distance, frame {})\ncell size:  {} suggested (2 x spacing)",
+                first.frame,
+                2.0 * s
+            ),
+            None => println!("spacing:    cannot be measured (fewer than 2 particles)"),
+        }
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        for f in &failures {
+            eprintln!("error: {f}");
+        }
+        Err(format!(
+            "{} of {} frames could not be read",
+            failures.len(),
+            seq.frames.len()
+        ))
+    }
+}
+
+/// The output format for a path and the encoding flags.
+fn output_format(path: &str, ascii: bool, big_endian: bool) -> Result<Format, String> {
+    let f = Format::from_path(std::path::Path::new(path))
+        .ok_or_else(|| format!("{path}: unknown output extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz)"))?;
+    Ok(match f {
+        Format::Vtk { .. } => Format::Vtk { binary: !ascii },
+        Format::Ply { .. } => Format::Ply {
+            encoding: if ascii {
+                ply::Encoding::Ascii
+            } else if big_endian {
+                ply::Encoding::BinaryBigEndian
+            } else {
+                ply::Encoding::BinaryLittleEndian
+            },
+        },
+        f => f,
+    })
+}
+
+/// Renames attributes to the target format's conventions (velocity as `v`
+/// in BGEO, `velocity` elsewhere).
+fn conventions(cloud: &mut io::PointCloud, to: Format) {
+    let want = if matches!(to, Format::Bgeo { .. }) {
+        "v"
+    } else {
+        "velocity"
+    };
+    if cloud.attribute(want).is_some() {
+        return;
+    }
+    if let Some(a) = cloud.attributes.iter_mut().find(|a| {
+        a.components == 3
+            && matches!(a.values, Values::Float(_))
+            && crate::water::VELOCITY_NAMES.contains(&a.name.as_str())
+    }) {
+        a.name = want.to_owned();
+    }
+}
+
+/// `aerate convert`.
+///
+/// # Errors
+/// The first frame that cannot be read or written; frames already written stay.
+pub fn convert(args: &ConvertArgs) -> Result<(), String> {
+    let seq =
+        Sequence::find(&args.input, range(args.frames.as_ref())?).map_err(|e| e.to_string())?;
+    let format = output_format(&args.output, args.ascii, args.big_endian)?;
+    let out_pattern = Pattern::parse(&args.output);
+    if seq.frames.len() > 1 && out_pattern.is_none() {
+        return Err(format!(
+            "{} frames in, one file out: give the output a frame placeholder, such as out_####.{}",
+            seq.frames.len(),
+            args.output.rsplit('.').next().unwrap_or("bgeo")
+        ));
+    }
+    for f in &seq.frames {
+        let (_, mut cloud) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
+        conventions(&mut cloud, format);
+        if format == Format::RealFlow {
+            keep_realflow_channels(&mut cloud);
+        }
+        let out = out_pattern
+            .as_ref()
+            .map_or_else(|| args.output.clone().into(), |p| p.path(f.frame));
+        io::write(&out, format, &cloud).map_err(|e| format!("frame {}: {e}", f.frame))?;
+        println!(
+            "{} -> {} ({} particles)",
+            f.path.display(),
+            out.display(),
+            cloud.len()
+        );
+    }
+    Ok(())
+}
+
+/// RealFlow BIN has fixed channels: attributes with none are dropped (and said).
+fn keep_realflow_channels(cloud: &mut io::PointCloud) {
+    const CHANNELS: [&str; 16] = [
+        "velocity",
+        "v",
+        "force",
+        "vorticity",
+        "normal",
+        "N",
+        "neighbors",
+        "uvw",
+        "radius",
+        "pscale",
+        "age",
+        "isolationTime",
+        "viscosity",
+        "density",
+        "pressure",
+        "mass",
+    ];
+    cloud.attributes.retain(|a| {
+        let keep = CHANNELS.contains(&a.name.as_str()) || a.name == "temperature" || a.name == "id";
+        if !keep {
+            eprintln!(
+                "note: RealFlow BIN has no channel for `{}`; it is not written",
+                a.name
+            );
+        }
+        keep
+    });
+}

@@ -1,0 +1,230 @@
+//! Houdini classic binary geometry (`Bgeo` version 5, big-endian), the
+//! layout partio reads and writes, as written by SPlisHSPlasH, splashsurf
+//! and Houdini's classic format. Points only: primitives and detail
+//! attributes after the points are ignored.
+
+use super::bytes::{Reader, f32_be, i32_be};
+use super::{Attribute, ParseError, PointCloud, Values};
+
+const MAGIC: &[u8; 4] = b"Bgeo";
+const NEW_MAGIC: &[u8; 4] = &[0x7f, b'N', b'S', b'J'];
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Float,
+    Int,
+    IndexedString,
+}
+
+/// Parses an uncompressed classic BGEO.
+///
+/// # Errors
+/// Wrong magic or version, a truncated table or point block, unsupported
+/// attribute types, counts the file cannot hold.
+pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
+    let mut r = Reader::new(data);
+    let magic = r.take(4, "the magic")?;
+    if magic == NEW_MAGIC {
+        return Err(ParseError::at_byte(
+            0,
+            "this is new-style (JSON) BGEO; save it from Houdini as classic geometry (.bhclassic) or use another format",
+        ));
+    }
+    if magic != MAGIC {
+        return Err(ParseError::at_byte(
+            0,
+            format!("not a BGEO file: magic {magic:02x?}, expected \"Bgeo\""),
+        ));
+    }
+    let v = r.u8("the version tag")?;
+    if v != b'V' {
+        return Err(ParseError::at_byte(
+            4,
+            format!("expected 'V' after the magic, found {v:#04x}"),
+        ));
+    }
+    let at = r.pos();
+    let version = r.i32_be("the version")?;
+    if version != 5 {
+        return Err(ParseError::at_byte(
+            at,
+            format!("BGEO version {version}; only version 5 is supported"),
+        ));
+    }
+    let points_at = r.pos();
+    let n_points = r.i32_be("the point count")?;
+    let mut counts = [0i32; 7];
+    for (slot, what) in counts.iter_mut().zip([
+        "the primitive count",
+        "the point group count",
+        "the primitive group count",
+        "the point attribute count",
+        "the vertex attribute count",
+        "the primitive attribute count",
+        "the detail attribute count",
+    ]) {
+        *slot = r.i32_be(what)?;
+    }
+    let n_attr_at = points_at + 16;
+    let n_attrs = r.check_count(n_attr_at, "point attribute count", i64::from(counts[3]), 8)?;
+
+    // The attribute table: name, size, type, defaults.
+    let mut table: Vec<(String, usize, Kind)> = Vec::with_capacity(n_attrs);
+    let mut words = 4usize; // x y z w
+    for _ in 0..n_attrs {
+        let at = r.pos();
+        let len = r.u16_be("an attribute name length")? as usize;
+        let name = String::from_utf8_lossy(r.take(len, "an attribute name")?).into_owned();
+        let size = r.u16_be("an attribute size")? as usize;
+        let type_at = r.pos();
+        let kind = match r.i32_be("an attribute type")? {
+            0 | 5 => Kind::Float,
+            1 => Kind::Int,
+            4 => Kind::IndexedString,
+            2 => {
+                return Err(ParseError::at_byte(
+                    type_at,
+                    format!(
+                        "attribute `{name}` is a string attribute, which classic BGEO points cannot hold"
+                    ),
+                ));
+            }
+            t => {
+                return Err(ParseError::at_byte(
+                    type_at,
+                    format!("attribute `{name}` has unknown type {t}"),
+                ));
+            }
+        };
+        if size == 0 {
+            return Err(ParseError::at_byte(
+                at,
+                format!("attribute `{name}` has size 0"),
+            ));
+        }
+        if kind == Kind::IndexedString {
+            let n = r.count_be("string table size", 2)?;
+            for _ in 0..n {
+                let l = r.u16_be("an indexed string length")? as usize;
+                r.take(l, "an indexed string")?;
+            }
+        } else {
+            r.take(4 * size, "attribute defaults")?;
+        }
+        if table.iter().any(|(n, _, _)| *n == name) {
+            return Err(ParseError::at_byte(
+                at,
+                format!("attribute `{name}` appears twice"),
+            ));
+        }
+        table.push((name, size, kind));
+        words += size;
+    }
+    let stride = 4 * words;
+    let n = r.check_count(points_at, "point count", i64::from(n_points), stride)?;
+    let body = r.take(n * stride, "the points")?;
+
+    let mut cloud = PointCloud {
+        positions: Vec::with_capacity(n),
+        attributes: Vec::with_capacity(table.len()),
+    };
+    let mut columns: Vec<Values> = table
+        .iter()
+        .map(|(_, size, kind)| match kind {
+            Kind::Float => Values::Float(Vec::with_capacity(n * size)),
+            _ => Values::Int(Vec::with_capacity(n * size)),
+        })
+        .collect();
+    for point in body.chunks_exact(stride) {
+        cloud.positions.push([
+            f32_be(&point[0..4]),
+            f32_be(&point[4..8]),
+            f32_be(&point[8..12]),
+        ]);
+        let mut off = 16;
+        for ((_, size, _), col) in table.iter().zip(columns.iter_mut()) {
+            let words = &point[off..off + 4 * size];
+            match col {
+                Values::Float(v) => v.extend(words.chunks_exact(4).map(f32_be)),
+                Values::Int(v) => v.extend(words.chunks_exact(4).map(|w| i64::from(i32_be(w)))),
+            }
+            off += 4 * size;
+        }
+    }
+    for ((name, size, _), values) in table.into_iter().zip(columns) {
+        cloud.attributes.push(Attribute {
+            name,
+            components: size,
+            values,
+        });
+    }
+    Ok(cloud)
+}
+
+fn put_str(out: &mut Vec<u8>, s: &str) -> Result<(), String> {
+    let len = u16::try_from(s.len()).map_err(|_| format!("attribute name `{s}` is too long"))?;
+    out.extend_from_slice(&len.to_be_bytes());
+    out.extend_from_slice(s.as_bytes());
+    Ok(())
+}
+
+/// Encodes a cloud as uncompressed classic BGEO. Float attributes of 3
+/// components are written as vectors (Houdini type 5), other floats as
+/// floats, integers as 32-bit ints.
+///
+/// # Errors
+/// Counts or integers beyond BGEO's 32-bit fields.
+pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, String> {
+    let n = i32::try_from(cloud.len()).map_err(|_| "too many points for BGEO (2^31)".to_owned())?;
+    let n_attrs =
+        i32::try_from(cloud.attributes.len()).map_err(|_| "too many attributes".to_owned())?;
+    let words: usize = 4 + cloud.attributes.iter().map(|a| a.components).sum::<usize>();
+    let mut out = Vec::with_capacity(64 + 32 * cloud.attributes.len() + cloud.len() * 4 * words);
+    out.extend_from_slice(MAGIC);
+    out.push(b'V');
+    for v in [5, n, 0, 0, 0, n_attrs, 0, 0, 0] {
+        out.extend_from_slice(&i32::to_be_bytes(v));
+    }
+    for a in &cloud.attributes {
+        put_str(&mut out, &a.name)?;
+        let size = u16::try_from(a.components)
+            .map_err(|_| format!("attribute `{}` has too many components", a.name))?;
+        out.extend_from_slice(&size.to_be_bytes());
+        let kind: i32 = match (&a.values, a.components) {
+            (Values::Float(_), 3) => 5,
+            (Values::Float(_), _) => 0,
+            (Values::Int(_), _) => 1,
+        };
+        out.extend_from_slice(&kind.to_be_bytes());
+        out.extend(std::iter::repeat_n(0u8, 4 * a.components));
+    }
+    for i in 0..cloud.len() {
+        let p = cloud.positions[i];
+        for c in [p[0], p[1], p[2], 1.0] {
+            out.extend_from_slice(&c.to_be_bytes());
+        }
+        for a in &cloud.attributes {
+            let k = a.components;
+            match &a.values {
+                Values::Float(v) => {
+                    for x in &v[i * k..(i + 1) * k] {
+                        out.extend_from_slice(&x.to_be_bytes());
+                    }
+                }
+                Values::Int(v) => {
+                    for &x in &v[i * k..(i + 1) * k] {
+                        let x = i32::try_from(x).map_err(|_| {
+                            format!(
+                                "attribute `{}` value {x} does not fit BGEO's 32-bit ints",
+                                a.name
+                            )
+                        })?;
+                        out.extend_from_slice(&x.to_be_bytes());
+                    }
+                }
+            }
+        }
+    }
+    out.extend_from_slice(&[0x00, 0xff]);
+    Ok(out)
+}

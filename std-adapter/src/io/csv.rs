@@ -1,0 +1,212 @@
+//! Text tables: CSV with a header line, and XYZ (whitespace-separated, no
+//! header, or a `#` comment line naming the columns).
+//!
+//! Columns `x y z` (or `px py pz`, `P.x P.y P.z`) are the positions; every
+//! other column is a scalar attribute, integer when all its values are
+//! integers. Lines starting with `#` (after the XYZ header) are comments.
+
+use super::{Attribute, ParseError, PointCloud, Values};
+
+/// Which text dialect.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dialect {
+    /// Comma-separated, first line is the header.
+    Csv,
+    /// Whitespace-separated, no header: `x y z [vx vy vz] [more]`.
+    Xyz,
+}
+
+fn split(line: &str, d: Dialect) -> Vec<&str> {
+    match d {
+        Dialect::Csv => line.split(',').map(str::trim).collect(),
+        Dialect::Xyz => line
+            .split(|c: char| c.is_ascii_whitespace() || c == ',')
+            .filter(|s| !s.is_empty())
+            .collect(),
+    }
+}
+
+fn parse_float(tok: &str) -> Option<f64> {
+    match tok.to_ascii_lowercase().as_str() {
+        "nan" | "-nan" => Some(f64::NAN),
+        "inf" | "+inf" | "infinity" => Some(f64::INFINITY),
+        "-inf" | "-infinity" => Some(f64::NEG_INFINITY),
+        _ => tok.parse().ok(),
+    }
+}
+
+/// Parses a CSV or XYZ file.
+///
+/// # Errors
+/// Missing position columns, a row with the wrong number of fields, a
+/// field that is not a number; each names its line.
+pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
+    let text = std::str::from_utf8(data).map_err(|e| {
+        let line = data[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        ParseError::at_line(line, "not UTF-8 text")
+    })?;
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
+    let mut header: Option<Vec<String>> = None;
+    let mut first_row: Option<(usize, &str)> = None;
+    match d {
+        Dialect::Csv => {
+            for (n, l) in lines.by_ref() {
+                if l.is_empty() || l.starts_with('#') {
+                    continue;
+                }
+                header = Some(
+                    split(l, d)
+                        .iter()
+                        .map(|s| s.trim_matches('"').to_owned())
+                        .collect(),
+                );
+                let _ = n;
+                break;
+            }
+        }
+        Dialect::Xyz => {
+            for (n, l) in lines.by_ref() {
+                if l.is_empty() {
+                    continue;
+                }
+                if let Some(rest) = l.strip_prefix('#') {
+                    if header.is_none() && rest.split_ascii_whitespace().any(|w| w == "x") {
+                        header = Some(split(rest, d).iter().map(|s| (*s).to_owned()).collect());
+                    }
+                    continue;
+                }
+                first_row = Some((n, l));
+                break;
+            }
+        }
+    }
+    let rows_iter = first_row
+        .into_iter()
+        .chain(lines.filter(|(_, l)| !l.is_empty() && !l.starts_with('#')));
+    let mut cols: Vec<Vec<f64>> = Vec::new();
+    let mut int_col: Vec<bool> = Vec::new();
+    let mut width = header.as_ref().map(Vec::len);
+    for (n, l) in rows_iter {
+        let f = split(l, d);
+        let w = *width.get_or_insert(f.len());
+        if f.len() != w {
+            return Err(ParseError::at_line(
+                n,
+                format!("{} fields, expected {w}", f.len()),
+            ));
+        }
+        if cols.is_empty() {
+            cols = vec![Vec::new(); w];
+            int_col = vec![true; w];
+        }
+        for (k, tok) in f.iter().enumerate() {
+            let v = parse_float(tok).ok_or_else(|| {
+                ParseError::at_line(n, format!("field {} `{tok}` is not a number", k + 1))
+            })?;
+            if int_col[k] && tok.parse::<i64>().is_err() {
+                int_col[k] = false;
+            }
+            cols[k].push(v);
+        }
+    }
+    let width = width.unwrap_or(0);
+    let names: Vec<String> = match header {
+        Some(h) => h,
+        None => (0..width)
+            .map(|k| match k {
+                0 => "x".into(),
+                1 => "y".into(),
+                2 => "z".into(),
+                3 => "vx".into(),
+                4 => "vy".into(),
+                5 => "vz".into(),
+                k => format!("c{k}"),
+            })
+            .collect(),
+    };
+    let find = |cands: &[&str]| {
+        names
+            .iter()
+            .position(|n| cands.iter().any(|c| n.eq_ignore_ascii_case(c)))
+    };
+    let (Some(ix), Some(iy), Some(iz)) = (
+        find(&["x", "px", "P.x", "P[0]"]),
+        find(&["y", "py", "P.y", "P[1]"]),
+        find(&["z", "pz", "P.z", "P[2]"]),
+    ) else {
+        return Err(ParseError::at_line(
+            1,
+            format!("no x, y, z columns (found: {})", names.join(", ")),
+        ));
+    };
+    if cols.is_empty() {
+        return Ok(PointCloud::default());
+    }
+    let n = cols[0].len();
+    let positions = (0..n)
+        .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
+        .collect();
+    let mut cloud = PointCloud {
+        positions,
+        attributes: Vec::new(),
+    };
+    for (k, name) in names.iter().enumerate() {
+        if k == ix || k == iy || k == iz {
+            continue;
+        }
+        let col = std::mem::take(&mut cols[k]);
+        let values = if int_col[k] {
+            Values::Int(col.into_iter().map(|v| v as i64).collect())
+        } else {
+            Values::Float(col.into_iter().map(|v| v as f32).collect())
+        };
+        cloud.attributes.push(Attribute {
+            name: name.clone(),
+            components: 1,
+            values,
+        });
+    }
+    Ok(cloud)
+}
+
+/// Encodes a cloud as CSV (with a header) or XYZ (a `#` header comment).
+#[must_use]
+pub fn encode(cloud: &PointCloud, d: Dialect) -> String {
+    use std::fmt::Write as _;
+    let sep = if d == Dialect::Csv { "," } else { " " };
+    let mut names = vec!["x".to_owned(), "y".to_owned(), "z".to_owned()];
+    for a in &cloud.attributes {
+        names.extend(super::component_names(a));
+    }
+    let mut s = String::with_capacity(cloud.len() * 16 * names.len());
+    if d == Dialect::Xyz {
+        s.push_str("# ");
+    }
+    s.push_str(&names.join(sep));
+    s.push('\n');
+    for i in 0..cloud.len() {
+        let p = cloud.positions[i];
+        let _ = write!(s, "{:?}{sep}{:?}{sep}{:?}", p[0], p[1], p[2]);
+        for a in &cloud.attributes {
+            let k = a.components;
+            match &a.values {
+                Values::Float(v) => {
+                    for x in &v[i * k..(i + 1) * k] {
+                        let _ = write!(s, "{sep}{x:?}");
+                    }
+                }
+                Values::Int(v) => {
+                    for x in &v[i * k..(i + 1) * k] {
+                        let _ = write!(s, "{sep}{x}");
+                    }
+                }
+            }
+        }
+        s.push('\n');
+    }
+    s
+}

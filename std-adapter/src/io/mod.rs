@@ -1,0 +1,509 @@
+//! Particle files: one module per format, a common in-memory point cloud,
+//! and atomic writes.
+//!
+//! Every reader takes the whole file as bytes and checks each count against
+//! the bytes that are left before it allocates; every error names the file,
+//! and the byte offset or line where it went wrong.
+
+use std::fmt;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+pub mod bgeo;
+mod bytes;
+pub mod csv;
+pub mod pdc;
+pub mod ply;
+pub mod realflow;
+pub mod vtk;
+
+pub use bytes::Reader;
+
+/// Values of one attribute, all particles, components interleaved.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Values {
+    /// 32-bit floats.
+    Float(Vec<f32>),
+    /// Integers (stored as i64 whatever the file's width).
+    Int(Vec<i64>),
+}
+
+impl Values {
+    fn len(&self) -> usize {
+        match self {
+            Values::Float(v) => v.len(),
+            Values::Int(v) => v.len(),
+        }
+    }
+
+    /// The type name, for `inspect`.
+    #[must_use]
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Values::Float(_) => "float",
+            Values::Int(_) => "int",
+        }
+    }
+}
+
+/// One named per-particle attribute.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attribute {
+    /// The name as stored in the file.
+    pub name: String,
+    /// Components per particle (3 for a vector).
+    pub components: usize,
+    /// `len * components` values.
+    pub values: Values,
+}
+
+/// The particles of one file: positions plus any other attributes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PointCloud {
+    /// Positions (m).
+    pub positions: Vec<[f32; 3]>,
+    /// Every other attribute, in file order.
+    pub attributes: Vec<Attribute>,
+}
+
+impl PointCloud {
+    /// Number of particles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// True when there are no particles.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The attribute called `name`, if any.
+    #[must_use]
+    pub fn attribute(&self, name: &str) -> Option<&Attribute> {
+        self.attributes.iter().find(|a| a.name == name)
+    }
+
+    /// Adds a float attribute (`values.len()` must be `len * components`).
+    pub fn push_float(&mut self, name: &str, components: usize, values: Vec<f32>) {
+        debug_assert_eq!(values.len(), self.len() * components);
+        self.attributes.push(Attribute {
+            name: name.to_owned(),
+            components,
+            values: Values::Float(values),
+        });
+    }
+
+    /// Adds an integer attribute.
+    pub fn push_int(&mut self, name: &str, components: usize, values: Vec<i64>) {
+        debug_assert_eq!(values.len(), self.len() * components);
+        self.attributes.push(Attribute {
+            name: name.to_owned(),
+            components,
+            values: Values::Int(values),
+        });
+    }
+
+    /// Checks that every attribute has `len * components` values.
+    ///
+    /// # Errors
+    /// The first attribute whose length is wrong.
+    pub fn check(&self) -> Result<(), String> {
+        for a in &self.attributes {
+            if a.values.len() != a.components * self.len() {
+                return Err(format!(
+                    "attribute `{}` has {} values for {} particles of {} components",
+                    a.name,
+                    a.values.len(),
+                    self.len(),
+                    a.components
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Float vector attribute with 3 components under any of `names`.
+    #[must_use]
+    pub fn vec3(&self, names: &[&str]) -> Option<(&str, Vec<[f32; 3]>)> {
+        for n in names {
+            if let Some(a) = self.attribute(n)
+                && a.components == 3
+            {
+                let v: Vec<[f32; 3]> = match &a.values {
+                    Values::Float(f) => f.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+                    Values::Int(i) => i
+                        .chunks_exact(3)
+                        .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32])
+                        .collect(),
+                };
+                return Some((&a.name, v));
+            }
+        }
+        None
+    }
+
+    /// Three scalar attributes (`vx`, `vy`, `vz` style) combined.
+    #[must_use]
+    pub fn vec3_split(&self, x: &str, y: &str, z: &str) -> Option<Vec<[f32; 3]>> {
+        let get = |n: &str| -> Option<Vec<f32>> {
+            let a = self.attribute(n)?;
+            (a.components == 1).then(|| match &a.values {
+                Values::Float(f) => f.clone(),
+                Values::Int(i) => i.iter().map(|&v| v as f32).collect(),
+            })
+        };
+        let (a, b, c) = (get(x)?, get(y)?, get(z)?);
+        Some(
+            a.into_iter()
+                .zip(b)
+                .zip(c)
+                .map(|((a, b), c)| [a, b, c])
+                .collect(),
+        )
+    }
+
+    /// Integer scalar attribute under any of `names`.
+    #[must_use]
+    pub fn ints(&self, names: &[&str]) -> Option<(&str, &[i64])> {
+        for n in names {
+            if let Some(a) = self.attribute(n)
+                && a.components == 1
+                && let Values::Int(v) = &a.values
+            {
+                return Some((&a.name, v));
+            }
+        }
+        None
+    }
+}
+
+/// Column or property names of an attribute's components in flat formats
+/// (PLY, CSV): `velocity` becomes `vx vy vz`, `normal` becomes `nx ny nz`,
+/// another 3-vector `name_x name_y name_z`, other widths `name_0 ...`.
+#[must_use]
+pub fn component_names(a: &Attribute) -> Vec<String> {
+    if a.components == 1 {
+        return vec![a.name.clone()];
+    }
+    let prefix = match a.name.as_str() {
+        "velocity" | "v" | "vel" => "v",
+        "normal" | "N" => "n",
+        other => other,
+    };
+    if a.components == 3 {
+        let sep = if prefix.len() == 1 { "" } else { "_" };
+        return ["x", "y", "z"]
+            .iter()
+            .map(|c| format!("{prefix}{sep}{c}"))
+            .collect();
+    }
+    (0..a.components).map(|i| format!("{prefix}_{i}")).collect()
+}
+
+/// A file could not be read or written.
+#[derive(Debug)]
+pub struct IoError {
+    /// The file.
+    pub path: PathBuf,
+    /// Where in the file, when known.
+    pub at: Option<Location>,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// A place in a file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Location {
+    /// Byte offset (of the decompressed stream, for compressed files).
+    Byte(u64),
+    /// 1-based line number of a text file.
+    Line(usize),
+}
+
+impl fmt::Display for IoError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.path.display())?;
+        match self.at {
+            Some(Location::Byte(b)) => write!(f, ": byte {b}")?,
+            Some(Location::Line(l)) => write!(f, ": line {l}")?,
+            None => {}
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for IoError {}
+
+/// A parse error before the file name is attached.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParseError {
+    /// Where.
+    pub at: Option<Location>,
+    /// What.
+    pub message: String,
+}
+
+impl ParseError {
+    /// An error at a byte offset.
+    #[must_use]
+    pub fn at_byte(offset: usize, message: impl Into<String>) -> Self {
+        Self {
+            at: Some(Location::Byte(offset as u64)),
+            message: message.into(),
+        }
+    }
+
+    /// An error at a line.
+    #[must_use]
+    pub fn at_line(line: usize, message: impl Into<String>) -> Self {
+        Self {
+            at: Some(Location::Line(line)),
+            message: message.into(),
+        }
+    }
+
+    /// An error with no location.
+    #[must_use]
+    pub fn new(message: impl Into<String>) -> Self {
+        Self {
+            at: None,
+            message: message.into(),
+        }
+    }
+
+    fn in_file(self, path: &Path) -> IoError {
+        IoError {
+            path: path.to_owned(),
+            at: self.at,
+            message: self.message,
+        }
+    }
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.at {
+            Some(Location::Byte(b)) => write!(f, "byte {b}: {}", self.message),
+            Some(Location::Line(l)) => write!(f, "line {l}: {}", self.message),
+            None => f.write_str(&self.message),
+        }
+    }
+}
+
+/// The file formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Houdini classic binary geometry; `gzip` for `.bgeo.gz` / `.bgeo.sc`-less gzip.
+    Bgeo {
+        /// Gzip-compressed.
+        gzip: bool,
+    },
+    /// VTK legacy (POLYDATA written; POLYDATA and UNSTRUCTURED_GRID read).
+    Vtk {
+        /// BINARY (big-endian) rather than ASCII, when writing.
+        binary: bool,
+    },
+    /// PLY.
+    Ply {
+        /// The encoding, when writing.
+        encoding: ply::Encoding,
+    },
+    /// Maya particle disk cache.
+    Pdc,
+    /// RealFlow particle `.bin`.
+    RealFlow,
+    /// Comma-separated values with a header line.
+    Csv,
+    /// Whitespace-separated `x y z [vx vy vz]`, no header.
+    Xyz,
+}
+
+impl Format {
+    /// The format a file name implies (the default encoding for writing).
+    #[must_use]
+    pub fn from_path(path: &Path) -> Option<Self> {
+        let name = path.file_name()?.to_str()?.to_ascii_lowercase();
+        let ext = |e: &str| name.ends_with(e);
+        Some(if ext(".bgeo.gz") || ext(".bgeogz") {
+            Format::Bgeo { gzip: true }
+        } else if ext(".bgeo") || ext(".bhclassic") {
+            Format::Bgeo { gzip: false }
+        } else if ext(".vtk") {
+            Format::Vtk { binary: true }
+        } else if ext(".ply") {
+            Format::Ply {
+                encoding: ply::Encoding::BinaryLittleEndian,
+            }
+        } else if ext(".pdc") {
+            Format::Pdc
+        } else if ext(".bin") {
+            Format::RealFlow
+        } else if ext(".csv") {
+            Format::Csv
+        } else if ext(".xyz") || ext(".txt") {
+            Format::Xyz
+        } else {
+            return None;
+        })
+    }
+
+    /// A short name for messages and `inspect`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Bgeo { gzip: true } => "Houdini classic BGEO (gzip)",
+            Format::Bgeo { gzip: false } => "Houdini classic BGEO",
+            Format::Vtk { binary: true } => "VTK legacy (binary)",
+            Format::Vtk { binary: false } => "VTK legacy (ASCII)",
+            Format::Ply { encoding } => encoding.name(),
+            Format::Pdc => "Maya PDC",
+            Format::RealFlow => "RealFlow particle BIN",
+            Format::Csv => "CSV",
+            Format::Xyz => "XYZ text",
+        }
+    }
+}
+
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+/// Reads a particle file, choosing the parser by extension and checking the
+/// magic bytes. A `.bgeo` that is really gzip is decompressed.
+///
+/// # Errors
+/// An [`IoError`] naming the file and, where it applies, the byte or line.
+pub fn read(path: &Path) -> Result<(Format, PointCloud), IoError> {
+    let fail = |message: String| IoError {
+        path: path.to_owned(),
+        at: None,
+        message,
+    };
+    let meta = fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    if meta.is_dir() {
+        return Err(fail("is a directory, not a particle file".into()));
+    }
+    let format = Format::from_path(path).ok_or_else(|| {
+        fail(
+            "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz)".into(),
+        )
+    })?;
+    let raw = fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let (format, cloud) = parse(format, &raw).map_err(|e| e.in_file(path))?;
+    Ok((format, cloud))
+}
+
+/// Parses bytes as `format` (the format found may differ in its encoding).
+///
+/// # Errors
+/// A [`ParseError`] with the byte offset or line.
+pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseError> {
+    let cloud = match format {
+        Format::Bgeo { .. } => {
+            if raw.starts_with(&GZIP_MAGIC) {
+                let data = gunzip(raw)?;
+                return Ok((Format::Bgeo { gzip: true }, bgeo::parse(&data)?));
+            }
+            return Ok((Format::Bgeo { gzip: false }, bgeo::parse(raw)?));
+        }
+        Format::Vtk { .. } => {
+            let (binary, c) = vtk::parse(raw)?;
+            return Ok((Format::Vtk { binary }, c));
+        }
+        Format::Ply { .. } => {
+            let (encoding, c) = ply::parse(raw)?;
+            return Ok((Format::Ply { encoding }, c));
+        }
+        Format::Pdc => pdc::parse(raw)?,
+        Format::RealFlow => realflow::parse(raw)?,
+        Format::Csv => csv::parse(raw, csv::Dialect::Csv)?,
+        Format::Xyz => csv::parse(raw, csv::Dialect::Xyz)?,
+    };
+    Ok((format, cloud))
+}
+
+/// Largest decompressed size we accept (bytes): 16 GiB.
+const GUNZIP_MAX: u64 = 16 << 30;
+
+fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
+    use std::io::Read;
+    let mut out = Vec::with_capacity(raw.len().saturating_mul(3));
+    flate2::read::MultiGzDecoder::new(raw)
+        .take(GUNZIP_MAX)
+        .read_to_end(&mut out)
+        .map_err(|e| ParseError::new(format!("gzip stream is damaged: {e}")))?;
+    Ok(out)
+}
+
+/// Encodes a cloud in `format`.
+///
+/// # Errors
+/// When the cloud cannot be expressed in the format (for example an id out
+/// of the format's integer range).
+pub fn encode(format: Format, cloud: &PointCloud) -> Result<Vec<u8>, String> {
+    cloud.check()?;
+    match format {
+        Format::Bgeo { gzip } => {
+            let plain = bgeo::encode(cloud)?;
+            if !gzip {
+                return Ok(plain);
+            }
+            let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+            enc.write_all(&plain).map_err(|e| e.to_string())?;
+            enc.finish().map_err(|e| e.to_string())
+        }
+        Format::Vtk { binary } => vtk::encode(cloud, binary),
+        Format::Ply { encoding } => ply::encode(cloud, encoding),
+        Format::Pdc => pdc::encode(cloud),
+        Format::RealFlow => realflow::encode(cloud),
+        Format::Csv => Ok(csv::encode(cloud, csv::Dialect::Csv).into_bytes()),
+        Format::Xyz => Ok(csv::encode(cloud, csv::Dialect::Xyz).into_bytes()),
+    }
+}
+
+/// Writes a cloud: to a temporary file in the same directory, flushed, then
+/// renamed into place, so a crash never leaves a half-written file.
+///
+/// # Errors
+/// An [`IoError`] naming the file.
+pub fn write(path: &Path, format: Format, cloud: &PointCloud) -> Result<(), IoError> {
+    let bytes = encode(format, cloud).map_err(|message| IoError {
+        path: path.to_owned(),
+        at: None,
+        message,
+    })?;
+    write_atomic(path, &bytes)
+}
+
+/// Writes bytes atomically (temporary file in the same directory + rename).
+///
+/// # Errors
+/// An [`IoError`] naming the file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    let fail = |message: String| IoError {
+        path: path.to_owned(),
+        at: None,
+        message,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| fail("not a file name".into()))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        fail(format!("cannot write: {e}"))
+    })
+}

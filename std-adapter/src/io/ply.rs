@@ -1,0 +1,455 @@
+//! PLY point clouds: ASCII, binary little-endian and binary big-endian.
+//! Reads the `vertex` element (other elements are skipped, lists included);
+//! each vertex property becomes a scalar attribute, except x, y, z.
+//! Writes 3-component attributes as `<prefix>x <prefix>y <prefix>z`
+//! (`velocity` as `vx vy vz`, as Blender and Mantaflow exports name it).
+
+use super::{Attribute, ParseError, PointCloud, Values};
+
+/// The PLY encodings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// `format ascii 1.0`.
+    Ascii,
+    /// `format binary_little_endian 1.0`.
+    BinaryLittleEndian,
+    /// `format binary_big_endian 1.0`.
+    BinaryBigEndian,
+}
+
+impl Encoding {
+    /// A name for messages.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Encoding::Ascii => "PLY (ASCII)",
+            Encoding::BinaryLittleEndian => "PLY (binary little-endian)",
+            Encoding::BinaryBigEndian => "PLY (binary big-endian)",
+        }
+    }
+
+    fn keyword(self) -> &'static str {
+        match self {
+            Encoding::Ascii => "ascii",
+            Encoding::BinaryLittleEndian => "binary_little_endian",
+            Encoding::BinaryBigEndian => "binary_big_endian",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Ty {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    F32,
+    F64,
+}
+
+impl Ty {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "char" | "int8" => Ty::I8,
+            "uchar" | "uint8" => Ty::U8,
+            "short" | "int16" => Ty::I16,
+            "ushort" | "uint16" => Ty::U16,
+            "int" | "int32" => Ty::I32,
+            "uint" | "uint32" => Ty::U32,
+            "float" | "float32" => Ty::F32,
+            "double" | "float64" => Ty::F64,
+            _ => return None,
+        })
+    }
+
+    fn size(self) -> usize {
+        match self {
+            Ty::I8 | Ty::U8 => 1,
+            Ty::I16 | Ty::U16 => 2,
+            Ty::I32 | Ty::U32 | Ty::F32 => 4,
+            Ty::F64 => 8,
+        }
+    }
+
+    fn is_float(self) -> bool {
+        matches!(self, Ty::F32 | Ty::F64)
+    }
+
+    fn decode(self, b: &[u8], big: bool) -> f64 {
+        macro_rules! get {
+            ($t:ty, $n:expr) => {{
+                let mut a = [0u8; $n];
+                a.copy_from_slice(&b[..$n]);
+                if big {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                }
+            }};
+        }
+        match self {
+            Ty::I8 => f64::from(b[0] as i8),
+            Ty::U8 => f64::from(b[0]),
+            Ty::I16 => f64::from(get!(i16, 2)),
+            Ty::U16 => f64::from(get!(u16, 2)),
+            Ty::I32 => f64::from(get!(i32, 4)),
+            Ty::U32 => f64::from(get!(u32, 4)),
+            Ty::F32 => f64::from(get!(f32, 4)),
+            Ty::F64 => get!(f64, 8),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Prop {
+    Scalar(String, Ty),
+    List(Ty, Ty),
+}
+
+#[derive(Clone, Debug)]
+struct Element {
+    name: String,
+    count: usize,
+    props: Vec<Prop>,
+}
+
+/// Parses a PLY file.
+///
+/// # Errors
+/// Bad header, missing x/y/z, truncated data, counts the file cannot hold.
+pub fn parse(data: &[u8]) -> Result<(Encoding, PointCloud), ParseError> {
+    if !data.starts_with(b"ply\n") && !data.starts_with(b"ply\r\n") {
+        return Err(ParseError::at_line(
+            1,
+            "not a PLY file: it must start with `ply`",
+        ));
+    }
+    let end = find(data, b"end_header")
+        .ok_or_else(|| ParseError::new("PLY header has no `end_header` line"))?;
+    let header =
+        std::str::from_utf8(&data[..end]).map_err(|_| ParseError::new("PLY header is not text"))?;
+    let mut body = end + b"end_header".len();
+    if data.get(body) == Some(&b'\r') {
+        body += 1;
+    }
+    if data.get(body) == Some(&b'\n') {
+        body += 1;
+    }
+    let mut encoding = None;
+    let mut elements: Vec<Element> = Vec::new();
+    for (i, line) in header.lines().enumerate().skip(1) {
+        let w: Vec<&str> = line.split_ascii_whitespace().collect();
+        let bad = |m: String| ParseError::at_line(i + 1, m);
+        match w.first().copied() {
+            None | Some("comment" | "obj_info") => {}
+            Some("format") => {
+                encoding = Some(match w.get(1).copied() {
+                    Some("ascii") => Encoding::Ascii,
+                    Some("binary_little_endian") => Encoding::BinaryLittleEndian,
+                    Some("binary_big_endian") => Encoding::BinaryBigEndian,
+                    other => return Err(bad(format!("unknown PLY format {other:?}"))),
+                });
+            }
+            Some("element") => {
+                let name = w
+                    .get(1)
+                    .ok_or_else(|| bad("element without a name".into()))?
+                    .to_string();
+                let count = w
+                    .get(2)
+                    .and_then(|c| c.parse::<usize>().ok())
+                    .ok_or_else(|| bad("element without a valid count".into()))?;
+                elements.push(Element {
+                    name,
+                    count,
+                    props: Vec::new(),
+                });
+            }
+            Some("property") => {
+                let el = elements
+                    .last_mut()
+                    .ok_or_else(|| bad("property before any element".into()))?;
+                let prop = if w.get(1) == Some(&"list") {
+                    let ct = w.get(2).and_then(|t| Ty::parse(t));
+                    let it = w.get(3).and_then(|t| Ty::parse(t));
+                    match (ct, it, w.get(4)) {
+                        (Some(ct), Some(it), Some(_)) if !ct.is_float() => Prop::List(ct, it),
+                        _ => return Err(bad(format!("bad list property `{line}`"))),
+                    }
+                } else {
+                    match (w.get(1).and_then(|t| Ty::parse(t)), w.get(2)) {
+                        (Some(t), Some(n)) => Prop::Scalar((*n).to_owned(), t),
+                        _ => return Err(bad(format!("bad property `{line}`"))),
+                    }
+                };
+                el.props.push(prop);
+            }
+            Some(other) => return Err(bad(format!("unknown header keyword `{other}`"))),
+        }
+    }
+    let encoding = encoding.ok_or_else(|| ParseError::new("PLY header has no `format` line"))?;
+    let mut r = Body {
+        data,
+        pos: body,
+        encoding,
+        line: header.lines().count() + 1,
+    };
+    let mut cloud = None;
+    for el in &elements {
+        if el.name == "vertex" {
+            cloud = Some(read_vertices(&mut r, el)?);
+            break;
+        }
+        for _ in 0..el.count {
+            for p in &el.props {
+                match p {
+                    Prop::Scalar(_, t) => {
+                        r.value(*t)?;
+                    }
+                    Prop::List(ct, it) => {
+                        let n = r.value(*ct)?;
+                        if !(0.0..=1e9).contains(&n) {
+                            return Err(r.err(format!("list length {n}")));
+                        }
+                        for _ in 0..n as usize {
+                            r.value(*it)?;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let cloud = cloud.ok_or_else(|| ParseError::new("PLY file has no `vertex` element"))?;
+    Ok((encoding, cloud))
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).position(|w| w == needle)
+}
+
+struct Body<'a> {
+    data: &'a [u8],
+    pos: usize,
+    encoding: Encoding,
+    line: usize,
+}
+
+impl Body<'_> {
+    fn err(&self, m: impl Into<String>) -> ParseError {
+        match self.encoding {
+            Encoding::Ascii => ParseError::at_line(self.line, m),
+            _ => ParseError::at_byte(self.pos, m),
+        }
+    }
+
+    fn value(&mut self, t: Ty) -> Result<f64, ParseError> {
+        match self.encoding {
+            Encoding::Ascii => {
+                while self.pos < self.data.len() && self.data[self.pos].is_ascii_whitespace() {
+                    if self.data[self.pos] == b'\n' {
+                        self.line += 1;
+                    }
+                    self.pos += 1;
+                }
+                let start = self.pos;
+                while self.pos < self.data.len() && !self.data[self.pos].is_ascii_whitespace() {
+                    self.pos += 1;
+                }
+                if start == self.pos {
+                    return Err(self.err("file ends inside the vertex data"));
+                }
+                let tok = std::str::from_utf8(&self.data[start..self.pos]).unwrap_or("");
+                let v = if t.is_float() {
+                    match tok.to_ascii_lowercase().as_str() {
+                        "nan" => Some(f64::NAN),
+                        "inf" => Some(f64::INFINITY),
+                        "-inf" => Some(f64::NEG_INFINITY),
+                        _ => tok.parse::<f64>().ok(),
+                    }
+                } else {
+                    tok.parse::<i64>().ok().map(|v| v as f64)
+                };
+                v.ok_or_else(|| self.err(format!("`{tok}` is not a number")))
+            }
+            enc => {
+                let n = t.size();
+                if self.pos + n > self.data.len() {
+                    return Err(self.err("file ends inside the vertex data"));
+                }
+                let v = t.decode(
+                    &self.data[self.pos..self.pos + n],
+                    enc == Encoding::BinaryBigEndian,
+                );
+                self.pos += n;
+                Ok(v)
+            }
+        }
+    }
+}
+
+fn read_vertices(r: &mut Body<'_>, el: &Element) -> Result<PointCloud, ParseError> {
+    let scalars: Vec<(&str, Ty)> = el
+        .props
+        .iter()
+        .filter_map(|p| match p {
+            Prop::Scalar(n, t) => Some((n.as_str(), *t)),
+            Prop::List(..) => None,
+        })
+        .collect();
+    let idx = |n: &str| scalars.iter().position(|(s, _)| *s == n);
+    let (Some(ix), Some(iy), Some(iz)) = (idx("x"), idx("y"), idx("z")) else {
+        return Err(ParseError::new(
+            "PLY vertex element has no x, y and z properties",
+        ));
+    };
+    // Each vertex takes at least one byte per property (binary) or two (ASCII).
+    let min_bytes: usize = match r.encoding {
+        Encoding::Ascii => 2 * el.props.len(),
+        _ => el
+            .props
+            .iter()
+            .map(|p| match p {
+                Prop::Scalar(_, t) => t.size(),
+                Prop::List(ct, _) => ct.size(),
+            })
+            .sum(),
+    };
+    let left = r.data.len() - r.pos;
+    if (el.count as u128) * (min_bytes.max(1) as u128) > left as u128 + 1 {
+        return Err(r.err(format!(
+            "vertex count {} needs more than the {left} bytes left",
+            el.count
+        )));
+    }
+    let n = el.count;
+    let mut cols: Vec<Vec<f64>> = scalars.iter().map(|_| Vec::with_capacity(n)).collect();
+    for _ in 0..n {
+        let mut k = 0;
+        for p in &el.props {
+            match p {
+                Prop::Scalar(_, t) => {
+                    let v = r.value(*t)?;
+                    cols[k].push(v);
+                    k += 1;
+                }
+                Prop::List(ct, it) => {
+                    let len = r.value(*ct)?;
+                    if !(0.0..=1e9).contains(&len) {
+                        return Err(r.err(format!("list length {len}")));
+                    }
+                    for _ in 0..len as usize {
+                        r.value(*it)?;
+                    }
+                }
+            }
+        }
+    }
+    let positions = (0..n)
+        .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
+        .collect();
+    let mut cloud = PointCloud {
+        positions,
+        attributes: Vec::new(),
+    };
+    for (k, (name, t)) in scalars.iter().enumerate() {
+        if k == ix || k == iy || k == iz {
+            continue;
+        }
+        let col = std::mem::take(&mut cols[k]);
+        let values = if t.is_float() {
+            Values::Float(col.into_iter().map(|v| v as f32).collect())
+        } else {
+            Values::Int(col.into_iter().map(|v| v as i64).collect())
+        };
+        cloud.attributes.push(Attribute {
+            name: (*name).to_owned(),
+            components: 1,
+            values,
+        });
+    }
+    Ok(cloud)
+}
+
+/// Encodes a cloud as PLY.
+///
+/// # Errors
+/// Integers beyond 32 bits.
+pub fn encode(cloud: &PointCloud, encoding: Encoding) -> Result<Vec<u8>, String> {
+    use std::fmt::Write as _;
+    let mut head = format!(
+        "ply\nformat {} 1.0\ncomment written by aerate\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
+        encoding.keyword(),
+        cloud.len()
+    );
+    for a in &cloud.attributes {
+        let ty = match a.values {
+            Values::Float(_) => "float",
+            Values::Int(_) => "int",
+        };
+        for n in super::component_names(a) {
+            let _ = writeln!(head, "property {ty} {n}");
+        }
+    }
+    head.push_str("end_header\n");
+    let mut out = head.into_bytes();
+    let big = encoding == Encoding::BinaryBigEndian;
+    let mut line = String::new();
+    for i in 0..cloud.len() {
+        line.clear();
+        let p = cloud.positions[i];
+        let mut first = true;
+        let mut put_f = |out: &mut Vec<u8>, line: &mut String, v: f32| {
+            match encoding {
+                Encoding::Ascii => {
+                    if !first {
+                        line.push(' ');
+                    }
+                    let _ = write!(line, "{v:?}");
+                }
+                _ => out.extend_from_slice(&if big {
+                    v.to_be_bytes()
+                } else {
+                    v.to_le_bytes()
+                }),
+            }
+            first = false;
+        };
+        for c in p {
+            put_f(&mut out, &mut line, c);
+        }
+        for a in &cloud.attributes {
+            let k = a.components;
+            match &a.values {
+                Values::Float(v) => {
+                    for &x in &v[i * k..(i + 1) * k] {
+                        put_f(&mut out, &mut line, x);
+                    }
+                }
+                Values::Int(v) => {
+                    for &x in &v[i * k..(i + 1) * k] {
+                        let x = i32::try_from(x).map_err(|_| {
+                            format!("attribute `{}` value {x} does not fit 32 bits", a.name)
+                        })?;
+                        match encoding {
+                            Encoding::Ascii => {
+                                let _ = write!(line, " {x}");
+                            }
+                            _ => out.extend_from_slice(&if big {
+                                x.to_be_bytes()
+                            } else {
+                                x.to_le_bytes()
+                            }),
+                        }
+                    }
+                }
+            }
+        }
+        if encoding == Encoding::Ascii {
+            line.push('\n');
+            out.extend_from_slice(line.as_bytes());
+        }
+    }
+    Ok(out)
+}

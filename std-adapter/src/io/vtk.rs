@@ -1,0 +1,538 @@
+//! VTK legacy files. Reads POLYDATA and UNSTRUCTURED_GRID (SPlisHSPlasH and
+//! DualSPHysics write the latter), ASCII or BINARY (big-endian), versions
+//! up to 5.1: the points, and the point data (SCALARS, VECTORS, NORMALS,
+//! FIELD arrays). Writes POLYDATA version 3.0 with one vertex per point.
+
+use super::{Attribute, ParseError, PointCloud, Values};
+
+/// A cursor over a legacy VTK file: header lines are text, data is text
+/// tokens (ASCII) or raw big-endian values (BINARY).
+struct Cursor<'a> {
+    data: &'a [u8],
+    pos: usize,
+    binary: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Scalar {
+    U8,
+    I8,
+    U16,
+    I16,
+    U32,
+    I32,
+    U64,
+    I64,
+    F32,
+    F64,
+}
+
+impl Scalar {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "unsigned_char" => Scalar::U8,
+            "char" => Scalar::I8,
+            "unsigned_short" => Scalar::U16,
+            "short" => Scalar::I16,
+            "unsigned_int" => Scalar::U32,
+            "int" | "vtkidtype" => Scalar::I32,
+            "unsigned_long" | "vtktypeuint64" => Scalar::U64,
+            "long" | "vtktypeint64" => Scalar::I64,
+            "float" => Scalar::F32,
+            "double" => Scalar::F64,
+            _ => return None,
+        })
+    }
+
+    fn size(self) -> usize {
+        match self {
+            Scalar::U8 | Scalar::I8 => 1,
+            Scalar::U16 | Scalar::I16 => 2,
+            Scalar::U32 | Scalar::I32 | Scalar::F32 => 4,
+            Scalar::U64 | Scalar::I64 | Scalar::F64 => 8,
+        }
+    }
+
+    fn is_float(self) -> bool {
+        matches!(self, Scalar::F32 | Scalar::F64)
+    }
+}
+
+impl<'a> Cursor<'a> {
+    fn err(&self, m: impl Into<String>) -> ParseError {
+        ParseError::at_byte(self.pos, m)
+    }
+
+    fn at_end(&mut self) -> bool {
+        while self.pos < self.data.len() && self.data[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+        self.pos >= self.data.len()
+    }
+
+    /// The rest of the current line (without the newline).
+    fn line(&mut self) -> Result<&'a str, ParseError> {
+        if self.pos >= self.data.len() {
+            return Err(self.err("file ends where a header line was expected"));
+        }
+        let start = self.pos;
+        let end = self.data[start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(self.data.len(), |i| start + i);
+        self.pos = (end + 1).min(self.data.len());
+        let s = std::str::from_utf8(&self.data[start..end])
+            .map_err(|_| ParseError::at_byte(start, "header line is not text"))?;
+        Ok(s.trim_end_matches('\r'))
+    }
+
+    /// The next non-empty header line, split into words.
+    fn words(&mut self) -> Result<Vec<&'a str>, ParseError> {
+        loop {
+            let l = self.line()?;
+            let w: Vec<&str> = l.split_ascii_whitespace().collect();
+            if !w.is_empty() {
+                return Ok(w);
+            }
+        }
+    }
+
+    fn token(&mut self) -> Result<&'a str, ParseError> {
+        if self.at_end() {
+            return Err(self.err("file ends inside an ASCII data block"));
+        }
+        let start = self.pos;
+        while self.pos < self.data.len() && !self.data[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+        std::str::from_utf8(&self.data[start..self.pos])
+            .map_err(|_| ParseError::at_byte(start, "data is not text"))
+    }
+
+    /// Checks that `n` values of `t` can still be in the file, before
+    /// anything is allocated for them.
+    fn check_room(&self, n: usize, t: Scalar) -> Result<(), ParseError> {
+        let left = self.data.len() - self.pos;
+        // ASCII values take at least 2 bytes each (a digit and a separator).
+        let each = if self.binary { t.size() } else { 2 };
+        if (n as u128) * (each as u128) > left as u128 + 1 {
+            return Err(self.err(format!(
+                "{n} values announced but only {left} bytes are left"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Reads `n` values of type `t` as f64 (exact for every integer type up
+    /// to 2^53 and for both float types).
+    fn values(&mut self, n: usize, t: Scalar) -> Result<Vec<f64>, ParseError> {
+        self.check_room(n, t)?;
+        let mut out = Vec::with_capacity(n);
+        if self.binary {
+            let bytes = &self.data[self.pos..self.pos + n * t.size()];
+            for b in bytes.chunks_exact(t.size()) {
+                out.push(match t {
+                    Scalar::U8 => f64::from(b[0]),
+                    Scalar::I8 => f64::from(b[0] as i8),
+                    Scalar::U16 => f64::from(u16::from_be_bytes([b[0], b[1]])),
+                    Scalar::I16 => f64::from(i16::from_be_bytes([b[0], b[1]])),
+                    Scalar::U32 => f64::from(u32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+                    Scalar::I32 => f64::from(i32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+                    Scalar::F32 => f64::from(f32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+                    Scalar::U64 => u64::from_be_bytes(b.try_into().unwrap_or_default()) as f64,
+                    Scalar::I64 => i64::from_be_bytes(b.try_into().unwrap_or_default()) as f64,
+                    Scalar::F64 => f64::from_be_bytes(b.try_into().unwrap_or_default()),
+                });
+            }
+            self.pos += n * t.size();
+            // The writer ends a binary block with a newline.
+            if self.data.get(self.pos) == Some(&b'\n') {
+                self.pos += 1;
+            }
+        } else {
+            for _ in 0..n {
+                let at = self.pos;
+                let tok = self.token()?;
+                let v: f64 = if t.is_float() {
+                    parse_float(tok)
+                } else {
+                    tok.parse::<i64>().ok().map(|v| v as f64)
+                }
+                .ok_or_else(|| ParseError::at_byte(at, format!("`{tok}` is not a number")))?;
+                out.push(v);
+            }
+            // Move to the start of the next line.
+            while self.pos < self.data.len() && self.data[self.pos] != b'\n' {
+                self.pos += 1;
+            }
+            self.pos = (self.pos + 1).min(self.data.len());
+        }
+        Ok(out)
+    }
+
+    fn skip_values(&mut self, n: usize, t: Scalar) -> Result<(), ParseError> {
+        if self.binary {
+            self.check_room(n, t)?;
+            self.pos += n * t.size();
+            if self.data.get(self.pos) == Some(&b'\n') {
+                self.pos += 1;
+            }
+            Ok(())
+        } else {
+            self.values(n, t).map(|_| ())
+        }
+    }
+}
+
+fn parse_float(tok: &str) -> Option<f64> {
+    match tok.to_ascii_lowercase().as_str() {
+        "nan" | "-nan" | "1.#qnan" => Some(f64::NAN),
+        "inf" | "infinity" => Some(f64::INFINITY),
+        "-inf" | "-infinity" => Some(f64::NEG_INFINITY),
+        _ => tok.parse().ok(),
+    }
+}
+
+fn count(words: &[&str], i: usize, at: usize, what: &str) -> Result<usize, ParseError> {
+    words
+        .get(i)
+        .and_then(|w| w.parse::<usize>().ok())
+        .ok_or_else(|| {
+            ParseError::at_byte(
+                at,
+                format!("expected a count for {what}, found {:?}", words.get(i)),
+            )
+        })
+}
+
+fn scalar(words: &[&str], i: usize, at: usize) -> Result<Scalar, ParseError> {
+    let w = words.get(i).copied().unwrap_or("");
+    Scalar::parse(w).ok_or_else(|| ParseError::at_byte(at, format!("unknown data type `{w}`")))
+}
+
+fn to_values(v: Vec<f64>, t: Scalar) -> Values {
+    if t.is_float() {
+        Values::Float(v.into_iter().map(|x| x as f32).collect())
+    } else {
+        Values::Int(v.into_iter().map(|x| x as i64).collect())
+    }
+}
+
+/// Parses a legacy VTK file; returns whether it was binary.
+///
+/// # Errors
+/// Bad header, unsupported dataset, truncated or inconsistent blocks.
+pub fn parse(data: &[u8]) -> Result<(bool, PointCloud), ParseError> {
+    let mut c = Cursor {
+        data,
+        pos: 0,
+        binary: false,
+    };
+    let first = c.line()?;
+    if !first
+        .to_ascii_lowercase()
+        .starts_with("# vtk datafile version")
+    {
+        return Err(ParseError::at_byte(
+            0,
+            "not a legacy VTK file: the first line must be `# vtk DataFile Version ...`",
+        ));
+    }
+    let five = first
+        .split_ascii_whitespace()
+        .nth(4)
+        .is_some_and(|v| v.starts_with('5'));
+    c.line()?; // title
+    let at = c.pos;
+    c.binary = match c.line()?.trim().to_ascii_uppercase().as_str() {
+        "ASCII" => false,
+        "BINARY" => true,
+        other => {
+            return Err(ParseError::at_byte(
+                at,
+                format!("expected ASCII or BINARY, found `{other}`"),
+            ));
+        }
+    };
+    let at = c.pos;
+    let ds = c.words()?;
+    let kind = ds
+        .get(1)
+        .map(|s| s.to_ascii_uppercase())
+        .unwrap_or_default();
+    if !ds[0].eq_ignore_ascii_case("DATASET")
+        || !(kind == "POLYDATA" || kind == "UNSTRUCTURED_GRID")
+    {
+        return Err(ParseError::at_byte(
+            at,
+            format!(
+                "dataset `{}` is not supported: expected POLYDATA or UNSTRUCTURED_GRID",
+                ds.join(" ")
+            ),
+        ));
+    }
+    let mut cloud = PointCloud::default();
+    let mut have_points = false;
+    // The data section we are in: (is it POINT_DATA, rows per array).
+    let mut section: Option<(bool, usize)> = None;
+    while !c.at_end() {
+        let at = c.pos;
+        let w = c.words()?;
+        let key = w[0].to_ascii_uppercase();
+        match key.as_str() {
+            "POINTS" => {
+                let n = count(&w, 1, at, "POINTS")?;
+                let t = scalar(&w, 2, at)?;
+                c.check_room(n.saturating_mul(3), t)?;
+                let v = c.values(n * 3, t)?;
+                cloud.positions = v
+                    .chunks_exact(3)
+                    .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+                    .collect();
+                have_points = true;
+            }
+            "VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" | "CELLS" => {
+                let n = count(&w, 1, at, &key)?;
+                let size = count(&w, 2, at, &key)?;
+                if five {
+                    // OFFSETS type / n+1 values, CONNECTIVITY type / size values.
+                    for (what, len) in [("OFFSETS", n + 1), ("CONNECTIVITY", size)] {
+                        let at = c.pos;
+                        let h = c.words()?;
+                        if !h[0].eq_ignore_ascii_case(what) {
+                            return Err(ParseError::at_byte(
+                                at,
+                                format!("expected {what}, found `{}`", h[0]),
+                            ));
+                        }
+                        let t = scalar(&h, 1, at)?;
+                        c.skip_values(len, t)?;
+                    }
+                } else {
+                    c.skip_values(size, Scalar::I32)?;
+                }
+            }
+            "CELL_TYPES" => {
+                let n = count(&w, 1, at, "CELL_TYPES")?;
+                c.skip_values(n, Scalar::I32)?;
+            }
+            "POINT_DATA" => {
+                let n = count(&w, 1, at, "POINT_DATA")?;
+                if n != cloud.len() {
+                    return Err(ParseError::at_byte(
+                        at,
+                        format!("POINT_DATA {n} does not match POINTS {}", cloud.len()),
+                    ));
+                }
+                section = Some((true, n));
+            }
+            "CELL_DATA" => {
+                // Arrays that follow belong to cells: read past them.
+                section = Some((false, count(&w, 1, at, "CELL_DATA")?));
+            }
+            "SCALARS"
+            | "VECTORS"
+            | "NORMALS"
+            | "COLOR_SCALARS"
+            | "TENSORS"
+            | "TEXTURE_COORDINATES" => {
+                let name = w.get(1).copied().unwrap_or("").to_owned();
+                let (comps, t) = match key.as_str() {
+                    "SCALARS" => (
+                        w.get(3).and_then(|s| s.parse().ok()).unwrap_or(1usize),
+                        scalar(&w, 2, at)?,
+                    ),
+                    "VECTORS" | "NORMALS" => (3, scalar(&w, 2, at)?),
+                    "TENSORS" => (9, scalar(&w, 2, at)?),
+                    "TEXTURE_COORDINATES" => {
+                        (count(&w, 2, at, "TEXTURE_COORDINATES")?, scalar(&w, 3, at)?)
+                    }
+                    _ => (
+                        count(&w, 2, at, "COLOR_SCALARS")?,
+                        if c.binary { Scalar::U8 } else { Scalar::F32 },
+                    ),
+                };
+                if key == "SCALARS" {
+                    // LOOKUP_TABLE line (optional in practice).
+                    let save = c.pos;
+                    let l = c.words()?;
+                    if !l[0].eq_ignore_ascii_case("LOOKUP_TABLE") {
+                        c.pos = save;
+                    }
+                }
+                let Some((is_points, rows)) = section else {
+                    return Err(ParseError::at_byte(
+                        at,
+                        format!("{key} before POINT_DATA or CELL_DATA"),
+                    ));
+                };
+                c.check_room(rows.saturating_mul(comps), t)?;
+                let v = c.values(rows * comps, t)?;
+                if is_points {
+                    push(&mut cloud, name, comps, to_values(v, t), at)?;
+                }
+            }
+            "FIELD" => {
+                let arrays = count(&w, 2, at, "FIELD")?;
+                for _ in 0..arrays {
+                    let at = c.pos;
+                    let h = c.words()?;
+                    let name = h[0].to_owned();
+                    let comps = count(&h, 1, at, "a FIELD array's components")?;
+                    let tuples = count(&h, 2, at, "a FIELD array's tuples")?;
+                    let t = scalar(&h, 3, at)?;
+                    c.check_room(comps.saturating_mul(tuples), t)?;
+                    let v = c.values(comps * tuples, t)?;
+                    if section.is_some_and(|(p, _)| p) && tuples == cloud.len() {
+                        push(&mut cloud, name, comps, to_values(v, t), at)?;
+                    }
+                }
+            }
+            "METADATA" => {
+                // Skip to the blank line that ends the block.
+                loop {
+                    if c.pos >= c.data.len() {
+                        break;
+                    }
+                    if c.line()?.trim().is_empty() {
+                        break;
+                    }
+                }
+            }
+            other => {
+                return Err(ParseError::at_byte(
+                    at,
+                    format!("unexpected keyword `{other}`"),
+                ));
+            }
+        }
+    }
+    if !have_points {
+        return Err(ParseError::at_byte(c.pos, "no POINTS block"));
+    }
+    Ok((c.binary, cloud))
+}
+
+fn push(
+    cloud: &mut PointCloud,
+    name: String,
+    components: usize,
+    values: Values,
+    at: usize,
+) -> Result<(), ParseError> {
+    if cloud.attribute(&name).is_some() {
+        return Err(ParseError::at_byte(
+            at,
+            format!("array `{name}` appears twice"),
+        ));
+    }
+    cloud.attributes.push(Attribute {
+        name,
+        components,
+        values,
+    });
+    Ok(())
+}
+
+/// Encodes a cloud as a legacy VTK POLYDATA file.
+///
+/// # Errors
+/// Integers beyond 32 bits.
+pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, String> {
+    use std::fmt::Write as _;
+    let n = cloud.len();
+    let mut out: Vec<u8> = Vec::with_capacity(256 + n * 32);
+    let mut head = String::new();
+    let _ = write!(
+        head,
+        "# vtk DataFile Version 3.0\naerate particles\n{}\nDATASET POLYDATA\nPOINTS {n} float\n",
+        if binary { "BINARY" } else { "ASCII" }
+    );
+    out.extend_from_slice(head.as_bytes());
+    let floats = |out: &mut Vec<u8>, vals: &mut dyn Iterator<Item = f32>, per_line: usize| {
+        if binary {
+            for v in vals {
+                out.extend_from_slice(&v.to_be_bytes());
+            }
+        } else {
+            let mut s = String::new();
+            for (i, v) in vals.enumerate() {
+                if i > 0 {
+                    s.push(if i % per_line == 0 { '\n' } else { ' ' });
+                }
+                let _ = write!(s, "{v:?}");
+            }
+            out.extend_from_slice(s.as_bytes());
+        }
+        out.push(b'\n');
+    };
+    let ints = |out: &mut Vec<u8>, vals: &[i32], per_line: usize| {
+        if binary {
+            for v in vals {
+                out.extend_from_slice(&v.to_be_bytes());
+            }
+        } else {
+            let mut s = String::new();
+            for (i, v) in vals.iter().enumerate() {
+                if i > 0 {
+                    s.push(if i % per_line == 0 { '\n' } else { ' ' });
+                }
+                let _ = write!(s, "{v}");
+            }
+            out.extend_from_slice(s.as_bytes());
+        }
+        out.push(b'\n');
+    };
+    floats(&mut out, &mut cloud.positions.iter().flatten().copied(), 3);
+    let n32 = i32::try_from(n).map_err(|_| "too many points for VTK legacy (2^31)".to_owned())?;
+    out.extend_from_slice(format!("VERTICES {n} {}\n", 2 * n).as_bytes());
+    let cells: Vec<i32> = (0..n32).flat_map(|i| [1, i]).collect();
+    ints(&mut out, &cells, 2);
+    if cloud.attributes.is_empty() {
+        return Ok(out);
+    }
+    out.extend_from_slice(format!("POINT_DATA {n}\n").as_bytes());
+    for a in &cloud.attributes {
+        if a.name.chars().any(char::is_whitespace) || a.name.is_empty() {
+            return Err(format!(
+                "attribute name `{}` cannot be written to VTK",
+                a.name
+            ));
+        }
+        match &a.values {
+            Values::Float(v) => {
+                if a.components == 3 {
+                    out.extend_from_slice(format!("VECTORS {} float\n", a.name).as_bytes());
+                } else {
+                    out.extend_from_slice(
+                        format!(
+                            "SCALARS {} float {}\nLOOKUP_TABLE default\n",
+                            a.name, a.components
+                        )
+                        .as_bytes(),
+                    );
+                }
+                floats(&mut out, &mut v.iter().copied(), a.components);
+            }
+            Values::Int(v) => {
+                out.extend_from_slice(
+                    format!(
+                        "SCALARS {} int {}\nLOOKUP_TABLE default\n",
+                        a.name, a.components
+                    )
+                    .as_bytes(),
+                );
+                let v32: Vec<i32> = v
+                    .iter()
+                    .map(|&x| {
+                        i32::try_from(x).map_err(|_| {
+                            format!("attribute `{}` value {x} does not fit 32 bits", a.name)
+                        })
+                    })
+                    .collect::<Result<_, _>>()?;
+                ints(&mut out, &v32, a.components);
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,376 @@
+//! Frame sequences: file-name patterns, frame ranges, gaps.
+//!
+//! A pattern holds one frame placeholder:
+//! - `####` (any number of `#`): the frame padded to that many digits;
+//! - `%04d` / `%d`: printf style, padded or not;
+//! - `$F4` / `$F`: Houdini style;
+//! - `{}`: any run of digits, padded or not (SPlisHSPlasH writes
+//!   `ParticleData_Fluid_1.bgeo` ... `ParticleData_Fluid_84.bgeo`).
+//!
+//! A path without a placeholder is a single file. Frames are sorted by
+//! number (so `_9` comes before `_10`), and the frame number, not the
+//! position in the list, gives the time.
+
+use std::fmt;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// How the frame number is written in a pattern.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Padding {
+    /// Exactly this many digits, zero-padded (more when the number needs them).
+    Fixed(usize),
+    /// Any number of digits (reading); no padding (writing).
+    Any,
+}
+
+/// A parsed pattern: the text before and after the frame number.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Pattern {
+    /// Everything before the placeholder (may include directories).
+    pub prefix: String,
+    /// Everything after it.
+    pub suffix: String,
+    /// How the number is written.
+    pub padding: Padding,
+}
+
+impl Pattern {
+    /// Parses a pattern; `None` when it has no placeholder.
+    #[must_use]
+    pub fn parse(s: &str) -> Option<Self> {
+        let make = |start: usize, len: usize, padding: Padding| Pattern {
+            prefix: s[..start].to_owned(),
+            suffix: s[start + len..].to_owned(),
+            padding,
+        };
+        if let Some(i) = s.find("{}") {
+            return Some(make(i, 2, Padding::Any));
+        }
+        if let Some(i) = s.find('#') {
+            let n = s[i..].chars().take_while(|&c| c == '#').count();
+            return Some(make(i, n, Padding::Fixed(n)));
+        }
+        if let Some(i) = s.find('%') {
+            let rest = &s[i + 1..];
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            if rest[digits.len()..].starts_with('d') {
+                let width = digits.trim_start_matches('0').parse::<usize>().unwrap_or(0);
+                let padding = if width > 0 {
+                    Padding::Fixed(width)
+                } else {
+                    Padding::Any
+                };
+                return Some(make(i, 1 + digits.len() + 1, padding));
+            }
+        }
+        if let Some(i) = s.find("$F") {
+            let rest = &s[i + 2..];
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            let padding = match digits.parse::<usize>() {
+                Ok(n) if n > 0 => Padding::Fixed(n),
+                _ => Padding::Any,
+            };
+            return Some(make(i, 2 + digits.len(), padding));
+        }
+        None
+    }
+
+    /// The file name of `frame`.
+    #[must_use]
+    pub fn path(&self, frame: i64) -> PathBuf {
+        let num = match self.padding {
+            Padding::Fixed(n) if frame >= 0 => format!("{frame:0n$}"),
+            Padding::Fixed(n) => format!("-{:0n$}", -frame),
+            Padding::Any => frame.to_string(),
+        };
+        PathBuf::from(format!("{}{num}{}", self.prefix, self.suffix))
+    }
+
+    /// The frame number in a file name, if it matches the pattern.
+    #[must_use]
+    pub fn frame_of(&self, name: &str) -> Option<i64> {
+        let file_prefix = Path::new(&self.prefix)
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let file_prefix = if self.prefix.ends_with('/') {
+            String::new()
+        } else {
+            file_prefix
+        };
+        let mid = name
+            .strip_prefix(file_prefix.as_str())?
+            .strip_suffix(self.suffix.as_str())?;
+        let digits = mid.strip_prefix('-').unwrap_or(mid);
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) || digits.len() > 18 {
+            return None;
+        }
+        if let Padding::Fixed(n) = self.padding
+            && (digits.len() < n || (digits.len() > n && digits.starts_with('0')))
+        {
+            return None;
+        }
+        let v: i64 = digits.parse().ok()?;
+        Some(if mid.starts_with('-') { -v } else { v })
+    }
+
+    fn dir(&self) -> PathBuf {
+        if self.prefix.ends_with('/') {
+            return PathBuf::from(&self.prefix);
+        }
+        match Path::new(&self.prefix).parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+            _ => PathBuf::from("."),
+        }
+    }
+}
+
+/// One frame of a sequence.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FrameFile {
+    /// The frame number.
+    pub frame: i64,
+    /// The file.
+    pub path: PathBuf,
+}
+
+/// An inclusive frame range, from `--frames A-B` (either end may be left out).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameRange {
+    /// First frame kept.
+    pub first: Option<i64>,
+    /// Last frame kept.
+    pub last: Option<i64>,
+}
+
+impl FrameRange {
+    /// Parses `A-B`, `A-`, `-B` or `A`.
+    ///
+    /// # Errors
+    /// When the text is not of that form, or A > B.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || format!("frame range `{s}` must look like 10-50, 10-, -50 or 10");
+        let num = |t: &str| -> Result<Option<i64>, String> {
+            if t.is_empty() {
+                Ok(None)
+            } else {
+                t.trim().parse().map(Some).map_err(|_| bad())
+            }
+        };
+        let (a, b) = match s.find('-').filter(|&i| i > 0) {
+            Some(i) => (num(&s[..i])?, num(&s[i + 1..])?),
+            None if s.starts_with('-') => (None, num(&s[1..])?),
+            None => {
+                let v = num(s)?;
+                (v, v)
+            }
+        };
+        if let (Some(a), Some(b)) = (a, b)
+            && a > b
+        {
+            return Err(format!("frame range `{s}` is empty: {a} > {b}"));
+        }
+        Ok(Self { first: a, last: b })
+    }
+
+    /// True when `f` is in the range.
+    #[must_use]
+    pub fn contains(&self, f: i64) -> bool {
+        self.first.is_none_or(|a| f >= a) && self.last.is_none_or(|b| f <= b)
+    }
+}
+
+/// The frames of a sequence, sorted, with the gaps between them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Sequence {
+    /// The pattern, when the input had one.
+    pub pattern: Option<Pattern>,
+    /// The frames, sorted by number.
+    pub frames: Vec<FrameFile>,
+}
+
+/// A sequence could not be found.
+#[derive(Debug, PartialEq, Eq)]
+pub struct SequenceError(pub String);
+
+impl fmt::Display for SequenceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SequenceError {}
+
+impl Sequence {
+    /// Finds the files of `input` (a pattern or a single file) within `range`.
+    ///
+    /// # Errors
+    /// A missing directory or file, a directory given as a file, a pattern
+    /// that matches nothing, or two files with the same frame number.
+    pub fn find(input: &str, range: FrameRange) -> Result<Self, SequenceError> {
+        let Some(pattern) = Pattern::parse(input) else {
+            let path = PathBuf::from(input);
+            let meta = fs::metadata(&path).map_err(|e| SequenceError(format!("{input}: {e}")))?;
+            if meta.is_dir() {
+                return Err(SequenceError(format!(
+                    "{input}: is a directory; give a file or a pattern such as {}/frame_####.bgeo",
+                    input.trim_end_matches('/')
+                )));
+            }
+            let frame = trailing_number(&path).unwrap_or(0);
+            return Ok(Self {
+                pattern: None,
+                frames: vec![FrameFile { frame, path }],
+            });
+        };
+        let dir = pattern.dir();
+        let entries =
+            fs::read_dir(&dir).map_err(|e| SequenceError(format!("{}: {e}", dir.display())))?;
+        let mut frames = Vec::new();
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if let Some(frame) = pattern.frame_of(&name)
+                && range.contains(frame)
+            {
+                let path = entry.path();
+                if path.is_file() {
+                    frames.push(FrameFile { frame, path });
+                }
+            }
+        }
+        frames.sort_by_key(|f| f.frame);
+        if let Some(w) = frames.windows(2).find(|w| w[0].frame == w[1].frame) {
+            return Err(SequenceError(format!(
+                "frame {} matches two files: {} and {}",
+                w[0].frame,
+                w[0].path.display(),
+                w[1].path.display()
+            )));
+        }
+        if frames.is_empty() {
+            return Err(SequenceError(format!(
+                "no file matches {input}{}",
+                describe(range)
+            )));
+        }
+        Ok(Self {
+            pattern: Some(pattern),
+            frames,
+        })
+    }
+
+    /// Frame numbers missing between the first and the last frame.
+    #[must_use]
+    pub fn gaps(&self) -> Vec<i64> {
+        let mut gaps = Vec::new();
+        for w in self.frames.windows(2) {
+            gaps.extend(w[0].frame + 1..w[1].frame);
+        }
+        gaps
+    }
+}
+
+fn describe(range: FrameRange) -> String {
+    match (range.first, range.last) {
+        (None, None) => String::new(),
+        (a, b) => format!(
+            " in frames {}-{}",
+            a.map_or(String::new(), |v| v.to_string()),
+            b.map_or(String::new(), |v| v.to_string())
+        ),
+    }
+}
+
+/// The last run of digits in a file stem, as a frame number.
+#[must_use]
+pub fn trailing_number(path: &Path) -> Option<i64> {
+    let name = path.file_name()?.to_string_lossy();
+    let stem = name.split('.').next()?;
+    let digits: String = stem
+        .chars()
+        .rev()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    digits.chars().rev().collect::<String>().parse().ok()
+}
+
+/// Shortens a list of frame numbers to ranges: `3, 4, 5, 9` -> `3-5, 9`.
+#[must_use]
+pub fn ranges(frames: &[i64]) -> String {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < frames.len() {
+        let mut j = i;
+        while j + 1 < frames.len() && frames[j + 1] == frames[j] + 1 {
+            j += 1;
+        }
+        out.push(if i == j {
+            frames[i].to_string()
+        } else {
+            format!("{}-{}", frames[i], frames[j])
+        });
+        i = j + 1;
+    }
+    out.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patterns() {
+        let p = Pattern::parse("sim/fluid_####.bgeo").unwrap();
+        assert_eq!(p.path(7), PathBuf::from("sim/fluid_0007.bgeo"));
+        assert_eq!(p.frame_of("fluid_0007.bgeo"), Some(7));
+        assert_eq!(p.frame_of("fluid_12345.bgeo"), Some(12345));
+        assert_eq!(p.frame_of("fluid_7.bgeo"), None);
+        assert_eq!(p.frame_of("fluid_0007.bgeo.gz"), None);
+        let q = Pattern::parse("out/b_%04d.ply").unwrap();
+        assert_eq!(q.path(12), PathBuf::from("out/b_0012.ply"));
+        let h = Pattern::parse("f.$F4.bgeo").unwrap();
+        assert_eq!(h.path(3), PathBuf::from("f.0003.bgeo"));
+        let b = Pattern::parse("d/ParticleData_Fluid_{}.bgeo").unwrap();
+        assert_eq!(b.frame_of("ParticleData_Fluid_84.bgeo"), Some(84));
+        assert_eq!(b.frame_of("ParticleData_Fluid_084.bgeo"), Some(84));
+        assert_eq!(b.frame_of("ParticleData_Fluid_.bgeo"), None);
+        assert_eq!(b.path(9), PathBuf::from("d/ParticleData_Fluid_9.bgeo"));
+        assert_eq!(Pattern::parse("plain.bgeo"), None);
+    }
+
+    #[test]
+    fn frame_ranges() {
+        assert_eq!(
+            FrameRange::parse("10-50").unwrap(),
+            FrameRange {
+                first: Some(10),
+                last: Some(50)
+            }
+        );
+        assert_eq!(
+            FrameRange::parse("10-").unwrap(),
+            FrameRange {
+                first: Some(10),
+                last: None
+            }
+        );
+        assert_eq!(
+            FrameRange::parse("-5").unwrap(),
+            FrameRange {
+                first: None,
+                last: Some(5)
+            }
+        );
+        assert_eq!(
+            FrameRange::parse("7").unwrap(),
+            FrameRange {
+                first: Some(7),
+                last: Some(7)
+            }
+        );
+        assert!(FrameRange::parse("9-3").is_err());
+        assert!(FrameRange::parse("a-b").is_err());
+        assert_eq!(ranges(&[3, 4, 5, 9]), "3-5, 9");
+    }
+}

@@ -1,0 +1,173 @@
+//! From files to the engine and back: which attributes are the water's
+//! position, velocity and id in each tool's conventions, how bubbles are
+//! named for each format, units, and velocities derived from neighbouring
+//! frames when a cache has none.
+
+use std::collections::HashMap;
+
+use aerate_core::{Bubbles, Vec3};
+
+use crate::io::{Format, PointCloud, Values};
+
+/// Names a velocity attribute goes by (Houdini `v`, partio/SPlisHSPlasH
+/// `velocity`, others `vel`).
+pub const VELOCITY_NAMES: [&str; 5] = ["v", "velocity", "vel", "Velocity", "V"];
+/// Names an id attribute goes by.
+pub const ID_NAMES: [&str; 6] = ["id", "ids", "particleId", "particle_id", "pid", "ID"];
+
+/// One frame of water, ready for the engine (metres, m/s).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Water {
+    /// Positions (m).
+    pub positions: Vec<Vec3>,
+    /// Velocities (m/s); empty when the file has none.
+    pub velocities: Vec<Vec3>,
+    /// Particle ids, when the file has them.
+    pub ids: Option<Vec<u64>>,
+}
+
+/// Finds the velocity of a cloud under any conventional name, as a vector
+/// attribute or as split `vx vy vz` / `velocity_x ...` columns.
+#[must_use]
+pub fn velocity_of(cloud: &PointCloud) -> Option<Vec<[f32; 3]>> {
+    if let Some((_, v)) = cloud.vec3(&VELOCITY_NAMES) {
+        return Some(v);
+    }
+    for (x, y, z) in [
+        ("vx", "vy", "vz"),
+        ("velocity_x", "velocity_y", "velocity_z"),
+        ("v_x", "v_y", "v_z"),
+        ("u", "v", "w"),
+    ] {
+        if let Some(v) = cloud.vec3_split(x, y, z) {
+            return Some(v);
+        }
+    }
+    None
+}
+
+/// Finds the ids of a cloud (integer attribute, or a float one holding
+/// whole numbers, as Maya's `particleId`).
+#[must_use]
+pub fn ids_of(cloud: &PointCloud) -> Option<Vec<u64>> {
+    if let Some((_, v)) = cloud.ints(&ID_NAMES) {
+        return Some(v.iter().map(|&i| i as u64).collect());
+    }
+    for n in ID_NAMES {
+        if let Some(a) = cloud.attribute(n)
+            && a.components == 1
+            && let Values::Float(f) = &a.values
+            && f.iter().all(|x| x.fract() == 0.0 && *x >= 0.0)
+        {
+            return Some(f.iter().map(|&x| x as u64).collect());
+        }
+    }
+    None
+}
+
+/// The water of a cloud, positions and velocities multiplied by `scale`
+/// (file units to metres). Velocities are left empty when the file has none.
+#[must_use]
+pub fn water_of(cloud: &PointCloud, scale: f32) -> Water {
+    Water {
+        positions: cloud
+            .positions
+            .iter()
+            .map(|p| Vec3::from_array(*p) * scale)
+            .collect(),
+        velocities: velocity_of(cloud)
+            .map(|v| v.into_iter().map(|x| Vec3::from_array(x) * scale).collect())
+            .unwrap_or_default(),
+        ids: ids_of(cloud),
+    }
+}
+
+/// Fills in velocities by central differences, `(x_next - x_prev) / (t_next
+/// minus t_prev)`, per particle matched by id (or by index when both frames
+/// have the same count and no ids), one-sided at the ends of the sequence.
+/// Particles with no match get zero velocity; returns how many.
+///
+/// # Errors
+/// When neither neighbour can be matched at all (no ids and different counts).
+pub fn derive_velocity(
+    water: &mut Water,
+    prev: Option<(&Water, f32)>,
+    next: Option<(&Water, f32)>,
+) -> Result<usize, String> {
+    let n = water.positions.len();
+    let lookup = |other: &Water| -> Result<Vec<Option<Vec3>>, String> {
+        match (&water.ids, &other.ids) {
+            (Some(a), Some(b)) => {
+                let index: HashMap<u64, usize> =
+                    b.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+                Ok(a.iter()
+                    .map(|id| index.get(id).map(|&j| other.positions[j]))
+                    .collect())
+            }
+            _ if other.positions.len() == n => {
+                Ok(other.positions.iter().copied().map(Some).collect())
+            }
+            _ => Err(format!(
+                "cannot derive velocity: no particle ids and the neighbouring frame has {} particles, not {n}",
+                other.positions.len()
+            )),
+        }
+    };
+    let p = prev.map(|(w, t)| lookup(w).map(|m| (m, t))).transpose()?;
+    let q = next.map(|(w, t)| lookup(w).map(|m| (m, t))).transpose()?;
+    let mut unmatched = 0;
+    water.velocities = (0..n)
+        .map(|i| {
+            let x = water.positions[i];
+            let a = p.as_ref().and_then(|(m, t)| m[i].map(|y| (y, *t)));
+            let b = q.as_ref().and_then(|(m, t)| m[i].map(|y| (y, *t)));
+            match (a, b) {
+                (Some((ya, ta)), Some((yb, tb))) => (yb - ya) / (tb - ta),
+                (Some((ya, ta)), None) => (x - ya) / -ta,
+                (None, Some((yb, tb))) => (yb - x) / tb,
+                (None, None) => {
+                    unmatched += 1;
+                    Vec3::ZERO
+                }
+            }
+        })
+        .collect();
+    Ok(unmatched)
+}
+
+/// Bubbles as a point cloud, named for `format` so each tool loads them
+/// with a per-point size: BGEO `v` `pscale` `id` `age` (Houdini); PDC
+/// `velocity` `radiusPP` `particleId` `age` (Maya); everything else
+/// `velocity` `radius` `id` `age`. Positions and velocities are divided by
+/// `scale` (metres back to file units), radii too. (Formats with 32-bit
+/// ints refuse ids of 2^31 and above when encoding.)
+#[must_use]
+pub fn bubble_cloud(bubbles: &Bubbles, format: Format, scale: f32) -> PointCloud {
+    let inv = 1.0 / scale;
+    let (vel, rad, id) = match format {
+        Format::Bgeo { .. } => ("v", "pscale", "id"),
+        Format::Pdc => ("velocity", "radiusPP", "particleId"),
+        _ => ("velocity", "radius", "id"),
+    };
+    let mut c = PointCloud {
+        positions: bubbles
+            .positions()
+            .iter()
+            .map(|p| (*p * inv).to_array())
+            .collect(),
+        attributes: Vec::new(),
+    };
+    c.push_float(
+        vel,
+        3,
+        bubbles
+            .velocities()
+            .iter()
+            .flat_map(|v| (*v * inv).to_array())
+            .collect(),
+    );
+    c.push_float(rad, 1, bubbles.radii().iter().map(|r| r * inv).collect());
+    c.push_int(id, 1, bubbles.ids().iter().map(|&i| i as i64).collect());
+    c.push_float("age", 1, bubbles.ages().to_vec());
+    c
+}
