@@ -1,6 +1,7 @@
 //! Support for aerate's tests and benchmarks: seeded scene generators and the
 //! dense-array reference implementation of the method (the `*_naive` oracle).
 
+pub mod bgeo_reference;
 pub mod invariants;
 pub mod naive;
 pub mod scenes;

@@ -87,9 +87,9 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
     let rows_iter = first_row
         .into_iter()
         .chain(lines.filter(|(_, l)| !l.is_empty() && !l.starts_with('#')));
-    let mut cols: Vec<Vec<f64>> = Vec::new();
-    let mut int_col: Vec<bool> = Vec::new();
     let mut width = header.as_ref().map(Vec::len);
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); width.unwrap_or(0)];
+    let mut int_col: Vec<bool> = vec![true; width.unwrap_or(0)];
     for (n, l) in rows_iter {
         let f = split(l, d);
         let w = *width.get_or_insert(f.len());
@@ -102,6 +102,12 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
         if cols.is_empty() {
             cols = vec![Vec::new(); w];
             int_col = vec![true; w];
+        }
+        if f.len() > cols.len() {
+            return Err(ParseError::at_line(
+                n,
+                format!("{} fields, expected {}", f.len(), cols.len()),
+            ));
         }
         for (k, tok) in f.iter().enumerate() {
             let v = parse_float(tok).ok_or_else(|| {
@@ -143,10 +149,7 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
             format!("no x, y, z columns (found: {})", names.join(", ")),
         ));
     };
-    if cols.is_empty() {
-        return Ok(PointCloud::default());
-    }
-    let n = cols[0].len();
+    let n = cols.first().map_or(0, Vec::len);
     let positions = (0..n)
         .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
         .collect();

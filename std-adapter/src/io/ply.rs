@@ -194,7 +194,8 @@ pub fn parse(data: &[u8]) -> Result<(Encoding, PointCloud), ParseError> {
         data,
         pos: body,
         encoding,
-        line: header.lines().count() + 1,
+        // The header text stops before `end_header`: data starts on the line after it.
+        line: header.lines().count() + 2,
     };
     let mut cloud = None;
     for el in &elements {

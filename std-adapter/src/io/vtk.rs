@@ -113,9 +113,10 @@ impl<'a> Cursor<'a> {
     /// anything is allocated for them.
     fn check_room(&self, n: usize, t: Scalar) -> Result<(), ParseError> {
         let left = self.data.len() - self.pos;
-        // ASCII values take at least 2 bytes each (a digit and a separator).
-        let each = if self.binary { t.size() } else { 2 };
-        if (n as u128) * (each as u128) > left as u128 + 1 {
+        // ASCII values take at least 2 bytes each (a digit and a separator,
+        // which the last value may lack).
+        let (each, slack) = if self.binary { (t.size(), 0) } else { (2, 1) };
+        if (n as u128) * (each as u128) > left as u128 + slack {
             return Err(self.err(format!(
                 "{n} values announced but only {left} bytes are left"
             )));
