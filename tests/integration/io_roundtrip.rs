@@ -24,8 +24,11 @@ pub const ALL_FORMATS: [Format; 11] = [
     Format::Xyz,
 ];
 
+/// One bubble-like row: position, velocity, radius, age, id.
+pub type Row = ([f32; 3], [f32; 3], f32, f32, i32);
+
 /// A cloud with the attributes aerate writes for bubbles.
-pub fn cloud(rows: &[([f32; 3], [f32; 3], f32, f32, i32)]) -> PointCloud {
+pub fn cloud(rows: &[Row]) -> PointCloud {
     let mut c = PointCloud {
         positions: rows.iter().map(|r| r.0).collect(),
         attributes: Vec::new(),
