@@ -116,3 +116,24 @@ pub fn run(knobs: &Knobs, frames: &[Vec<Particle>], dt: f32) {
         }
     }
 }
+
+/// Parses `data` as `format`; when it parses, the cloud must be
+/// self-consistent, and encoding it again (when the format can hold it)
+/// must parse back to the same positions.
+pub fn parse_and_reencode(format: aerate::io::Format, data: &[u8]) {
+    let Ok((found, cloud)) = aerate::io::parse(format, data) else {
+        return;
+    };
+    cloud.check().expect("parsed cloud is consistent");
+    if let Ok(bytes) = aerate::io::encode(found, &cloud) {
+        let (_, again) = aerate::io::parse(found, &bytes).expect("our own output parses");
+        assert_eq!(again.len(), cloud.len());
+        let bits = |c: &aerate::io::PointCloud| -> Vec<[u32; 3]> {
+            c.positions
+                .iter()
+                .map(|p| p.map(|x| if x.is_nan() { 0x7fc0_0000 } else { x.to_bits() }))
+                .collect()
+        };
+        assert_eq!(bits(&again), bits(&cloud), "positions survive a re-encode");
+    }
+}

@@ -5,6 +5,7 @@ mod bad_input;
 mod common;
 mod determinism;
 mod far_origin;
+mod interop;
 mod io_bad_input;
 mod io_roundtrip;
 mod oracle;

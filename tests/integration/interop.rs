@@ -1,0 +1,102 @@
+//! Our VTK and PLY outputs, read by independent readers: VTK's own legacy
+//! reader and `plyfile` (PyPI). CI installs both and sets AERATE_INTEROP=1,
+//! which makes this test mandatory; elsewhere it runs when python3 has them.
+
+use std::process::Command;
+
+use aerate::io::{self, Format, Values, ply::Encoding};
+
+use crate::real_data::fixture_dir;
+
+fn python_has_peers() -> bool {
+    Command::new("python3")
+        .args(["-c", "import vtk, plyfile, numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+#[test]
+fn vtk_and_ply_outputs_read_back_in_independent_readers() {
+    let required = std::env::var("AERATE_INTEROP").is_ok_and(|v| v == "1");
+    if !python_has_peers() {
+        assert!(
+            !required,
+            "AERATE_INTEROP=1 but python3 cannot import vtk, plyfile and numpy"
+        );
+        eprintln!("note: python3 lacks vtk/plyfile; interop test skipped (CI runs it)");
+        return;
+    }
+    // A real frame, with a radius added as bubbles have.
+    let (_, mut cloud) = io::read(&fixture_dir().join("ParticleData_Fluid_40.bgeo")).unwrap();
+    let radius: Vec<f32> = (0..cloud.len())
+        .map(|i| 0.01 + (i % 7) as f32 * 1e-3)
+        .collect();
+    cloud.push_float("radius", 1, radius.clone());
+    let dir = std::env::temp_dir().join(format!("aerate-interop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let files = [
+        ("b.vtk", Format::Vtk { binary: true }),
+        ("a.vtk", Format::Vtk { binary: false }),
+        (
+            "a.ply",
+            Format::Ply {
+                encoding: Encoding::Ascii,
+            },
+        ),
+        (
+            "le.ply",
+            Format::Ply {
+                encoding: Encoding::BinaryLittleEndian,
+            },
+        ),
+        (
+            "be.ply",
+            Format::Ply {
+                encoding: Encoding::BinaryBigEndian,
+            },
+        ),
+    ];
+    let mut args =
+        vec![concat!(env!("CARGO_MANIFEST_DIR"), "/interop/read_with_peers.py").to_owned()];
+    for (name, f) in files {
+        io::write(&dir.join(name), f, &cloud).unwrap();
+        args.push(dir.join(name).to_string_lossy().into_owned());
+    }
+    let out = Command::new("python3").args(&args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // What the readers must have seen, summed in f64.
+    let mut want = vec![cloud.len() as f64];
+    for k in 0..3 {
+        want.push(cloud.positions.iter().map(|p| f64::from(p[k])).sum());
+    }
+    let vel = aerate::water::velocity_of(&cloud).unwrap();
+    for k in 0..3 {
+        want.push(vel.iter().map(|v| f64::from(v[k])).sum());
+    }
+    let Values::Int(ids) = &cloud.attribute("id").unwrap().values else {
+        panic!("ids")
+    };
+    want.push(ids.iter().map(|&i| i as f64).sum());
+    want.push(radius.iter().map(|&r| f64::from(r)).sum());
+    want.push(f64::from(cloud.positions[0][0]));
+    want.push(f64::from(cloud.positions[cloud.len() - 1][2]));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), files.len(), "{text}");
+    for line in text.lines() {
+        let mut w = line.split_whitespace();
+        let name = w.next().unwrap();
+        let got: Vec<f64> = w.map(|x| x.parse().unwrap()).collect();
+        assert_eq!(got.len(), want.len(), "{line}");
+        for (k, (g, e)) in got.iter().zip(&want).enumerate() {
+            assert!(
+                (g - e).abs() <= 1e-9 * e.abs().max(1.0),
+                "{name}: value {k}: {g} vs {e}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
