@@ -59,6 +59,13 @@ pub struct ConvertArgs {
     /// Big-endian binary PLY (default little-endian).
     #[arg(long)]
     pub big_endian: bool,
+    /// Multiply positions, velocities and radii by this (0.01 turns
+    /// centimetres into metres).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f32,
+    /// Turn the scene to another up axis.
+    #[arg(long, value_enum)]
+    pub axes: Option<crate::water::Axes>,
 }
 
 /// Options of `aerate demo`.

@@ -176,6 +176,9 @@ pub fn convert(args: &ConvertArgs) -> Result<(), String> {
     let seq =
         Sequence::find(&args.input, range(args.frames.as_ref())?).map_err(|e| e.to_string())?;
     let format = output_format(&args.output, args.ascii, args.big_endian)?;
+    if !(args.scale.is_finite() && args.scale > 0.0) {
+        return Err(format!("--scale {} must be a positive number", args.scale));
+    }
     let out_pattern = Pattern::parse(&args.output);
     if seq.frames.len() > 1 && out_pattern.is_none() {
         return Err(format!(
@@ -186,6 +189,7 @@ pub fn convert(args: &ConvertArgs) -> Result<(), String> {
     }
     for f in &seq.frames {
         let (_, mut cloud) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
+        crate::water::transform_cloud(&mut cloud, args.scale, args.axes);
         conventions(&mut cloud, format);
         if format == Format::RealFlow {
             keep_realflow_channels(&mut cloud);

@@ -171,3 +171,81 @@ pub fn bubble_cloud(bubbles: &Bubbles, format: Format, scale: f32) -> PointCloud
     c.push_float("age", 1, bubbles.ages().to_vec());
     c
 }
+
+/// A change of up axis between tools.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Axes {
+    /// From +Y up (Maya, Houdini) to +Z up (Blender): (x, y, z) -> (x, -z, y).
+    YToZ,
+    /// From +Z up to +Y up: (x, y, z) -> (x, z, -y).
+    ZToY,
+}
+
+impl Axes {
+    /// Applies the rotation to one vector.
+    #[must_use]
+    pub fn apply(self, [x, y, z]: [f32; 3]) -> [f32; 3] {
+        match self {
+            Axes::YToZ => [x, -z, y],
+            Axes::ZToY => [x, z, -y],
+        }
+    }
+}
+
+/// Names of per-particle lengths that a change of units scales.
+pub const LENGTH_NAMES: [&str; 3] = ["radius", "pscale", "radiusPP"];
+
+/// Scales positions, velocities and radii by `scale`, and rotates every
+/// 3-vector attribute by `axes`.
+pub fn transform_cloud(cloud: &mut PointCloud, scale: f32, axes: Option<Axes>) {
+    for p in &mut cloud.positions {
+        let q = axes.map_or(*p, |a| a.apply(*p));
+        *p = q.map(|c| c * scale);
+    }
+    for a in &mut cloud.attributes {
+        let Values::Float(v) = &mut a.values else {
+            continue;
+        };
+        let scaled =
+            VELOCITY_NAMES.contains(&a.name.as_str()) || LENGTH_NAMES.contains(&a.name.as_str());
+        if a.components == 3 {
+            for c in v.chunks_exact_mut(3) {
+                let q = axes.map_or([c[0], c[1], c[2]], |ax| ax.apply([c[0], c[1], c[2]]));
+                let s = if scaled { scale } else { 1.0 };
+                c.copy_from_slice(&q.map(|x| x * s));
+            }
+        } else if scaled {
+            v.iter_mut().for_each(|x| *x *= scale);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_round_trip_and_scale() {
+        for p in [[1.0, 2.0, 3.0], [-0.5, 0.0, 7.0]] {
+            assert_eq!(Axes::ZToY.apply(Axes::YToZ.apply(p)), p);
+        }
+        // Y-up "up" becomes Z-up "up".
+        assert_eq!(Axes::YToZ.apply([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]);
+        let mut c = PointCloud {
+            positions: vec![[1.0, 2.0, 3.0]],
+            attributes: Vec::new(),
+        };
+        c.push_float("v", 3, vec![0.0, 1.0, 0.0]);
+        c.push_float("pscale", 1, vec![0.5]);
+        c.push_float("N", 3, vec![0.0, 1.0, 0.0]);
+        transform_cloud(&mut c, 0.01, Some(Axes::YToZ));
+        assert_eq!(c.positions[0], [0.01, -0.03, 0.02]);
+        assert_eq!(c.attributes[0].values, Values::Float(vec![0.0, 0.0, 0.01]));
+        assert_eq!(c.attributes[1].values, Values::Float(vec![0.005]));
+        assert_eq!(
+            c.attributes[2].values,
+            Values::Float(vec![0.0, 0.0, 1.0]),
+            "normals turn, not scale"
+        );
+    }
+}

@@ -101,3 +101,58 @@ fn gaps_are_reported_not_fatal() {
     assert_eq!(seq.gaps(), vec![40]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn velocity_derived_from_neighbouring_frames_matches_the_solvers() {
+    let read = |f: u32| {
+        let (_, c) = io::read(&fixture_dir().join(format!("ParticleData_Fluid_{f}.bgeo"))).unwrap();
+        aerate::water::water_of(&c, 1.0)
+    };
+    // The solver reorders its particles now and then (frames 38 and 82 of
+    // sph-a); reverse the last frame to make sure matching goes by id.
+    let reverse = |mut w: aerate::water::Water| {
+        w.positions.reverse();
+        w.velocities.reverse();
+        if let Some(ids) = &mut w.ids {
+            ids.reverse();
+        }
+        w
+    };
+    let (prev, mut mid, next) = (read(39), read(40), reverse(read(41)));
+    let solver = std::mem::take(&mut mid.velocities);
+    let dt = 1.0 / 25.0;
+    let unmatched =
+        aerate::water::derive_velocity(&mut mid, Some((&prev, -dt)), Some((&next, dt))).unwrap();
+    assert_eq!(unmatched, 0, "every id is in both neighbours");
+    let err: f32 = mid
+        .velocities
+        .iter()
+        .zip(&solver)
+        .map(|(a, b)| (*a - *b).length())
+        .sum::<f32>();
+    let mag: f32 = solver.iter().map(|v| v.length()).sum::<f32>();
+    let rel = err / mag;
+    eprintln!("central-difference velocity vs the solver's: mean relative error {rel:.3}");
+    assert!(rel < 0.15, "{rel}");
+    // Without ids, matching by index pairs the wrong particles.
+    let mut by_index = read(40);
+    by_index.ids = None;
+    let mut prev_no_ids = read(39);
+    prev_no_ids.ids = None;
+    let mut next_no_ids = reverse(read(41));
+    next_no_ids.ids = None;
+    aerate::water::derive_velocity(
+        &mut by_index,
+        Some((&prev_no_ids, -dt)),
+        Some((&next_no_ids, dt)),
+    )
+    .unwrap();
+    let err_idx: f32 = by_index
+        .velocities
+        .iter()
+        .zip(&solver)
+        .map(|(a, b)| (*a - *b).length())
+        .sum::<f32>()
+        / mag;
+    assert!(err_idx > 3.0 * rel, "by index {err_idx} vs by id {rel}");
+}

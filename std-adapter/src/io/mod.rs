@@ -426,7 +426,11 @@ pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseEr
 /// Largest decompressed size we accept (bytes): 16 GiB.
 const GUNZIP_MAX: u64 = 16 << 30;
 
-fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
+/// Decompresses a (possibly multi-member) gzip stream, up to 16 GiB.
+///
+/// # Errors
+/// A damaged stream.
+pub fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
     use std::io::Read;
     let mut out = Vec::with_capacity(raw.len().saturating_mul(3));
     flate2::read::MultiGzDecoder::new(raw)
