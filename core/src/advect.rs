@@ -49,7 +49,7 @@ pub(crate) fn advance(bubbles: &mut Bubbles, params: &Params, dt: f32) {
 /// Sets every bubble's velocity from this frame's water: the voxel's mean
 /// velocity in a water voxel, else the mean over the water voxels of its
 /// block; plus `buoyancy * radius` along up when enough of the block is
-/// water; then shortened so the next step of `dt` stays in the container.
+/// water (or wall); then shortened so the next step of `dt` stays in the container.
 #[inline(never)]
 pub(crate) fn set_velocities(
     bubbles: &mut Bubbles,
@@ -74,7 +74,7 @@ pub(crate) fn set_velocities(
             Some(c) if c.water > 0 => c.velocity,
             _ => around.mean_velocity,
         };
-        if around.water_cells >= params.buoyancy_water_min {
+        if around.water_cells + around.wall_cells >= params.buoyancy_water_min {
             nv[up] += params.buoyancy * r;
         }
         if let Some(a) = flat {

@@ -57,13 +57,16 @@ pub(crate) fn fate(
     let Some(key) = grid.mapping().cell_of(position) else {
         return Fate::OutOfBounds;
     };
-    if grid.is_water(key) {
+    let in_water = grid.is_water(key);
+    if in_water && !params.burst_in_surface_water {
         return Fate::Keep;
     }
-    let block = nb.block().len() as u32;
-    let dry = block - grid.count_water(key, nb.block());
-    if dry >= params.isolated_dry_min {
-        return Fate::Isolated;
+    if !in_water {
+        let block = nb.block().len() as u32;
+        let dry = block - grid.count_solid(key, nb.block());
+        if dry >= params.isolated_dry_min {
+            return Fate::Isolated;
+        }
     }
     let layer = nb.above().len() as u32;
     let dry_above = layer - grid.count_water(key, nb.above());

@@ -41,7 +41,7 @@ pub(crate) fn find_sites(grid: &Grid, nb: &Neighbourhood, params: &Params, out: 
             }
             // A site the cull would call isolated would only flicker for one
             // frame: the original emitted it and deleted it next frame.
-            let dry = nb.block().len() as u32 - grid.count_water(site, nb.block());
+            let dry = nb.block().len() as u32 - grid.count_solid(site, nb.block());
             if dry >= params.isolated_dry_min {
                 continue;
             }

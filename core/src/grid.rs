@@ -156,6 +156,9 @@ pub struct Grid {
     /// Voxels holding a bubble, sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
     bubble_keys: Vec<CellKey>,
+    /// Key range of the voxels that touch the container, when voxels beyond
+    /// it count as water (`Params::walls_are_water`).
+    inside: Option<(CellKey, CellKey)>,
 }
 
 impl Grid {
@@ -174,7 +177,32 @@ impl Grid {
             cells: Vec::new(),
             water_cells: 0,
             bubble_keys: Vec::new(),
+            inside: Self::inside_range(params),
         }
+    }
+
+    fn inside_range(params: &Params) -> Option<(CellKey, CellKey)> {
+        let b = params.bounds.filter(|_| params.walls_are_water)?;
+        let m = CellMapping::new(params);
+        let lo = m.cell_of(b.min).unwrap_or(IVec3::splat(KEY_MIN));
+        let hi = m.cell_of(b.max).unwrap_or(IVec3::splat(KEY_MAX));
+        Some((lo, hi))
+    }
+
+    /// True when voxel `key` lies wholly beyond the container and walls
+    /// count as water.
+    #[inline]
+    #[must_use]
+    pub fn is_wall(&self, key: CellKey) -> bool {
+        self.inside
+            .is_some_and(|(lo, hi)| key.cmplt(lo).any() || key.cmpgt(hi).any())
+    }
+
+    /// True when voxel `key` holds water or is a wall (see [`Grid::is_wall`]).
+    #[inline]
+    #[must_use]
+    pub fn is_solid(&self, key: CellKey) -> bool {
+        self.is_water(key) || self.is_wall(key)
     }
 
     /// The point-to-voxel mapping.
@@ -196,8 +224,19 @@ impl Grid {
     /// their velocities per voxel, and finally computes each voxel's mean
     /// velocity. `positions` and `velocities` must have the same length.
     pub fn classify(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Skipped {
-        debug_assert_eq!(positions.len(), velocities.len());
         self.clear();
+        let skipped = self.accumulate(positions, velocities);
+        self.finish();
+        skipped
+    }
+
+    /// Adds particles to the voxel counts and sums without clearing or
+    /// computing means: the building block of parallel classification (each
+    /// thread accumulates a chunk into its own grid, then [`Grid::merge`]
+    /// adds the grids and [`Grid::finish`] computes the means). Sums are
+    /// integers, so any split gives the same result.
+    pub fn accumulate(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Skipped {
+        debug_assert_eq!(positions.len(), velocities.len());
         let mut skipped = Skipped::default();
         let mut last: Option<(CellKey, u32)> = None;
         for (&p, &v) in positions.iter().zip(velocities) {
@@ -228,6 +267,28 @@ impl Grid {
                 *s += qa;
             }
         }
+        skipped
+    }
+
+    /// Adds another grid's counts and sums (of the same mapping) into this one.
+    pub fn merge(&mut self, other: &Grid) {
+        debug_assert_eq!(self.mapping, other.mapping);
+        for (key, c) in other.keys.iter().zip(&other.cells) {
+            if c.water == 0 {
+                continue;
+            }
+            let i = self.index_or_insert(*key) as usize;
+            let cell = &mut self.cells[i];
+            cell.water += c.water;
+            for (s, o) in cell.vsum.iter_mut().zip(c.vsum) {
+                *s += o;
+            }
+        }
+    }
+
+    /// Computes every voxel's mean velocity after [`Grid::accumulate`] and
+    /// [`Grid::merge`].
+    pub fn finish(&mut self) {
         self.water_cells = self.cells.len();
         let quantum = self.quantum;
         for cell in &mut self.cells {
@@ -238,7 +299,6 @@ impl Grid {
                 (cell.vsum[2] as f64 * quantum / n) as f32,
             );
         }
-        skipped
     }
 
     fn index_or_insert(&mut self, key: CellKey) -> u32 {
@@ -367,6 +427,8 @@ impl Neighbourhood {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Surroundings {
     pub water_cells: u32,
+    /// Cells beyond the container that count as water (no velocity).
+    pub wall_cells: u32,
     pub mean_velocity: Vec3,
 }
 
@@ -375,6 +437,7 @@ impl Grid {
     #[inline]
     pub(crate) fn surroundings(&self, key: CellKey, offsets: &[IVec3]) -> Surroundings {
         let mut n = 0u32;
+        let mut walls = 0u32;
         let mut sum = Vec3::ZERO;
         for &o in offsets {
             if let Some(c) = self.get(key + o)
@@ -382,10 +445,13 @@ impl Grid {
             {
                 n += 1;
                 sum += c.velocity;
+            } else if self.is_wall(key + o) {
+                walls += 1;
             }
         }
         Surroundings {
             water_cells: n,
+            wall_cells: walls,
             mean_velocity: if n > 0 { sum / n as f32 } else { Vec3::ZERO },
         }
     }
@@ -394,6 +460,12 @@ impl Grid {
     #[inline]
     pub(crate) fn count_water(&self, key: CellKey, offsets: &[IVec3]) -> u32 {
         offsets.iter().filter(|&&o| self.is_water(key + o)).count() as u32
+    }
+
+    /// Number of cells in `offsets` around `key` that hold water or are walls.
+    #[inline]
+    pub(crate) fn count_solid(&self, key: CellKey, offsets: &[IVec3]) -> u32 {
+        offsets.iter().filter(|&&o| self.is_solid(key + o)).count() as u32
     }
 }
 
@@ -454,6 +526,37 @@ mod tests {
         assert_eq!(ca.velocity.to_array(), cb.velocity.to_array());
         let exact = (v[0] + v[1] + v[2]) / 3.0;
         assert!((ca.velocity - exact).abs().max_element() < 1e-5);
+    }
+
+    #[test]
+    fn split_accumulation_merges_to_the_same_grid() {
+        let p: alloc::vec::Vec<Vec3> = (0..500)
+            .map(|i| {
+                Vec3::new(
+                    (i % 13) as f32 * 0.07,
+                    (i % 7) as f32 * 0.11,
+                    (i % 5) as f32 * 0.05,
+                )
+            })
+            .collect();
+        let v: alloc::vec::Vec<Vec3> = (0..500)
+            .map(|i| Vec3::new(i as f32 * 1e-3, -0.5, (i % 3) as f32))
+            .collect();
+        let mut whole = grid(0.1);
+        whole.classify(&p, &v);
+        let mut parts = [grid(0.1), grid(0.1), grid(0.1)];
+        let mut merged = grid(0.1);
+        for (part, (pc, vc)) in parts.iter_mut().zip(p.chunks(170).zip(v.chunks(170))) {
+            part.accumulate(pc, vc);
+        }
+        for part in &parts {
+            merged.merge(part);
+        }
+        merged.finish();
+        assert_eq!(merged.water_cell_count(), whole.water_cell_count());
+        for k in whole.water_keys() {
+            assert_eq!(merged.get(*k), whole.get(*k));
+        }
     }
 
     #[test]

@@ -78,7 +78,7 @@ mod step;
 pub use advect::look_ahead;
 pub use bubbles::{Bubble, Bubbles};
 pub use cull::burst_probability;
-pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood};
+pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood, Skipped};
 pub use math::{IVec3, Vec3};
 pub use params::{Aabb, Dimension, ParamError, Params, UpAxis};
 pub use spacing::estimate_spacing;

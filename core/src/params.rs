@@ -126,7 +126,8 @@ pub struct Params {
     pub emit_water_above_min: u32,
     /// A bubble in a dry voxel is culled as isolated when at least this many
     /// voxels of the block around it (its own included: 27 in 3D, 9 in 2D)
-    /// hold no water. Paper: 20 of 27; 7 of 9 in 2D.
+    /// hold no water (with `walls_are_water`, voxels beyond the container
+    /// count as water). Paper: 20 of 27; 7 of 9 in 2D.
     pub isolated_dry_min: u32,
     /// A bubble in a dry voxel is at the surface when at least this many
     /// voxels of the layer above it are dry... Paper: 6 of 9; 2 of 3 in 2D.
@@ -144,8 +145,21 @@ pub struct Params {
     /// in its own scene units). Default 10 /s.
     pub buoyancy: f32,
     /// Buoyancy applies when at least this many voxels of the block around the
-    /// bubble (its own included) hold water. Paper: 20 of 27; 7 of 9 in 2D.
+    /// bubble (its own included) hold water (or are walls, with
+    /// `walls_are_water`). Paper: 20 of 27; 7 of 9 in 2D.
     pub buoyancy_water_min: u32,
+    /// Also let bubbles in a water voxel burst when that voxel is at the
+    /// surface (the same test: enough dry voxels above, water below).
+    /// Default true. `false` is the paper's rule (only bubbles in dry voxels
+    /// burst), under which bubbles that reach the top layer of water, where
+    /// buoyancy no longer acts, float there for ever.
+    pub burst_in_surface_water: bool,
+    /// Count the voxels beyond the container's walls as water in the
+    /// isolation and buoyancy tests (default true). The walls enclose the
+    /// water: a bubble on the floor is surrounded, not isolated, and rises.
+    /// `false` is the paper's rule, under which bubbles near the floor lose
+    /// their buoyancy and stay there. No effect without `bounds`.
+    pub walls_are_water: bool,
     /// Largest number of live bubbles; emission stops there. Default unlimited.
     pub max_bubbles: usize,
     /// Seed of every random decision. Default 0.
@@ -169,6 +183,8 @@ impl Default for Params {
             burst_rate: 10.0,
             buoyancy: 10.0,
             buoyancy_water_min: 20,
+            burst_in_surface_water: true,
+            walls_are_water: true,
             max_bubbles: usize::MAX,
             seed: 0,
         }

@@ -7,7 +7,7 @@ use crate::advect::{advance, set_velocities};
 use crate::bubbles::{Bubble, Bubbles};
 use crate::cull::cull;
 use crate::emit::{emit, find_sites};
-use crate::grid::{CellKey, Grid, Neighbourhood};
+use crate::grid::{CellKey, Grid, Neighbourhood, Skipped};
 use crate::math::Vec3;
 use crate::params::{DT_MAX, ParamError, Params};
 
@@ -213,11 +213,29 @@ impl BubbleSim {
     /// [`StepError::InvalidDt`] when `dt` is negative, NaN or above 1e6 s;
     /// nothing is changed then.
     pub fn step(&mut self, water: &WaterFrame<'_>, dt: f32) -> Result<StepStats, StepError> {
+        self.step_with(water, dt, |grid, w| {
+            grid.classify(w.positions, w.velocities)
+        })
+    }
+
+    /// [`BubbleSim::step`] with the classification done by `classify`, which
+    /// must leave `grid` holding exactly `water` (as [`Grid::classify`] does)
+    /// and return what it skipped. This is how a caller bins in parallel: see
+    /// [`Grid::accumulate`], [`Grid::merge`] and [`Grid::finish`].
+    ///
+    /// # Errors
+    /// As [`BubbleSim::step`]; `classify` is not called then.
+    pub fn step_with(
+        &mut self,
+        water: &WaterFrame<'_>,
+        dt: f32,
+        classify: impl FnOnce(&mut Grid, &WaterFrame<'_>) -> Skipped,
+    ) -> Result<StepStats, StepError> {
         if !(0.0..=DT_MAX).contains(&dt) {
             return Err(StepError::InvalidDt(dt));
         }
         let frame = self.frame;
-        let skipped = self.grid.classify(water.positions, water.velocities);
+        let skipped = classify(&mut self.grid, water);
         advance(&mut self.bubbles, &self.params, dt);
         let culled = cull(
             &mut self.bubbles,

@@ -28,6 +28,12 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Convert a file or a whole sequence between formats (by extension).
     Convert(ConvertArgs),
+    /// Add bubbles to a cached liquid sequence: read the water frame by
+    /// frame, write a bubble file per frame.
+    Run(Box<crate::run::RunArgs>),
+    /// Print a config file for `aerate run --config` with every setting,
+    /// its meaning, unit and default, commented out.
+    Config,
 }
 
 /// Options of `aerate inspect`.
@@ -112,6 +118,13 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Demo(args) => demo(&args),
         Command::Inspect(args) => crate::commands::inspect(&args),
         Command::Convert(args) => crate::commands::convert(&args),
+        Command::Run(args) => crate::run::run(&args)
+            .map(|_| ())
+            .map_err(|e| e.to_string()),
+        Command::Config => {
+            print!("{}", crate::settings::default_config_text());
+            Ok(())
+        }
     }
 }
 

@@ -42,6 +42,9 @@ pub fn case() -> impl Strategy<Value = Case> {
                 ..Params::default()
             }
             .for_dimension(dim);
+            // Both wall rules: the default and the paper's.
+            params.walls_are_water = seed % 3 != 0;
+            params.burst_in_surface_water = seed % 5 != 0;
             let size = n as f32 * cell;
             params.bounds = match bounds {
                 0 => None,

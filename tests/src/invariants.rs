@@ -47,6 +47,26 @@ pub fn count(cells: &HashSet<IVec3>, k: IVec3, offs: &[IVec3]) -> u32 {
     offs.iter().filter(|&&o| cells.contains(&(k + o))).count() as u32
 }
 
+/// How many of `offs` around `k` hold water or lie wholly beyond the
+/// container (those count as water with `Params::walls_are_water`).
+#[must_use]
+pub fn count_solid(p: &Params, water: &HashSet<IVec3>, k: IVec3, offs: &[IVec3]) -> u32 {
+    let mapping = CellMapping::new(p);
+    let range = p.bounds.filter(|_| p.walls_are_water).map(|b| {
+        (
+            mapping.cell_of(b.min).unwrap_or(IVec3::splat(i32::MIN)),
+            mapping.cell_of(b.max).unwrap_or(IVec3::splat(i32::MAX)),
+        )
+    });
+    offs.iter()
+        .filter(|&&o| {
+            let c = k + o;
+            water.contains(&c)
+                || range.is_some_and(|(lo, hi)| (0..3).any(|a| c[a] < lo[a] || c[a] > hi[a]))
+        })
+        .count() as u32
+}
+
 /// Checks, after a step on this water:
 /// 1. no bubble was emitted in a water voxel, or in a voxel that already held
 ///    a bubble (emitted bubbles are the last `stats.emitted` of the store);
@@ -119,7 +139,7 @@ pub fn check_step(
             .cell_of(b.position)
             .ok_or("bubble outside the key range")?;
         if !water.contains(&k) {
-            let dry = block.len() as u32 - count(&water, k, &block);
+            let dry = block.len() as u32 - count_solid(p, &water, k, &block);
             if dry >= p.isolated_dry_min {
                 return Err(format!("bubble {} isolated: {dry} dry voxels around", b.id));
             }

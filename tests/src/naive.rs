@@ -185,6 +185,25 @@ impl NaiveSim {
         let count = |d: &Dense, k: IVec3, offs: &[IVec3]| {
             offs.iter().filter(|&&o| d.water(k + o)).count() as u32
         };
+        // Voxels wholly beyond the container count as water for isolation and
+        // buoyancy (`walls_are_water`).
+        let inside = p.bounds.filter(|_| p.walls_are_water).map(|b| {
+            (
+                self.mapping
+                    .cell_of(b.min)
+                    .unwrap_or(IVec3::splat(i32::MIN)),
+                self.mapping
+                    .cell_of(b.max)
+                    .unwrap_or(IVec3::splat(i32::MAX)),
+            )
+        });
+        let wall =
+            |k: IVec3| inside.is_some_and(|(lo, hi)| (0..3).any(|a| k[a] < lo[a] || k[a] > hi[a]));
+        let solid = |d: &Dense, k: IVec3, offs: &[IVec3]| {
+            offs.iter()
+                .filter(|&&o| d.water(k + o) || wall(k + o))
+                .count() as u32
+        };
 
         // Cull, in store order with swap-remove.
         let mut stats = NaiveStats::default();
@@ -194,9 +213,12 @@ impl NaiveSim {
             let key = self.mapping.cell_of(b.position);
             let inside = p.bounds.is_none_or(|bx| bx.contains(b.position));
             let remove = if let (true, Some(k)) = (inside, key) {
-                if dense.water(k) {
+                let in_water = dense.water(k);
+                if in_water && !p.burst_in_surface_water {
                     false
-                } else if block.len() as u32 - count(&dense, k, &block) >= p.isolated_dry_min {
+                } else if !in_water
+                    && block.len() as u32 - solid(&dense, k, &block) >= p.isolated_dry_min
+                {
                     stats.isolated += 1;
                     true
                 } else {
@@ -241,7 +263,7 @@ impl NaiveSim {
                     {
                         continue;
                     }
-                    if block.len() as u32 - count(&dense, k, &block) >= p.isolated_dry_min {
+                    if block.len() as u32 - solid(&dense, k, &block) >= p.isolated_dry_min {
                         continue;
                     }
                     let centre = self.mapping.centre(k);
@@ -273,12 +295,15 @@ impl NaiveSim {
                 continue;
             };
             let mut n = 0u32;
+            let mut walls = 0u32;
             let mut sum = Vec3::ZERO;
             for &o in &block {
                 let vox = dense.at(k + o);
                 if vox.water > 0 {
                     n += 1;
                     sum += vox.velocity;
+                } else if wall(k + o) {
+                    walls += 1;
                 }
             }
             let own = dense.at(k);
@@ -289,7 +314,7 @@ impl NaiveSim {
             } else {
                 Vec3::ZERO
             };
-            if n >= p.buoyancy_water_min {
+            if n + walls >= p.buoyancy_water_min {
                 v[up] += p.buoyancy * b.radius;
             }
             if let Some(a) = flat {
