@@ -330,6 +330,18 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
+    // A run killed mid-write leaves its temporary files (never a partial
+    // frame under the real name): clear those of earlier runs.
+    if let Ok(entries) = fs::read_dir(&dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let ours =
+                name.starts_with(&format!(".{stem}")) || name.starts_with(&format!("..{stem}"));
+            if ours && name.contains(".tmp-") {
+                let _ = fs::remove_file(e.path());
+            }
+        }
+    }
     let checkpoint = dir.join(format!(".{stem}aerate-resume"));
     let fp = fingerprint(&format!(
         "{input}|{output}|{format:?}|{params:?}|{fps}|{scale}|{}|{:?}",

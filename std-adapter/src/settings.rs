@@ -298,10 +298,9 @@ impl Settings {
                 "big_endian" => s.big_endian = boolean()?,
                 "stats" => s.stats = Some(PathBuf::from(str_()?)),
                 other => {
-                    let close = DOC
-                        .iter()
-                        .map(|d| d.0)
-                        .find(|k| k.contains(other) || other.contains(k));
+                    let close = DOC.iter().map(|d| d.0).chain(["big_endian"]).find(|k| {
+                        edit_distance(k, other) <= 2 || k.contains(other) || other.contains(k)
+                    });
                     return Err(match close {
                         Some(k) => format!("unknown key `{other}` (did you mean `{k}`?)"),
                         None => format!("unknown key `{other}` (`aerate config` lists them all)"),
@@ -348,6 +347,22 @@ impl Settings {
     }
 }
 
+/// Levenshtein distance, for "did you mean" hints.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
 /// Parses `x,y,z` (three numbers).
 ///
 /// # Errors
@@ -373,7 +388,10 @@ mod tests {
         let text: String = default_config_text()
             .lines()
             .filter_map(|l| l.strip_prefix("# "))
-            .filter(|l| l.contains(" = "))
+            .filter(|l| {
+                l.split_once(" = ")
+                    .is_some_and(|(k, _)| k.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
+            })
             .map(|l| format!("{}\n", l.split("   #").next().unwrap_or(l)))
             .collect();
         let s = Settings::from_toml(&text).unwrap();

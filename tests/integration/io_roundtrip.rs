@@ -43,8 +43,6 @@ pub fn cloud(rows: &[Row]) -> PointCloud {
 fn floats(c: &PointCloud, name: &str) -> Vec<u32> {
     match c.attribute(name).map(|a| &a.values) {
         Some(Values::Float(v)) => v.iter().map(|x| x.to_bits()).collect(),
-        // An empty text column has no type to infer.
-        Some(Values::Int(v)) if v.is_empty() => Vec::new(),
         other => panic!("no float attribute {name}: {other:?}"),
     }
 }

@@ -9,6 +9,7 @@ mod interop;
 mod io_bad_input;
 mod io_roundtrip;
 mod oracle;
+mod parallel;
 mod properties;
 mod real_data;
 mod regressions;

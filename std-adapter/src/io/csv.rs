@@ -162,7 +162,8 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
             continue;
         }
         let col = std::mem::take(&mut cols[k]);
-        let values = if int_col[k] {
+        // An empty column has no type to infer: call it float.
+        let values = if int_col[k] && !col.is_empty() {
             Values::Int(col.into_iter().map(|v| v as i64).collect())
         } else {
             Values::Float(col.into_iter().map(|v| v as f32).collect())
