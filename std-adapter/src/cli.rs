@@ -1,12 +1,8 @@
 //! The `aerate` command line.
 
 use std::process::ExitCode;
-use std::time::Instant;
 
-use aerate_core::{BubbleSim, Dimension, Params, WaterFrame};
 use clap::{Parser, Subcommand};
-
-use crate::scene::DropScene;
 
 /// Adds air bubbles to particle liquid simulations.
 #[derive(Debug, Parser)]
@@ -20,9 +16,9 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run the bubble engine on the built-in scene (a ball of water dropped
-    /// into a pool) and print what happened, frame by frame.
-    Demo(DemoArgs),
+    /// Pour water into a glass (a built-in fluid solver), add bubbles live,
+    /// write the water and bubble caches and render pictures.
+    Demo(crate::demo::DemoArgs),
     /// Describe a particle file or sequence: format, frames, gaps, counts,
     /// attributes, bounds, measured spacing and a suggested cell size.
     Inspect(InspectArgs),
@@ -31,9 +27,43 @@ pub enum Command {
     /// Add bubbles to a cached liquid sequence: read the water frame by
     /// frame, write a bubble file per frame.
     Run(Box<crate::run::RunArgs>),
+    /// Draw a water cache (and its bubbles) into PNG frames with side and top
+    /// views, plus a contact sheet and an animated GIF.
+    Render(RenderArgs),
+    /// Draw `aerate run --stats` output (alive, emitted, burst per frame) as a PNG chart.
+    Plot(PlotArgs),
     /// Print a config file for `aerate run --config` with every setting,
     /// its meaning, unit and default, commented out.
     Config,
+}
+
+/// Options of `aerate render`.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The water: a file or a pattern.
+    pub water: String,
+    /// The bubbles: a pattern (same frame numbers as the water).
+    #[arg(short, long)]
+    pub bubbles: Option<String>,
+    /// The output directory.
+    #[arg(short, long, default_value = "pictures")]
+    pub out: std::path::PathBuf,
+    /// Only these frames.
+    #[arg(long)]
+    pub frames: Option<String>,
+    /// Size of each view (px); frames are twice as wide.
+    #[arg(long, default_value_t = 480)]
+    pub size: usize,
+}
+
+/// Options of `aerate plot`.
+#[derive(Debug, clap::Args)]
+pub struct PlotArgs {
+    /// A stats CSV from `aerate run --stats` or `aerate demo`.
+    pub stats: std::path::PathBuf,
+    /// The PNG to write.
+    #[arg(short, long, default_value = "stats.png")]
+    pub out: std::path::PathBuf,
 }
 
 /// Options of `aerate inspect`.
@@ -74,29 +104,6 @@ pub struct ConvertArgs {
     pub axes: Option<crate::water::Axes>,
 }
 
-/// Options of `aerate demo`.
-#[derive(Debug, clap::Args)]
-pub struct DemoArgs {
-    /// Number of frames to simulate.
-    #[arg(long, default_value_t = 48)]
-    pub frames: u32,
-    /// Frames per second.
-    #[arg(long, default_value_t = 24.0)]
-    pub fps: f32,
-    /// Particle spacing of the scene (m).
-    #[arg(long, default_value_t = 0.01)]
-    pub spacing: f32,
-    /// Seed of every random decision.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Run the 2D variant of the method on a 2D scene.
-    #[arg(long = "2d")]
-    pub two_d: bool,
-    /// Print only the summary.
-    #[arg(long, short)]
-    pub quiet: bool,
-}
-
 /// Parses the process arguments and runs the command.
 #[must_use]
 pub fn main() -> ExitCode {
@@ -115,7 +122,31 @@ pub fn main() -> ExitCode {
 /// A one-line description of what went wrong.
 pub fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Demo(args) => demo(&args),
+        Command::Demo(args) => crate::demo::demo(&args),
+        Command::Render(args) => {
+            let range = args.frames.as_deref().map_or(
+                Ok(crate::sequence::FrameRange::default()),
+                crate::sequence::FrameRange::parse,
+            )?;
+            let r = crate::render::render(
+                &args.water,
+                args.bubbles.as_deref(),
+                &args.out,
+                range,
+                args.size,
+            )?;
+            println!(
+                "{} frames, contact_sheet.png and animation.gif in {}",
+                r.frames.len(),
+                args.out.display()
+            );
+            Ok(())
+        }
+        Command::Plot(args) => {
+            crate::render::plot(&args.stats, &args.out)?;
+            println!("{}", args.out.display());
+            Ok(())
+        }
         Command::Inspect(args) => crate::commands::inspect(&args),
         Command::Convert(args) => crate::commands::convert(&args),
         Command::Run(args) => crate::run::run(&args)
@@ -126,65 +157,4 @@ pub fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
     }
-}
-
-fn demo(args: &DemoArgs) -> Result<(), String> {
-    if !(args.fps.is_finite() && args.fps > 0.0) {
-        return Err(format!("--fps {} must be a positive number", args.fps));
-    }
-    let scene = DropScene::new(args.spacing, args.two_d, args.seed);
-    let dim = if args.two_d {
-        Dimension::Two
-    } else {
-        Dimension::Three
-    };
-    let params = Params {
-        bounds: Some(scene.container),
-        seed: args.seed,
-        ..Params::from_spacing(args.spacing)
-            .map_err(|e| e.to_string())?
-            .for_dimension(dim)
-    };
-    let mut sim = BubbleSim::new(params).map_err(|e| e.to_string())?;
-    println!(
-        "aerate demo: a ball of water dropped into a pool, {} particles, {} frames at {} fps, cell {} m ({})",
-        scene.len(),
-        args.frames,
-        args.fps,
-        sim.params().cell_size,
-        if args.two_d { "2D" } else { "3D" },
-    );
-    if !args.quiet {
-        println!(
-            "{:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
-            "frame", "emitted", "isolated", "burst", "alive", "cells", "ms"
-        );
-    }
-    let dt = 1.0 / args.fps;
-    let (mut positions, mut velocities) = (Vec::new(), Vec::new());
-    let (mut emitted, mut burst, mut isolated, mut peak) = (0, 0, 0, 0);
-    let start = Instant::now();
-    for f in 0..args.frames {
-        scene.frame_into(f as f32 * dt, &mut positions, &mut velocities);
-        let water = WaterFrame::try_new(&positions, &velocities).map_err(|e| e.to_string())?;
-        let t = Instant::now();
-        let s = sim.step(&water, dt).map_err(|e| e.to_string())?;
-        let ms = t.elapsed().as_secs_f64() * 1e3;
-        emitted += s.emitted;
-        burst += s.burst;
-        isolated += s.culled_isolated;
-        peak = peak.max(s.alive);
-        if !args.quiet {
-            println!(
-                "{:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8.2}",
-                f, s.emitted, s.culled_isolated, s.burst, s.alive, s.water_cells, ms
-            );
-        }
-    }
-    println!(
-        "done in {:.2} s: {emitted} bubbles emitted, {burst} burst, {isolated} culled as isolated, at most {peak} alive, {} alive at the end",
-        start.elapsed().as_secs_f64(),
-        sim.bubbles().len()
-    );
-    Ok(())
 }

@@ -8,8 +8,10 @@ pub use aerate_core as core;
 
 pub mod cli;
 pub mod commands;
+pub mod demo;
 pub mod io;
 pub mod parallel;
+pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sequence;

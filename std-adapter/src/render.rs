@@ -1,0 +1,487 @@
+//! Pictures: `aerate render` draws water (and bubble) caches into PNG frames
+//! with a side and a top view, a contact sheet and an animated GIF;
+//! `aerate plot` draws a stats CSV as a chart. Encoding by the `png` and
+//! `gif` crates; the drawing (points, discs, a 5x7 pixel font) is ours.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use aerate_core::Vec3;
+
+use crate::io;
+use crate::sequence::{FrameRange, Pattern, Sequence};
+use crate::water::{LENGTH_NAMES, water_of};
+
+/// An RGB image with float channels, for blending.
+#[derive(Clone, Debug)]
+pub struct Canvas {
+    /// Width (px).
+    pub width: usize,
+    /// Height (px).
+    pub height: usize,
+    px: Vec<[f32; 3]>,
+}
+
+/// 5x7 glyphs, one byte per row (low 5 bits, leftmost pixel = bit 4).
+fn glyph(c: char) -> [u8; 7] {
+    match c.to_ascii_lowercase() {
+        '0' => [14, 17, 19, 21, 25, 17, 14],
+        '1' => [4, 12, 4, 4, 4, 4, 14],
+        '2' => [14, 17, 1, 2, 4, 8, 31],
+        '3' => [30, 1, 1, 14, 1, 1, 30],
+        '4' => [2, 6, 10, 18, 31, 2, 2],
+        '5' => [31, 16, 30, 1, 1, 17, 14],
+        '6' => [6, 8, 16, 30, 17, 17, 14],
+        '7' => [31, 1, 2, 4, 8, 8, 8],
+        '8' => [14, 17, 17, 14, 17, 17, 14],
+        '9' => [14, 17, 17, 15, 1, 2, 12],
+        'a' => [0, 0, 14, 1, 15, 17, 15],
+        'b' => [16, 16, 30, 17, 17, 17, 30],
+        'c' => [0, 0, 14, 16, 16, 17, 14],
+        'd' => [1, 1, 15, 17, 17, 17, 15],
+        'e' => [0, 0, 14, 17, 31, 16, 14],
+        'f' => [6, 8, 28, 8, 8, 8, 8],
+        'g' => [0, 15, 17, 17, 15, 1, 14],
+        'h' => [16, 16, 30, 17, 17, 17, 17],
+        'i' => [4, 0, 12, 4, 4, 4, 14],
+        'j' => [2, 0, 6, 2, 2, 18, 12],
+        'k' => [16, 16, 18, 20, 24, 20, 18],
+        'l' => [12, 4, 4, 4, 4, 4, 14],
+        'm' => [0, 0, 26, 21, 21, 21, 21],
+        'n' => [0, 0, 30, 17, 17, 17, 17],
+        'o' => [0, 0, 14, 17, 17, 17, 14],
+        'p' => [0, 0, 30, 17, 30, 16, 16],
+        'q' => [0, 0, 15, 17, 15, 1, 1],
+        'r' => [0, 0, 22, 25, 16, 16, 16],
+        's' => [0, 0, 15, 16, 14, 1, 30],
+        't' => [8, 8, 28, 8, 8, 9, 6],
+        'u' => [0, 0, 17, 17, 17, 19, 13],
+        'v' => [0, 0, 17, 17, 17, 10, 4],
+        'w' => [0, 0, 17, 17, 21, 21, 10],
+        'x' => [0, 0, 17, 10, 4, 10, 17],
+        'y' => [0, 17, 17, 15, 1, 17, 14],
+        'z' => [0, 0, 31, 2, 4, 8, 31],
+        '.' => [0, 0, 0, 0, 0, 12, 12],
+        ',' => [0, 0, 0, 0, 12, 4, 8],
+        ':' => [0, 12, 12, 0, 12, 12, 0],
+        '-' => [0, 0, 0, 31, 0, 0, 0],
+        '(' => [2, 4, 8, 8, 8, 4, 2],
+        ')' => [8, 4, 2, 2, 2, 4, 8],
+        '/' => [1, 1, 2, 4, 8, 16, 16],
+        _ => [0; 7],
+    }
+}
+
+impl Canvas {
+    /// A canvas filled with `bg`.
+    #[must_use]
+    pub fn new(width: usize, height: usize, bg: [f32; 3]) -> Self {
+        Self {
+            width,
+            height,
+            px: vec![bg; width * height],
+        }
+    }
+
+    /// Blends `color` with opacity `alpha` into pixel (x, y), if inside.
+    pub fn blend(&mut self, x: i64, y: i64, color: [f32; 3], alpha: f32) {
+        if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.height {
+            return;
+        }
+        let p = &mut self.px[y as usize * self.width + x as usize];
+        for (c, k) in p.iter_mut().zip(color) {
+            *c += (k - *c) * alpha;
+        }
+    }
+
+    /// A filled disc of radius `r` (px), antialiased at its edge.
+    pub fn disc(&mut self, cx: f32, cy: f32, r: f32, color: [f32; 3], alpha: f32) {
+        let r = r.max(0.7);
+        let (x0, x1) = ((cx - r - 1.0).floor() as i64, (cx + r + 1.0).ceil() as i64);
+        let (y0, y1) = ((cy - r - 1.0).floor() as i64, (cy + r + 1.0).ceil() as i64);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let d = ((x as f32 + 0.5 - cx).powi(2) + (y as f32 + 0.5 - cy).powi(2)).sqrt();
+                let cover = (r + 0.5 - d).clamp(0.0, 1.0);
+                if cover > 0.0 {
+                    self.blend(x, y, color, alpha * cover);
+                }
+            }
+        }
+    }
+
+    /// A line from (x0, y0) to (x1, y1), one pixel wide.
+    pub fn line(&mut self, x0: f32, y0: f32, x1: f32, y1: f32, color: [f32; 3]) {
+        let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
+        for i in 0..=n {
+            let t = i as f32 / n as f32;
+            self.blend(
+                (x0 + (x1 - x0) * t) as i64,
+                (y0 + (y1 - y0) * t) as i64,
+                color,
+                1.0,
+            );
+        }
+    }
+
+    /// Text in the 5x7 font, `scale` pixels per font pixel.
+    pub fn text(&mut self, x: i64, y: i64, s: &str, scale: i64, color: [f32; 3]) {
+        for (k, ch) in s.chars().enumerate() {
+            let g = glyph(ch);
+            for (row, bits) in g.iter().enumerate() {
+                for col in 0..5 {
+                    if bits & (16 >> col) != 0 {
+                        for dy in 0..scale {
+                            for dx in 0..scale {
+                                self.blend(
+                                    x + (k as i64 * 6 + col) * scale + dx,
+                                    y + row as i64 * scale + dy,
+                                    color,
+                                    1.0,
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Copies `other` into this canvas at (x, y), shrunk by an integer `factor`.
+    pub fn paste_scaled(&mut self, other: &Canvas, x: usize, y: usize, factor: usize) {
+        for ty in 0..other.height / factor {
+            for tx in 0..other.width / factor {
+                let mut acc = [0.0f32; 3];
+                for dy in 0..factor {
+                    for dx in 0..factor {
+                        let p = other.px[(ty * factor + dy) * other.width + tx * factor + dx];
+                        for (a, c) in acc.iter_mut().zip(p) {
+                            *a += c;
+                        }
+                    }
+                }
+                let (px, py) = (x + tx, y + ty);
+                if px < self.width && py < self.height {
+                    self.px[py * self.width + px] = acc.map(|a| a / (factor * factor) as f32);
+                }
+            }
+        }
+    }
+
+    /// 8-bit RGB bytes.
+    #[must_use]
+    pub fn rgb8(&self) -> Vec<u8> {
+        self.px
+            .iter()
+            .flat_map(|p| p.map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8))
+            .collect()
+    }
+
+    /// Encodes as PNG and writes it atomically.
+    ///
+    /// # Errors
+    /// Encoding or writing failed.
+    pub fn save_png(&self, path: &Path) -> Result<(), String> {
+        let mut bytes = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut bytes, self.width as u32, self.height as u32);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc
+                .write_header()
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            w.write_image_data(&self.rgb8())
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+        io::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    }
+}
+
+const BG: [f32; 3] = [0.07, 0.08, 0.11];
+const WATER: [f32; 3] = [0.25, 0.55, 1.0];
+const BUBBLE: [f32; 3] = [1.0, 1.0, 1.0];
+const INK: [f32; 3] = [0.9, 0.9, 0.9];
+
+/// A frame to draw: water positions, bubble positions and radii (m).
+pub struct Scene<'a> {
+    /// Frame number.
+    pub frame: i64,
+    /// Water particle positions.
+    pub water: &'a [Vec3],
+    /// Bubble centres.
+    pub bubbles: &'a [Vec3],
+    /// Bubble radii.
+    pub radii: &'a [f32],
+}
+
+/// Draws a side view (x right, y up) and a top view (x right, z down) of
+/// the box `lo..hi`, each `panel` px square.
+#[must_use]
+pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
+    let mut c = Canvas::new(2 * panel, panel, BG);
+    let ext = (hi - lo).max(Vec3::splat(1e-9));
+    let span = ext.x.max(ext.y).max(ext.z);
+    let s = (panel as f32 - 40.0) / span;
+    let views: [(usize, usize, usize, bool); 2] = [(0, 1, 0, true), (0, 2, panel, false)];
+    for (u, v, x0, flip) in views {
+        let map = |p: Vec3| -> (f32, f32) {
+            let px = x0 as f32 + 20.0 + (p[u] - lo[u]) * s;
+            let py = if flip {
+                panel as f32 - 20.0 - (p[v] - lo[v]) * s
+            } else {
+                20.0 + (p[v] - lo[v]) * s
+            };
+            (px, py)
+        };
+        // The box outline.
+        let (a, b) = (map(lo), map(hi));
+        for (p, q) in [
+            ((a.0, a.1), (b.0, a.1)),
+            ((b.0, a.1), (b.0, b.1)),
+            ((b.0, b.1), (a.0, b.1)),
+            ((a.0, b.1), (a.0, a.1)),
+        ] {
+            c.line(p.0, p.1, q.0, q.1, [0.3, 0.3, 0.35]);
+        }
+        let dot = (0.6 * s * span / 400.0).clamp(0.7, 2.5);
+        for p in scene.water {
+            let (x, y) = map(*p);
+            c.disc(x, y, dot, WATER, 0.12);
+        }
+        for (p, r) in scene.bubbles.iter().zip(scene.radii) {
+            let (x, y) = map(*p);
+            c.disc(x, y, (r * s).max(1.2), BUBBLE, 0.9);
+        }
+    }
+    c.text(10, 8, &format!("frame {}", scene.frame), 2, INK);
+    c.text(
+        10,
+        28,
+        &format!(
+            "water {}  bubbles {}",
+            scene.water.len(),
+            scene.bubbles.len()
+        ),
+        2,
+        INK,
+    );
+    c.text(panel as i64 + 10, 8, "top", 2, INK);
+    c.text(panel as i64 - 60, 8, "side", 2, INK);
+    c
+}
+
+/// What `aerate render` wrote.
+#[derive(Debug, Default)]
+pub struct Rendered {
+    /// The frame PNGs.
+    pub frames: Vec<PathBuf>,
+    /// The contact sheet.
+    pub sheet: Option<PathBuf>,
+    /// The animated GIF.
+    pub gif: Option<PathBuf>,
+}
+
+fn radii_of(c: &io::PointCloud) -> Vec<f32> {
+    for n in LENGTH_NAMES {
+        if let Some(a) = c.attribute(n)
+            && let io::Values::Float(v) = &a.values
+            && a.components == 1
+        {
+            return v.clone();
+        }
+    }
+    vec![0.0; c.len()]
+}
+
+/// Renders a water sequence (and its bubbles) into `out`: `frame_####.png`,
+/// `contact_sheet.png` and `animation.gif`.
+///
+/// # Errors
+/// A frame that cannot be read, a picture that cannot be written.
+pub fn render(
+    water: &str,
+    bubbles: Option<&str>,
+    out: &Path,
+    range: FrameRange,
+    panel: usize,
+) -> Result<Rendered, String> {
+    let seq = Sequence::find(water, range).map_err(|e| e.to_string())?;
+    let bub = bubbles
+        .map(|b| {
+            Pattern::parse(b).ok_or_else(|| format!("bubbles `{b}` needs a frame placeholder"))
+        })
+        .transpose()?;
+    fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    // One frame of the box for the whole sequence, from sampled frames.
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    let n = seq.frames.len();
+    for k in 0..n.min(12) {
+        let f = &seq.frames[k * (n - 1) / (n.min(12) - 1).max(1)];
+        let (_, c) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
+        for p in water_of(&c, 1.0).positions.iter().filter(|p| p.is_finite()) {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+    }
+    if lo.x > hi.x {
+        return Err("no finite water positions to frame the pictures".into());
+    }
+    let pad = (hi - lo).max_element() * 0.03;
+    let (lo, hi) = (lo - pad, hi + pad);
+    let mut done = Rendered::default();
+    let mut thumbs: Vec<Canvas> = Vec::new();
+    let picks: Vec<usize> = (0..12.min(n))
+        .map(|k| k * (n - 1) / (12.min(n) - 1).max(1))
+        .collect();
+    let gif_path = out.join("animation.gif");
+    let mut gif_bytes = Vec::new();
+    {
+        let (gw, gh) = (panel as u16, (panel / 2) as u16);
+        let mut enc = gif::Encoder::new(&mut gif_bytes, gw, gh, &[]).map_err(|e| e.to_string())?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| e.to_string())?;
+        for (i, f) in seq.frames.iter().enumerate() {
+            let (_, wc) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
+            let w = water_of(&wc, 1.0);
+            let (bp, br) = match &bub {
+                Some(p) => {
+                    let path = p.path(f.frame);
+                    let (_, bc) = io::read(&path).map_err(|e| format!("frame {}: {e}", f.frame))?;
+                    let r = radii_of(&bc);
+                    (
+                        bc.positions.iter().map(|p| Vec3::from_array(*p)).collect(),
+                        r,
+                    )
+                }
+                None => (Vec::new(), Vec::new()),
+            };
+            let canvas = draw(
+                &Scene {
+                    frame: f.frame,
+                    water: &w.positions,
+                    bubbles: &bp,
+                    radii: &br,
+                },
+                lo,
+                hi,
+                panel,
+            );
+            let path = out.join(format!("frame_{:04}.png", f.frame));
+            canvas.save_png(&path)?;
+            done.frames.push(path);
+            let mut small = Canvas::new(panel, panel / 2, BG);
+            small.paste_scaled(&canvas, 0, 0, 2);
+            let mut rgba: Vec<u8> = small
+                .rgb8()
+                .chunks_exact(3)
+                .flat_map(|p| [p[0], p[1], p[2], 255])
+                .collect();
+            let mut frame = gif::Frame::from_rgba_speed(gw, gh, &mut rgba, 20);
+            frame.delay = 4;
+            enc.write_frame(&frame).map_err(|e| e.to_string())?;
+            if picks.contains(&i) {
+                thumbs.push(small);
+            }
+        }
+    }
+    io::write_atomic(&gif_path, &gif_bytes).map_err(|e| e.to_string())?;
+    done.gif = Some(gif_path);
+    // Contact sheet: up to 12 evenly spaced frames, 3 per row.
+    let cols = 3;
+    let rows = thumbs.len().div_ceil(cols);
+    let mut sheet = Canvas::new(cols * panel, rows * panel / 2, BG);
+    for (k, t) in thumbs.iter().enumerate() {
+        sheet.paste_scaled(t, (k % cols) * panel, (k / cols) * panel / 2, 1);
+    }
+    let sheet_path = out.join("contact_sheet.png");
+    sheet.save_png(&sheet_path)?;
+    done.sheet = Some(sheet_path);
+    Ok(done)
+}
+
+/// Draws `aerate run --stats` output: bubbles alive, emitted and burst per frame.
+///
+/// # Errors
+/// An unreadable or malformed CSV, an unwritable PNG.
+pub fn plot(stats: &Path, out: &Path) -> Result<(), String> {
+    let text = fs::read_to_string(stats).map_err(|e| format!("{}: {e}", stats.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| format!("{}: empty", stats.display()))?
+        .split(',')
+        .collect();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| *h == n)
+            .ok_or_else(|| format!("{}: no `{n}` column", stats.display()))
+    };
+    let (cf, ca, ce, cb) = (col("frame")?, col("alive")?, col("emitted")?, col("burst")?);
+    let mut rows: Vec<[f64; 4]> = Vec::new();
+    for (i, l) in lines.enumerate() {
+        let f: Vec<&str> = l.split(',').collect();
+        let get = |c: usize| {
+            f.get(c)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| format!("{}: line {}: bad number", stats.display(), i + 2))
+        };
+        rows.push([get(cf)?, get(ca)?, get(ce)?, get(cb)?]);
+    }
+    if rows.is_empty() {
+        return Err(format!("{}: no rows", stats.display()));
+    }
+    let (w, h) = (960usize, 480usize);
+    let mut c = Canvas::new(w, h, BG);
+    let (left, right, top, bottom) = (70.0, 20.0, 50.0, 40.0);
+    let f0 = rows[0][0];
+    let f1 = rows[rows.len() - 1][0].max(f0 + 1.0);
+    let ymax = rows
+        .iter()
+        .flat_map(|r| [r[1], r[2], r[3]])
+        .fold(1.0f64, f64::max);
+    let px = |f: f64| left + (f - f0) / (f1 - f0) * (w as f64 - left - right);
+    let py = |v: f64| h as f64 - bottom - v / ymax * (h as f64 - top - bottom);
+    c.line(
+        left as f32,
+        py(0.0) as f32,
+        (w as f64 - right) as f32,
+        py(0.0) as f32,
+        INK,
+    );
+    c.line(left as f32, top as f32, left as f32, py(0.0) as f32, INK);
+    c.text(8, py(ymax) as i64 - 4, &format!("{ymax:.0}"), 1, INK);
+    c.text(8, py(0.0) as i64 - 4, "0", 1, INK);
+    c.text(
+        left as i64,
+        h as i64 - 20,
+        &format!("frame {f0:.0}"),
+        1,
+        INK,
+    );
+    c.text(
+        w as i64 - 90,
+        h as i64 - 20,
+        &format!("frame {f1:.0}"),
+        1,
+        INK,
+    );
+    let series: [(usize, [f32; 3], &str); 3] = [
+        (1, [1.0, 1.0, 1.0], "alive"),
+        (2, [0.3, 0.8, 1.0], "emitted"),
+        (3, [1.0, 0.5, 0.3], "burst"),
+    ];
+    for (k, (idx, color, name)) in series.iter().enumerate() {
+        for pair in rows.windows(2) {
+            c.line(
+                px(pair[0][0]) as f32,
+                py(pair[0][*idx]) as f32,
+                px(pair[1][0]) as f32,
+                py(pair[1][*idx]) as f32,
+                *color,
+            );
+        }
+        c.text(left as i64 + 10 + k as i64 * 140, 14, name, 2, *color);
+    }
+    c.save_png(out)
+}
