@@ -210,26 +210,8 @@ pub fn convert(args: &ConvertArgs) -> Result<(), String> {
 
 /// RealFlow BIN has fixed channels: attributes with none are dropped (and said).
 fn keep_realflow_channels(cloud: &mut io::PointCloud) {
-    const CHANNELS: [&str; 16] = [
-        "velocity",
-        "v",
-        "force",
-        "vorticity",
-        "normal",
-        "N",
-        "neighbors",
-        "uvw",
-        "radius",
-        "pscale",
-        "age",
-        "isolationTime",
-        "viscosity",
-        "density",
-        "pressure",
-        "mass",
-    ];
     cloud.attributes.retain(|a| {
-        let keep = CHANNELS.contains(&a.name.as_str()) || a.name == "temperature" || a.name == "id";
+        let keep = io::realflow::channel(&a.name).is_some();
         if !keep {
             eprintln!(
                 "note: RealFlow BIN has no channel for `{}`; it is not written",

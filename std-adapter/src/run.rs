@@ -472,7 +472,23 @@ struct Job {
     stats_row: Option<String>,
 }
 
-const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,alive,water_particles,skipped,step_ms\n";
+/// The header of a stats CSV (`--stats`, and the demo's `stats.csv`).
+pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,alive,water_particles,skipped,step_ms\n";
+
+/// One row of a stats CSV, matching [`STATS_HEADER`].
+#[must_use]
+pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
+    format!(
+        "{frame},{time},{},{},{},{},{},{},{},{ms:.3}\n",
+        s.emitted,
+        s.culled_out_of_bounds,
+        s.culled_isolated,
+        s.burst,
+        s.alive,
+        s.water_particles,
+        s.skipped_non_finite + s.skipped_out_of_range
+    )
+}
 
 fn writer(
     plan_format: Format,
@@ -780,20 +796,10 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
             path: plan.out.path(f.frame),
             cloud: bubble_cloud(sim.bubbles(), plan.format, plan.scale),
             checkpoint: cp.encode(),
-            stats_row: plan.stats.as_ref().map(|_| {
-                format!(
-                    "{},{},{},{},{},{},{},{},{},{ms:.3}\n",
-                    f.frame,
-                    t(i),
-                    s.emitted,
-                    s.culled_out_of_bounds,
-                    s.culled_isolated,
-                    s.burst,
-                    s.alive,
-                    s.water_particles,
-                    s.skipped_non_finite + s.skipped_out_of_range
-                )
-            }),
+            stats_row: plan
+                .stats
+                .as_ref()
+                .map(|_| stats_row(f.frame, t(i), &s, ms)),
         };
         if job_tx.send(job).is_err() {
             return Err(fail("the writer stopped", "see the error above"));

@@ -124,9 +124,7 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
     let bubble_pattern = format!("{}/bubbles_####.bgeo", bdir.display());
     let wpat = crate::sequence::Pattern::parse(&water_pattern).expect("has ####");
     let bpat = crate::sequence::Pattern::parse(&bubble_pattern).expect("has ####");
-    let mut stats = String::from(
-        "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,alive,water_particles,skipped,step_ms\n",
-    );
+    let mut stats = String::from(crate::run::STATS_HEADER);
     if !args.quiet {
         eprintln!(
             "aerate demo: a ball of water dropped into a pool ({}, {} particles), {} frames at {FPS} fps",
@@ -162,17 +160,7 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
             &bubble_cloud(sim.bubbles(), Format::Bgeo { gzip: false }, 1.0),
         )
         .map_err(|e| e.to_string())?;
-        stats.push_str(&format!(
-            "{f},{},{},{},{},{},{},{},{},{ms:.3}\n",
-            f as f32 / FPS,
-            s.emitted,
-            s.culled_out_of_bounds,
-            s.culled_isolated,
-            s.burst,
-            s.alive,
-            s.water_particles,
-            s.skipped_non_finite + s.skipped_out_of_range
-        ));
+        stats.push_str(&crate::run::stats_row(f, f as f32 / FPS, &s, ms));
         if !args.quiet && (f % 10 == 0 || f == i64::from(args.frames)) {
             eprintln!(
                 "  frame {f:>4}: {:>5} bubbles ({} emitted, {} burst this frame)",

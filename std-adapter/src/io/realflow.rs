@@ -97,6 +97,31 @@ pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
     Ok(cloud)
 }
 
+/// The channel an attribute name maps to: byte offset in the 110-byte
+/// record, width in 4-byte values, and whether it is an integer.
+/// `radius`/`pscale` share `uvw`'s first component (the format has no radius).
+#[must_use]
+pub fn channel(name: &str) -> Option<(usize, usize, bool)> {
+    Some(match name {
+        "velocity" | "v" => (12, 3, false),
+        "force" => (24, 3, false),
+        "vorticity" => (36, 3, false),
+        "normal" | "N" => (48, 3, false),
+        "neighbors" => (60, 1, true),
+        "uvw" => (64, 3, false),
+        "radius" | "pscale" => (64, 1, false),
+        "age" => (78, 1, false),
+        "isolationTime" => (82, 1, false),
+        "viscosity" => (86, 1, false),
+        "density" => (90, 1, false),
+        "pressure" => (94, 1, false),
+        "mass" => (98, 1, false),
+        "temperature" => (102, 1, false),
+        "id" => (106, 1, true),
+        _ => return None,
+    })
+}
+
 /// Encodes a cloud as RealFlow BIN (version 11). Attributes are matched to
 /// channels by name; `radius`/`pscale` go to `uvw`'s first component.
 ///
@@ -123,26 +148,6 @@ pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, String> {
     }
     debug_assert_eq!(out.len(), HEADER);
     // Channel offsets within a record, and their widths in floats.
-    let channel = |name: &str| -> Option<(usize, usize, bool)> {
-        Some(match name {
-            "velocity" | "v" => (12, 3, false),
-            "force" => (24, 3, false),
-            "vorticity" => (36, 3, false),
-            "normal" | "N" => (48, 3, false),
-            "neighbors" => (60, 1, true),
-            "uvw" => (64, 3, false),
-            "radius" | "pscale" => (64, 1, false),
-            "age" => (78, 1, false),
-            "isolationTime" => (82, 1, false),
-            "viscosity" => (86, 1, false),
-            "density" => (90, 1, false),
-            "pressure" => (94, 1, false),
-            "mass" => (98, 1, false),
-            "temperature" => (102, 1, false),
-            "id" => (106, 1, true),
-            _ => return None,
-        })
-    };
     let mut plan = Vec::new();
     for a in &cloud.attributes {
         let (off, width, int) = channel(&a.name)
