@@ -257,7 +257,9 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         buoyancy,
         buoyancy_water_min,
         max_bubbles,
-        seed
+        seed,
+        walls_are_water,
+        burst_in_surface_water
     );
     params.bounds = match s.bounds.as_deref().unwrap_or("auto") {
         "none" => None,

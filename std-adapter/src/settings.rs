@@ -84,6 +84,15 @@ pub struct Settings {
     /// Water voxels around a bubble for buoyancy to act (default 20 of 27; 2D: 7 of 9).
     #[arg(long)]
     pub buoyancy_water_min: Option<u32>,
+    /// Count the voxels beyond the container as water in the isolation and
+    /// buoyancy tests, so bubbles on the floor rise (default true; false is
+    /// the paper's rule).
+    #[arg(long)]
+    pub walls_are_water: Option<bool>,
+    /// Let bubbles in the top layer of water voxels burst too (default true;
+    /// false is the paper's rule).
+    #[arg(long)]
+    pub burst_in_surface_water: Option<bool>,
     /// Largest number of live bubbles (default unlimited).
     #[arg(long)]
     pub max_bubbles: Option<usize>,
@@ -103,7 +112,7 @@ pub struct Settings {
 }
 
 /// One line of `aerate config`: key, default shown, meaning and unit.
-const DOC: [(&str, &str, &str); 25] = [
+const DOC: [(&str, &str, &str); 27] = [
     (
         "input",
         "\"sim/fluid_####.bgeo\"",
@@ -196,6 +205,16 @@ const DOC: [(&str, &str, &str); 25] = [
         "buoyancy_water_min",
         "20",
         "water voxels around a bubble for buoyancy (of 27; 2D: 7 of 9)",
+    ),
+    (
+        "walls_are_water",
+        "true",
+        "voxels beyond the container count as water (false: the paper's rule)",
+    ),
+    (
+        "burst_in_surface_water",
+        "true",
+        "bubbles in the top water layer may burst (false: the paper's rule)",
     ),
     (
         "max_bubbles",
@@ -293,6 +312,8 @@ impl Settings {
                 "buoyancy" => s.buoyancy = Some(float()?),
                 "buoyancy_water_min" => s.buoyancy_water_min = Some(uint()? as u32),
                 "max_bubbles" => s.max_bubbles = Some(uint()? as usize),
+                "walls_are_water" => s.walls_are_water = Some(boolean()?),
+                "burst_in_surface_water" => s.burst_in_surface_water = Some(boolean()?),
                 "derive_velocity" => s.derive_velocity = boolean()?,
                 "ascii" => s.ascii = boolean()?,
                 "big_endian" => s.big_endian = boolean()?,
@@ -339,6 +360,8 @@ impl Settings {
             buoyancy: self.buoyancy.or(base.buoyancy),
             buoyancy_water_min: self.buoyancy_water_min.or(base.buoyancy_water_min),
             max_bubbles: self.max_bubbles.or(base.max_bubbles),
+            walls_are_water: self.walls_are_water.or(base.walls_are_water),
+            burst_in_surface_water: self.burst_in_surface_water.or(base.burst_in_surface_water),
             derive_velocity: self.derive_velocity || base.derive_velocity,
             ascii: self.ascii || base.ascii,
             big_endian: self.big_endian || base.big_endian,

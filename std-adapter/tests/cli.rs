@@ -565,3 +565,30 @@ fn the_demo_runs_live_and_a_replay_from_its_water_cache_gives_the_same_bubbles()
     ]);
     assert!(out.join("chart.png").is_file());
 }
+
+#[test]
+fn the_papers_rules_are_a_flag_away() {
+    let count = |extra: &[&str]| {
+        let out = tmp(&format!("rules-{}", extra.len()));
+        let o = format!("{}/b_####.bgeo", out.display());
+        let mut args = vec!["run", "-q", "-i", "", "-o", &o, "--fps", "25"];
+        let input = fixture_pattern();
+        args[3] = &input;
+        args.extend_from_slice(extra);
+        run_ok(&args);
+        let stats: usize = ["b_0039.bgeo", "b_0040.bgeo", "b_0041.bgeo"]
+            .iter()
+            .map(|f| io::read(&out.join(f)).unwrap().1.len())
+            .sum();
+        stats
+    };
+    let ours = count(&[]);
+    let paper = count(&[
+        "--walls-are-water",
+        "false",
+        "--burst-in-surface-water",
+        "false",
+    ]);
+    assert!(ours > 0 && paper > 0);
+    assert_ne!(ours, paper, "the switches change the outcome");
+}
