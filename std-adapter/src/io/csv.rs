@@ -5,7 +5,7 @@
 //! other column is a scalar attribute, integer when all its values are
 //! integers. Lines starting with `#` (after the XYZ header) are comments.
 
-use super::{Attribute, ParseError, PointCloud, Values};
+use super::{ParseError, PointCloud, Values};
 
 /// Which text dialect.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -149,31 +149,13 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
             format!("no x, y, z columns (found: {})", names.join(", ")),
         ));
     };
-    let n = cols.first().map_or(0, Vec::len);
-    let positions = (0..n)
-        .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
+    // An empty column has no type to infer: call it float.
+    let columns: Vec<(String, bool)> = names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| (name.clone(), !int_col[k] || cols[k].is_empty()))
         .collect();
-    let mut cloud = PointCloud {
-        positions,
-        attributes: Vec::new(),
-    };
-    for (k, name) in names.iter().enumerate() {
-        if k == ix || k == iy || k == iz {
-            continue;
-        }
-        let col = std::mem::take(&mut cols[k]);
-        // An empty column has no type to infer: call it float.
-        let values = if int_col[k] && !col.is_empty() {
-            Values::Int(col.into_iter().map(|v| v as i64).collect())
-        } else {
-            Values::Float(col.into_iter().map(|v| v as f32).collect())
-        };
-        cloud.attributes.push(Attribute {
-            name: name.clone(),
-            components: 1,
-            values,
-        });
-    }
+    let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz]);
     Ok(cloud)
 }
 

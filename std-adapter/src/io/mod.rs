@@ -37,6 +37,17 @@ impl Values {
         }
     }
 
+    /// Values parsed as f64 (exact for 32-bit floats and integers up to
+    /// 2^53), stored as floats or as integers.
+    #[must_use]
+    pub fn from_f64(v: Vec<f64>, float: bool) -> Self {
+        if float {
+            Values::Float(v.into_iter().map(|x| x as f32).collect())
+        } else {
+            Values::Int(v.into_iter().map(|x| x as i64).collect())
+        }
+    }
+
     /// The type name, for `inspect`.
     #[must_use]
     pub fn type_name(&self) -> &'static str {
@@ -201,6 +212,36 @@ pub fn component_names(a: &Attribute) -> Vec<String> {
             .collect();
     }
     (0..a.components).map(|i| format!("{prefix}_{i}")).collect()
+}
+
+/// A cloud from per-column f64 values (text tables, PLY vertices): the
+/// columns at `xyz` are the positions, every other column a scalar
+/// attribute named by `columns` (name, stored as float).
+fn cloud_from_columns(
+    mut cols: Vec<Vec<f64>>,
+    columns: &[(String, bool)],
+    xyz: [usize; 3],
+) -> PointCloud {
+    let [ix, iy, iz] = xyz;
+    let n = cols.first().map_or(0, Vec::len);
+    let positions = (0..n)
+        .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
+        .collect();
+    let mut cloud = PointCloud {
+        positions,
+        attributes: Vec::new(),
+    };
+    for (k, (name, float)) in columns.iter().enumerate() {
+        if xyz.contains(&k) {
+            continue;
+        }
+        cloud.attributes.push(Attribute {
+            name: name.clone(),
+            components: 1,
+            values: Values::from_f64(std::mem::take(&mut cols[k]), *float),
+        });
+    }
+    cloud
 }
 
 /// A file could not be read or written.

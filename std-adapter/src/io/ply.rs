@@ -4,7 +4,7 @@
 //! Writes 3-component attributes as `<prefix>x <prefix>y <prefix>z`
 //! (`velocity` as `vx vy vz`, as Blender and Mantaflow exports name it).
 
-use super::{Attribute, ParseError, PointCloud, Values};
+use super::{ParseError, PointCloud, Values};
 
 /// The PLY encodings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -347,29 +347,11 @@ fn read_vertices(r: &mut Body<'_>, el: &Element) -> Result<PointCloud, ParseErro
             }
         }
     }
-    let positions = (0..n)
-        .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
+    let columns: Vec<(String, bool)> = scalars
+        .iter()
+        .map(|(name, t)| ((*name).to_owned(), t.is_float()))
         .collect();
-    let mut cloud = PointCloud {
-        positions,
-        attributes: Vec::new(),
-    };
-    for (k, (name, t)) in scalars.iter().enumerate() {
-        if k == ix || k == iy || k == iz {
-            continue;
-        }
-        let col = std::mem::take(&mut cols[k]);
-        let values = if t.is_float() {
-            Values::Float(col.into_iter().map(|v| v as f32).collect())
-        } else {
-            Values::Int(col.into_iter().map(|v| v as i64).collect())
-        };
-        cloud.attributes.push(Attribute {
-            name: (*name).to_owned(),
-            components: 1,
-            values,
-        });
-    }
+    let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz]);
     Ok(cloud)
 }
 

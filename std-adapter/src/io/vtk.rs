@@ -211,14 +211,6 @@ fn scalar(words: &[&str], i: usize, at: usize) -> Result<Scalar, ParseError> {
     Scalar::parse(w).ok_or_else(|| ParseError::at_byte(at, format!("unknown data type `{w}`")))
 }
 
-fn to_values(v: Vec<f64>, t: Scalar) -> Values {
-    if t.is_float() {
-        Values::Float(v.into_iter().map(|x| x as f32).collect())
-    } else {
-        Values::Int(v.into_iter().map(|x| x as i64).collect())
-    }
-}
-
 /// Parses a legacy VTK file; returns whether it was binary.
 ///
 /// # Errors
@@ -370,7 +362,13 @@ pub fn parse(data: &[u8]) -> Result<(bool, PointCloud), ParseError> {
                 c.check_room(rows.saturating_mul(comps), t)?;
                 let v = c.values(rows * comps, t)?;
                 if is_points {
-                    push(&mut cloud, name, comps, to_values(v, t), at)?;
+                    push(
+                        &mut cloud,
+                        name,
+                        comps,
+                        Values::from_f64(v, t.is_float()),
+                        at,
+                    )?;
                 }
             }
             "FIELD" => {
@@ -385,7 +383,13 @@ pub fn parse(data: &[u8]) -> Result<(bool, PointCloud), ParseError> {
                     c.check_room(comps.saturating_mul(tuples), t)?;
                     let v = c.values(comps * tuples, t)?;
                     if section.is_some_and(|(p, _)| p) && tuples == cloud.len() {
-                        push(&mut cloud, name, comps, to_values(v, t), at)?;
+                        push(
+                            &mut cloud,
+                            name,
+                            comps,
+                            Values::from_f64(v, t.is_float()),
+                            at,
+                        )?;
                     }
                 }
             }
