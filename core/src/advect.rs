@@ -2,10 +2,10 @@
 
 use crate::bubbles::Bubbles;
 use crate::grid::{Grid, Neighbourhood};
-use crate::params::{Aabb, Dimension, Params};
+use crate::params::{Container, Dimension, Params};
 
 /// The move a bubble at `x` with velocity `v` makes in `dt`, kept inside
-/// `bounds`: returns the new position (clamped to the container) and the
+/// `container`: returns the new position (clamped to the container) and the
 /// velocity that reaches it. This is the method's one-step look-ahead.
 #[inline]
 #[must_use]
@@ -13,13 +13,13 @@ pub fn look_ahead(
     x: crate::math::Vec3,
     v: crate::math::Vec3,
     dt: f32,
-    bounds: Option<&Aabb>,
+    container: Option<&Container>,
 ) -> (crate::math::Vec3, crate::math::Vec3) {
     let next = x + v * dt;
-    let Some(b) = bounds else {
+    let Some(b) = container else {
         return (next, v);
     };
-    let clamped = next.clamp(b.min, b.max);
+    let clamped = b.clamp(next);
     if clamped == next {
         return (next, v);
     }
@@ -37,7 +37,8 @@ pub fn look_ahead(
 #[inline(never)]
 pub(crate) fn advance(bubbles: &mut Bubbles, params: &Params, dt: f32) {
     let (pos, vel, age) = bubbles.motion_mut();
-    let bounds = params.bounds.as_ref();
+    let container = params.container();
+    let bounds = container.as_ref();
     for ((x, v), a) in pos.iter_mut().zip(vel.iter_mut()).zip(age.iter_mut()) {
         let (nx, nv) = look_ahead(*x, *v, dt, bounds);
         *x = nx;
@@ -63,7 +64,8 @@ pub(crate) fn set_velocities(
         Dimension::Three => None,
         Dimension::Two => Some(params.up.horizontal().1),
     };
-    let bounds = params.bounds.as_ref();
+    let container = params.container();
+    let bounds = container.as_ref();
     let (pos, vel, radius) = bubbles.velocities_mut();
     for ((&x, v), &r) in pos.iter().zip(vel.iter_mut()).zip(radius) {
         let Some(key) = grid.mapping().cell_of(x) else {

@@ -51,7 +51,7 @@ pub(crate) fn fate(
     b: (crate::math::Vec3, f32, u64),
 ) -> Fate {
     let (position, radius, id) = b;
-    if params.bounds.is_some_and(|bx| !bx.contains(position)) {
+    if grid.container().is_some_and(|bx| !bx.contains(position)) {
         return Fate::OutOfBounds;
     }
     let Some(key) = grid.mapping().cell_of(position) else {

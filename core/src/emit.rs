@@ -46,7 +46,7 @@ pub(crate) fn find_sites(grid: &Grid, nb: &Neighbourhood, params: &Params, out: 
                 continue;
             }
             let centre = grid.mapping().centre(site);
-            if params.bounds.is_some_and(|b| !b.contains(centre)) {
+            if grid.container().is_some_and(|b| !b.contains(centre)) {
                 continue;
             }
             // Far from the origin an f32 may not resolve a voxel: a bubble

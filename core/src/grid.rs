@@ -17,7 +17,7 @@ use alloc::vec::Vec;
 use hashbrown::HashMap;
 
 use crate::math::{IVec3, Vec3, floor_f64, icomp, set_icomp};
-use crate::params::{Dimension, Params};
+use crate::params::{Container, Dimension, Params};
 
 /// Integer coordinates of a voxel.
 pub type CellKey = IVec3;
@@ -159,6 +159,8 @@ pub struct Grid {
     /// Key range of the voxels that touch the container, when voxels beyond
     /// it count as water (`Params::walls_are_water`).
     inside: Option<(CellKey, CellKey)>,
+    container: Option<Container>,
+    walls_are_water: bool,
 }
 
 impl Grid {
@@ -178,7 +180,16 @@ impl Grid {
             water_cells: 0,
             bubble_keys: Vec::new(),
             inside: Self::inside_range(params),
+            container: params.container(),
+            walls_are_water: params.walls_are_water,
         }
+    }
+
+    /// The container, if the domain is bounded.
+    #[inline]
+    #[must_use]
+    pub fn container(&self) -> Option<&Container> {
+        self.container.as_ref()
     }
 
     fn inside_range(params: &Params) -> Option<(CellKey, CellKey)> {
@@ -189,13 +200,25 @@ impl Grid {
         Some((lo, hi))
     }
 
-    /// True when voxel `key` lies wholly beyond the container and walls
-    /// count as water.
+    /// True when voxel `key` lies beyond the container and walls count as
+    /// water: wholly outside the box, or (a cylinder) with its centre beyond
+    /// the radius.
     #[inline]
     #[must_use]
     pub fn is_wall(&self, key: CellKey) -> bool {
-        self.inside
-            .is_some_and(|(lo, hi)| key.cmplt(lo).any() || key.cmpgt(hi).any())
+        let Some((lo, hi)) = self.inside else {
+            return false;
+        };
+        if key.cmplt(lo).any() || key.cmpgt(hi).any() {
+            return true;
+        }
+        // A cylinder: voxels whose centre lies beyond its radius.
+        match &self.container {
+            Some(c) if c.cylinder.is_some() && self.walls_are_water => {
+                !c.within_radius(self.mapping.centre(key))
+            }
+            _ => false,
+        }
     }
 
     /// True when voxel `key` holds water or is a wall (see [`Grid::is_wall`]).

@@ -80,6 +80,6 @@ pub use bubbles::{Bubble, Bubbles};
 pub use cull::burst_probability;
 pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood, Skipped};
 pub use math::{IVec3, Vec3};
-pub use params::{Aabb, Dimension, ParamError, Params, UpAxis};
+pub use params::{Aabb, Container, Dimension, ParamError, Params, Shape, UpAxis};
 pub use spacing::estimate_spacing;
 pub use step::{BubbleSim, FrameError, RestoreError, StepError, StepStats, WaterFrame};

@@ -96,6 +96,70 @@ impl Aabb {
     }
 }
 
+/// The shape of the container inside `bounds`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Shape {
+    /// The box `bounds` itself.
+    #[default]
+    Box,
+    /// The cylinder inscribed in `bounds`: its axis is the up axis through
+    /// the box's centre, its radius half the box's smaller horizontal
+    /// extent (a glass, a jar, a pipe). In 2D it is the box.
+    Cylinder,
+}
+
+/// The container resolved from [`Params::bounds`] and [`Params::shape`]:
+/// inside tests and clamping in one place.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Container {
+    /// The box (m).
+    pub aabb: Aabb,
+    /// For a cylinder: the two horizontal axes, the axis position on them
+    /// and the radius (m).
+    pub cylinder: Option<([usize; 2], [f32; 2], f32)>,
+}
+
+impl Container {
+    /// True when `p` is inside the container or on its walls.
+    #[inline]
+    #[must_use]
+    pub fn contains(&self, p: Vec3) -> bool {
+        self.aabb.contains(p) && self.within_radius(p)
+    }
+
+    /// True when `p` is within the cylinder's radius of its axis (always
+    /// true for a box).
+    #[inline]
+    #[must_use]
+    pub fn within_radius(&self, p: Vec3) -> bool {
+        match self.cylinder {
+            None => true,
+            Some(([a, b], c, r)) => {
+                let (da, db) = (p[a] - c[0], p[b] - c[1]);
+                da * da + db * db <= r * r
+            }
+        }
+    }
+
+    /// The nearest point to `p` inside the container (`p` itself if inside).
+    #[inline]
+    #[must_use]
+    pub fn clamp(&self, p: Vec3) -> Vec3 {
+        let mut q = p.clamp(self.aabb.min, self.aabb.max);
+        if let Some(([a, b], c, r)) = self.cylinder {
+            let (da, db) = (q[a] - c[0], q[b] - c[1]);
+            let d2 = da * da + db * db;
+            if d2 > r * r {
+                // Slightly inside, so that rounding cannot leave it out.
+                let k = r * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
+                q[a] = c[0] + da * k;
+                q[b] = c[1] + db * k;
+            }
+        }
+        q
+    }
+}
+
 /// Parameters of the bubble engine. Public fields, each with its unit; start
 /// from [`Params::default`] or [`Params::from_spacing`] and check with
 /// [`Params::validate`] (which [`crate::BubbleSim::new`] calls).
@@ -116,6 +180,8 @@ pub struct Params {
     /// The container (m). Bubbles never leave it; bubbles found outside are
     /// culled. `None` (the default) means an unbounded domain.
     pub bounds: Option<Aabb>,
+    /// The container's shape within `bounds`. Default [`Shape::Box`].
+    pub shape: Shape,
     /// Smallest radius of a new bubble (m). Default 0.0125 m.
     pub radius_min: f32,
     /// Largest radius of a new bubble (m). Default 0.05 m. New radii are
@@ -174,6 +240,7 @@ impl Default for Params {
             up: UpAxis::Y,
             dimension: Dimension::Three,
             bounds: None,
+            shape: Shape::Box,
             radius_min: 0.0125,
             radius_max: 0.05,
             emit_water_above_min: 6,
@@ -251,6 +318,26 @@ impl Params {
         };
         p.validate()?;
         Ok(p)
+    }
+
+    /// The container ([`Params::bounds`] shaped by [`Params::shape`]), or
+    /// `None` for an unbounded domain.
+    #[must_use]
+    pub fn container(&self) -> Option<Container> {
+        let aabb = self.bounds?;
+        let cylinder = match (self.shape, self.dimension) {
+            (Shape::Cylinder, Dimension::Three) => {
+                let (a, b) = self.up.horizontal();
+                let c = [
+                    0.5 * (aabb.min[a] + aabb.max[a]),
+                    0.5 * (aabb.min[b] + aabb.max[b]),
+                ];
+                let r = 0.5 * (aabb.max[a] - aabb.min[a]).min(aabb.max[b] - aabb.min[b]);
+                Some(([a, b], c, r))
+            }
+            _ => None,
+        };
+        Some(Container { aabb, cylinder })
     }
 
     /// Switches to `dimension` and sets the five neighbour thresholds to the

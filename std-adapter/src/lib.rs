@@ -13,7 +13,6 @@ pub mod io;
 pub mod parallel;
 pub mod render;
 pub mod run;
-pub mod scene;
 pub mod sequence;
 pub mod settings;
 pub mod water;

@@ -212,6 +212,10 @@ pub struct Scene<'a> {
     pub bubbles: &'a [Vec3],
     /// Bubble radii.
     pub radii: &'a [f32],
+    /// Water particle spacing (m), if known: water dots are drawn that
+    /// size, and more opaque where few particles overlap along the view (a
+    /// 2D slice is one layer deep).
+    pub spacing: Option<f32>,
 }
 
 /// Draws a side view (x right, y up) and a top view (x right, z down) of
@@ -222,8 +226,9 @@ pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
     let ext = (hi - lo).max(Vec3::splat(1e-9));
     let span = ext.x.max(ext.y).max(ext.z);
     let s = (panel as f32 - 40.0) / span;
-    let views: [(usize, usize, usize, bool); 2] = [(0, 1, 0, true), (0, 2, panel, false)];
-    for (u, v, x0, flip) in views {
+    let views: [(usize, usize, usize, bool, usize); 2] =
+        [(0, 1, 0, true, 2), (0, 2, panel, false, 1)];
+    for (u, v, x0, flip, depth_axis) in views {
         let map = |p: Vec3| -> (f32, f32) {
             let px = x0 as f32 + 20.0 + (p[u] - lo[u]) * s;
             let py = if flip {
@@ -243,10 +248,19 @@ pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
         ] {
             c.line(p.0, p.1, q.0, q.1, [0.3, 0.3, 0.35]);
         }
-        let dot = (0.6 * s * span / 400.0).clamp(0.7, 2.5);
+        let (dot, alpha) = match scene.spacing {
+            Some(sp) if sp > 0.0 => {
+                let layers = (ext[depth_axis] / sp).max(1.0);
+                (
+                    (0.5 * sp * s).clamp(0.7, 6.0),
+                    (2.0 / layers).clamp(0.08, 0.6),
+                )
+            }
+            _ => ((0.6 * s * span / 400.0).clamp(0.7, 2.5), 0.12),
+        };
         for p in scene.water {
             let (x, y) = map(*p);
-            c.disc(x, y, dot, WATER, 0.12);
+            c.disc(x, y, dot, WATER, alpha);
         }
         for (p, r) in scene.bubbles.iter().zip(scene.radii) {
             let (x, y) = map(*p);
@@ -315,10 +329,15 @@ pub fn render(
     // One frame of the box for the whole sequence, from sampled frames.
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     let n = seq.frames.len();
+    let mut spacing = None;
     for k in 0..n.min(12) {
         let f = &seq.frames[k * (n - 1) / (n.min(12) - 1).max(1)];
         let (_, c) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
-        for p in water_of(&c, 1.0).positions.iter().filter(|p| p.is_finite()) {
+        let w = water_of(&c, 1.0);
+        if spacing.is_none() {
+            spacing = aerate_core::estimate_spacing(&w.positions);
+        }
+        for p in w.positions.iter().filter(|p| p.is_finite()) {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
@@ -361,6 +380,7 @@ pub fn render(
                     water: &w.positions,
                     bubbles: &bp,
                     radii: &br,
+                    spacing,
                 },
                 lo,
                 hi,

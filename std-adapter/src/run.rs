@@ -15,7 +15,7 @@ use std::thread;
 use std::time::Instant;
 
 use aerate_core::{
-    Aabb, Bubble, BubbleSim, Dimension, Params, StepStats, UpAxis, Vec3, WaterFrame,
+    Aabb, Bubble, BubbleSim, Dimension, Params, Shape, StepStats, UpAxis, Vec3, WaterFrame,
     estimate_spacing,
 };
 
@@ -229,6 +229,11 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         Dimension::Three
     });
     params.up = up;
+    params.shape = match s.shape.as_deref().unwrap_or("box") {
+        "box" => Shape::Box,
+        "cylinder" => Shape::Cylinder,
+        other => return Err(bad(format!("--shape `{other}` must be box or cylinder"))),
+    };
     if let Some(h) = s.cell_size {
         params.cell_size = h * scale;
         if s.radius_min.is_none() && s.radius_max.is_none() && spacing.is_none() {

@@ -42,6 +42,11 @@ pub struct Settings {
     /// file units (default auto).
     #[arg(long)]
     pub bounds: Option<String>,
+    /// Container shape within the bounds: `box`, or `cylinder` (the
+    /// cylinder about the up axis inscribed in the bounds: a glass or a
+    /// jar) (default box).
+    #[arg(long)]
+    pub shape: Option<String>,
     /// Run the 2D variant of the method (3x3 neighbourhoods) in the plane of
     /// the first horizontal axis and up.
     #[arg(long = "2d")]
@@ -112,7 +117,7 @@ pub struct Settings {
 }
 
 /// One line of `aerate config`: key, default shown, meaning and unit.
-const DOC: [(&str, &str, &str); 27] = [
+const DOC: [(&str, &str, &str); 28] = [
     (
         "input",
         "\"sim/fluid_####.bgeo\"",
@@ -148,6 +153,11 @@ const DOC: [(&str, &str, &str); 27] = [
         "bounds",
         "\"auto\"",
         "container: \"auto\", \"none\" or \"x0,y0,z0,x1,y1,z1\" (file units)",
+    ),
+    (
+        "shape",
+        "\"box\"",
+        "container shape: \"box\" or \"cylinder\" (about the up axis, inscribed in the bounds)",
     ),
     (
         "two_d",
@@ -298,6 +308,7 @@ impl Settings {
                 "threads" => s.threads = Some(uint()? as usize),
                 "up" => s.up = Some(str_()?),
                 "bounds" => s.bounds = Some(str_()?),
+                "shape" => s.shape = Some(str_()?),
                 "two_d" => s.two_d = boolean()?,
                 "scale" => s.scale = Some(float()?),
                 "cell_size" => s.cell_size = Some(float()?),
@@ -343,6 +354,7 @@ impl Settings {
             seed: self.seed.or(base.seed),
             threads: self.threads.or(base.threads),
             up: self.up.or(base.up),
+            shape: self.shape.or(base.shape),
             bounds: self.bounds.or(base.bounds),
             two_d: self.two_d || base.two_d,
             scale: self.scale.or(base.scale),

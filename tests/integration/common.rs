@@ -1,6 +1,6 @@
 //! Strategies and checks shared by the topic modules.
 
-use aerate_core::{Aabb, BubbleSim, Dimension, Params, UpAxis, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Dimension, Params, Shape, UpAxis, Vec3, WaterFrame};
 use aerate_tests::scenes::{Water, random_cloud};
 use proptest::prelude::*;
 
@@ -45,6 +45,12 @@ pub fn case() -> impl Strategy<Value = Case> {
             // Both wall rules: the default and the paper's.
             params.walls_are_water = seed % 3 != 0;
             params.burst_in_surface_water = seed % 5 != 0;
+            // Both container shapes (a cylinder only matters in 3D with bounds).
+            params.shape = if seed % 7 < 3 {
+                Shape::Cylinder
+            } else {
+                Shape::Box
+            };
             let size = n as f32 * cell;
             params.bounds = match bounds {
                 0 => None,

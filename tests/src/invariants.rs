@@ -5,7 +5,7 @@
 use std::collections::{HashMap, HashSet};
 
 use aerate_core::grid::{quantize_velocity, velocity_quantum};
-use aerate_core::{BubbleSim, CellMapping, Dimension, IVec3, Params, StepStats, Vec3};
+use aerate_core::{BubbleSim, CellMapping, Dimension, IVec3, Params, Shape, StepStats, Vec3};
 
 /// Water voxels of a frame: the voxels of particles that are finite, in the
 /// key range, and whose velocity is in the accepted range.
@@ -63,8 +63,25 @@ pub fn count_solid(p: &Params, water: &HashSet<IVec3>, k: IVec3, offs: &[IVec3])
             let c = k + o;
             water.contains(&c)
                 || range.is_some_and(|(lo, hi)| (0..3).any(|a| c[a] < lo[a] || c[a] > hi[a]))
+                || (range.is_some() && !in_cylinder(p, mapping.centre(c), 0.0))
         })
         .count() as u32
+}
+
+/// True when `x` is within the cylinder of a [`Shape::Cylinder`] container
+/// (plus `slack`, m); always true for a box, without bounds, or in 2D.
+/// Written here from the definition, not through the engine's `Container`.
+#[must_use]
+pub fn in_cylinder(p: &Params, x: Vec3, slack: f32) -> bool {
+    let Some(b) = p.bounds else { return true };
+    if p.shape != Shape::Cylinder || p.dimension == Dimension::Two {
+        return true;
+    }
+    let (a, c) = p.up.horizontal();
+    let (ca, cc) = (0.5 * (b.min[a] + b.max[a]), 0.5 * (b.min[c] + b.max[c]));
+    let r = 0.5 * (b.max[a] - b.min[a]).min(b.max[c] - b.min[c]);
+    let (da, dc) = (f64::from(x[a] - ca), f64::from(x[c] - cc));
+    (da * da + dc * dc).sqrt() <= f64::from(r + slack)
 }
 
 /// Checks, after a step on this water:
@@ -128,7 +145,8 @@ pub fn check_step(
             return Err(format!("bubble {} radius {} out of range", b.id, b.radius));
         }
         if let Some(bx) = &p.bounds
-            && !bx.contains(b.position)
+            && (!bx.contains(b.position)
+                || !in_cylinder(p, b.position, 1e-6 * bx.max.abs().max_element().max(1.0)))
         {
             return Err(format!(
                 "bubble {} outside the container at {}",

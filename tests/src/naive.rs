@@ -10,7 +10,7 @@
 
 use aerate_core::grid::{quantize_velocity, velocity_quantum};
 use aerate_core::rng::{burst_unit, emission_unit};
-use aerate_core::{Bubble, CellMapping, Dimension, IVec3, Params, Vec3};
+use aerate_core::{Aabb, Bubble, CellMapping, Dimension, IVec3, Params, Shape, Vec3};
 
 #[derive(Clone, Copy, Default)]
 struct Voxel {
@@ -130,7 +130,7 @@ impl NaiveSim {
         for b in &mut self.bubbles {
             let next = b.position + b.velocity * dt;
             if let Some(bx) = &p.bounds {
-                let c = next.clamp(bx.min, bx.max);
+                let c = clamp_into(&p, bx, next);
                 for a in 0..3 {
                     if c[a] != next[a] && dt > 0.0 {
                         b.velocity[a] = (c[a] - b.position[a]) / dt;
@@ -197,8 +197,11 @@ impl NaiveSim {
                     .unwrap_or(IVec3::splat(i32::MAX)),
             )
         });
-        let wall =
-            |k: IVec3| inside.is_some_and(|(lo, hi)| (0..3).any(|a| k[a] < lo[a] || k[a] > hi[a]));
+        let mapping = self.mapping;
+        let wall = |k: IVec3| {
+            inside.is_some_and(|(lo, hi)| (0..3).any(|a| k[a] < lo[a] || k[a] > hi[a]))
+                || (inside.is_some() && !within(&p, mapping.centre(k)))
+        };
         let solid = |d: &Dense, k: IVec3, offs: &[IVec3]| {
             offs.iter()
                 .filter(|&&o| d.water(k + o) || wall(k + o))
@@ -211,7 +214,9 @@ impl NaiveSim {
         while i < self.bubbles.len() {
             let b = self.bubbles[i];
             let key = self.mapping.cell_of(b.position);
-            let inside = p.bounds.is_none_or(|bx| bx.contains(b.position));
+            let inside = p
+                .bounds
+                .is_none_or(|bx| bx.contains(b.position) && within(&p, b.position));
             let remove = if let (true, Some(k)) = (inside, key) {
                 let in_water = dense.water(k);
                 if in_water && !p.burst_in_surface_water {
@@ -267,7 +272,8 @@ impl NaiveSim {
                         continue;
                     }
                     let centre = self.mapping.centre(k);
-                    if p.bounds.is_some_and(|bx| !bx.contains(centre))
+                    if p.bounds
+                        .is_some_and(|bx| !bx.contains(centre) || !within(&p, centre))
                         || self.mapping.cell_of(centre) != Some(k)
                     {
                         continue;
@@ -322,7 +328,7 @@ impl NaiveSim {
             }
             if let Some(bx) = &p.bounds {
                 let next = b.position + v * dt;
-                let c = next.clamp(bx.min, bx.max);
+                let c = clamp_into(&p, bx, next);
                 for a in 0..3 {
                     if c[a] != next[a] && dt > 0.0 {
                         v[a] = (c[a] - b.position[a]) / dt;
@@ -334,4 +340,47 @@ impl NaiveSim {
         self.frame += 1;
         stats
     }
+}
+
+/// The cylinder of a [`Shape::Cylinder`] container: horizontal axes, axis
+/// position and radius (`None` for a box or in 2D).
+fn cylinder(p: &Params, b: &Aabb) -> Option<(usize, usize, f32, f32, f32)> {
+    if p.shape != Shape::Cylinder || p.dimension == Dimension::Two {
+        return None;
+    }
+    let (a, c) = p.up.horizontal();
+    let r = 0.5 * (b.max[a] - b.min[a]).min(b.max[c] - b.min[c]);
+    Some((
+        a,
+        c,
+        0.5 * (b.min[a] + b.max[a]),
+        0.5 * (b.min[c] + b.max[c]),
+        r,
+    ))
+}
+
+/// True when `x` is within a cylinder container's radius (always for a box).
+fn within(p: &Params, x: Vec3) -> bool {
+    match p.bounds.as_ref().and_then(|b| cylinder(p, b)) {
+        None => true,
+        Some((a, c, ca, cc, r)) => {
+            let (da, dc) = (x[a] - ca, x[c] - cc);
+            da * da + dc * dc <= r * r
+        }
+    }
+}
+
+/// Clamps `x` into the box, then radially into a cylinder container.
+fn clamp_into(p: &Params, b: &Aabb, x: Vec3) -> Vec3 {
+    let mut q = x.clamp(b.min, b.max);
+    if let Some((a, c, ca, cc, r)) = cylinder(p, b) {
+        let (da, dc) = (q[a] - ca, q[c] - cc);
+        let d2 = da * da + dc * dc;
+        if d2 > r * r {
+            let k = r * (1.0 - 1e-5) / d2.sqrt();
+            q[a] = ca + da * k;
+            q[c] = cc + dc * k;
+        }
+    }
+    q
 }

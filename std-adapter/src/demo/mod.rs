@@ -1,21 +1,84 @@
-//! `aerate demo`: the bubble engine on the built-in scene, with pictures.
+//! `aerate demo`: water poured into a glass, bubbles, and pictures.
 //!
-//! The scene ([`crate::scene::DropScene`]) drops a ball of water into a pool.
-//! It is kinematic (particles follow set paths), not a fluid solver; a
-//! position-based-fluids solver for a pour into a glass is issue 5's next
-//! step. The bubble engine runs inside the scene's frame loop ("live
-//! mode", as an engine would embed it). The demo writes the water cache (so
-//! `aerate run` can redo the bubbles afterwards, the post-process use case,
-//! which gives the same bytes), the bubble cache, the stats, and pictures.
+//! The liquid comes from a small position-based-fluids solver ([`pbf`]): a
+//! jet pours into a glass that holds a shallow pool. The bubble engine runs
+//! inside the solver's frame loop ("live mode", as an engine would embed
+//! it). The demo writes the water cache (so `aerate run` can redo the
+//! bubbles afterwards, the post-process use case, which gives the same
+//! bytes), the bubble cache, the stats, and pictures.
+
+pub mod pbf;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use aerate_core::{BubbleSim, Dimension, Params, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Dimension, Params, Shape, Vec3, WaterFrame};
 
 use crate::io::{self, Format, PointCloud};
-use crate::scene::DropScene;
 use crate::water::bubble_cloud;
+use pbf::{Fluid, Glass, Jet};
+
+/// The demo's scene: a glass, a pool in it and a jet above it.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Particle spacing (m).
+    pub spacing: f32,
+    /// The 2D variant (a slot one particle thick).
+    pub two_d: bool,
+    /// The fluid, filled and with its jet.
+    pub fluid: Fluid,
+}
+
+impl Scene {
+    /// The pour: a glass 0.4 m across and 0.45 m tall (3D: a cylinder; 2D:
+    /// a slot) holding 8 cm of water, and a jet from a nozzle 0.3 m above
+    /// its floor at 1.5 m/s (3D: radius 4 cm; 2D: half width 1 cm), for
+    /// 0.2 s of every 0.3 s from 0.1 s to 3.1 s, like a bottle that glugs:
+    /// each slug that lands traps air. The jet leaves fast so that gravity
+    /// does not stretch a slug into separate slices. In 2D the
+    /// spacing is halved, so that the slot holds a few thousand particles.
+    #[must_use]
+    pub fn pour(spacing: f32, two_d: bool) -> Self {
+        let s = if two_d { 0.5 * spacing } else { spacing };
+        let glass = Glass {
+            radius: 0.2,
+            height: 0.45,
+            centre: [0.2, if two_d { 0.0 } else { 0.2 }],
+        };
+        let jet = Jet {
+            nozzle: Vec3::new(glass.centre[0], 0.3, glass.centre[1]),
+            radius: if two_d { 0.01 } else { 0.04 },
+            speed: 1.5,
+            during: [0.1, 3.1],
+            pulse: [0.3, 0.2],
+        };
+        let mut fluid = Fluid::new(glass, Some(jet), pbf::Settings::new(s, two_d));
+        fluid.fill(0.08);
+        Self {
+            spacing: s,
+            two_d,
+            fluid,
+        }
+    }
+
+    /// The box the bubbles live in: the glass's bounding box up to its rim.
+    #[must_use]
+    pub fn container(&self) -> Aabb {
+        let g = self.fluid.glass;
+        let (cx, cz) = (g.centre[0], g.centre[1]);
+        if self.two_d {
+            Aabb::new(
+                Vec3::new(cx - g.radius, 0.0, -self.spacing),
+                Vec3::new(cx + g.radius, g.height, self.spacing),
+            )
+        } else {
+            Aabb::new(
+                Vec3::new(cx - g.radius, 0.0, cz - g.radius),
+                Vec3::new(cx + g.radius, g.height, cz + g.radius),
+            )
+        }
+    }
+}
 
 /// Options of `aerate demo`.
 #[derive(Clone, Debug, clap::Args)]
@@ -24,12 +87,12 @@ pub struct DemoArgs {
     #[arg(long, default_value = "aerate-demo")]
     pub out: PathBuf,
     /// Frames to simulate (at 24 frames per second).
-    #[arg(long, default_value_t = 48)]
+    #[arg(long, default_value_t = 96)]
     pub frames: u32,
-    /// Particle spacing of the scene (m).
+    /// Particle spacing of the 3D scene (m); the 2D scene uses half.
     #[arg(long, default_value_t = 0.01)]
     pub spacing: f32,
-    /// The 2D scene (one particle layer) with the 2D method.
+    /// The 2D scene (a slot one particle thick) with the 2D method.
     #[arg(long = "2d")]
     pub two_d: bool,
     /// Seed of the bubble engine.
@@ -51,8 +114,8 @@ pub const FPS: f32 = 24.0;
 
 /// The bubble parameters of the demo (live and replayed alike).
 #[must_use]
-pub fn bubble_params(scene: &DropScene, two_d: bool, seed: u64) -> Params {
-    let dim = if two_d {
+pub fn bubble_params(scene: &Scene, seed: u64) -> Params {
+    let dim = if scene.two_d {
         Dimension::Two
     } else {
         Dimension::Three
@@ -60,7 +123,9 @@ pub fn bubble_params(scene: &DropScene, two_d: bool, seed: u64) -> Params {
     let mut p = Params::from_spacing(scene.spacing)
         .expect("the demo's spacing is valid")
         .for_dimension(dim);
-    p.bounds = Some(scene.container);
+    p.bounds = Some(scene.container());
+    // The glass: bubbles stay inside it and its wall counts as water.
+    p.shape = Shape::Cylinder;
     p.seed = seed;
     p
 }
@@ -72,10 +137,15 @@ pub fn replay_config(p: &Params, water: &str, bubbles: &str) -> String {
     format!(
         "# Redo the demo's bubbles from its water cache: aerate run --config {}\n\
          input = \"{water}\"\noutput = \"{bubbles}\"\nfps = {FPS:?}\nseed = {}\ntwo_d = {}\n\
-         cell_size = {:?}\nradius_min = {:?}\nradius_max = {:?}\nbounds = \"{:?},{:?},{:?},{:?},{:?},{:?}\"\n",
+         shape = \"{}\"\ncell_size = {:?}\nradius_min = {:?}\nradius_max = {:?}\nbounds = \"{:?},{:?},{:?},{:?},{:?},{:?}\"\n",
         "aerate.toml",
         p.seed,
         p.dimension == Dimension::Two,
+        if p.shape == Shape::Cylinder {
+            "cylinder"
+        } else {
+            "box"
+        },
         p.cell_size,
         p.radius_min,
         p.radius_max,
@@ -88,13 +158,13 @@ pub fn replay_config(p: &Params, water: &str, bubbles: &str) -> String {
     )
 }
 
-fn water_cloud(x: &[Vec3], v: &[Vec3]) -> PointCloud {
+fn water_cloud(f: &Fluid) -> PointCloud {
     let mut c = PointCloud {
-        positions: x.iter().map(|p| p.to_array()).collect(),
+        positions: f.x.iter().map(|p| p.to_array()).collect(),
         attributes: Vec::new(),
     };
-    c.push_float("v", 3, v.iter().flat_map(|v| v.to_array()).collect());
-    c.push_int("id", 1, (0..x.len() as i64).collect());
+    c.push_float("v", 3, f.v.iter().flat_map(|v| v.to_array()).collect());
+    c.push_int("id", 1, f.id.iter().map(|&i| i64::from(i)).collect());
     c
 }
 
@@ -117,8 +187,8 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
     for d in [&wdir, &bdir, &pdir] {
         std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
     }
-    let scene = DropScene::new(args.spacing, args.two_d, args.seed);
-    let params = bubble_params(&scene, args.two_d, args.seed);
+    let mut scene = Scene::pour(args.spacing, args.two_d);
+    let params = bubble_params(&scene, args.seed);
     let mut sim = BubbleSim::new(params.clone()).map_err(|e| e.to_string())?;
     let water_pattern = format!("{}/water_####.bgeo", wdir.display());
     let bubble_pattern = format!("{}/bubbles_####.bgeo", bdir.display());
@@ -127,23 +197,27 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
     let mut stats = String::from(crate::run::STATS_HEADER);
     if !args.quiet {
         eprintln!(
-            "aerate demo: a ball of water dropped into a pool ({}, {} particles), {} frames at {FPS} fps",
+            "aerate demo: water poured into a glass ({}, spacing {} m, {} particles at the start), {} frames at {FPS} fps",
             if args.two_d { "2D" } else { "3D" },
-            scene.len(),
+            scene.spacing,
+            scene.fluid.len(),
             args.frames
         );
     }
-    let (mut x, mut v) = (Vec::new(), Vec::new());
     let mut solver_s = 0.0;
     let mut bubble_s = 0.0;
     let mut peak = 0;
+    let (mut density_mean, mut density_max) = (0.0f32, 0.0f32);
     let dt = 1.0 / FPS;
     for f in 1..=i64::from(args.frames) {
         let t = Instant::now();
-        scene.frame_into((f - 1) as f32 * dt, &mut x, &mut v);
+        let fs = scene.fluid.step_frame(dt);
         solver_s += t.elapsed().as_secs_f64();
+        density_mean = density_mean.max(fs.mean_density);
+        density_max = density_max.max(fs.max_density);
         let t = Instant::now();
-        let water = WaterFrame::try_new(&x, &v).map_err(|e| e.to_string())?;
+        let water =
+            WaterFrame::try_new(&scene.fluid.x, &scene.fluid.v).map_err(|e| e.to_string())?;
         let s = sim.step(&water, dt).map_err(|e| e.to_string())?;
         let ms = t.elapsed().as_secs_f64() * 1e3;
         bubble_s += ms / 1e3;
@@ -151,7 +225,7 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
         io::write(
             &wpat.path(f),
             Format::Bgeo { gzip: false },
-            &water_cloud(&x, &v),
+            &water_cloud(&scene.fluid),
         )
         .map_err(|e| e.to_string())?;
         io::write(
@@ -163,8 +237,14 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
         stats.push_str(&crate::run::stats_row(f, f as f32 / FPS, &s, ms));
         if !args.quiet && (f % 10 == 0 || f == i64::from(args.frames)) {
             eprintln!(
-                "  frame {f:>4}: {:>5} bubbles ({} emitted, {} burst this frame)",
-                s.alive, s.emitted, s.burst
+                "  frame {f:>4}: {:>6} water, {:>5} bubbles ({} emitted, {} burst this frame), {} substeps, density {:.3} mean / {:.3} max",
+                scene.fluid.len(),
+                s.alive,
+                s.emitted,
+                s.burst,
+                fs.substeps,
+                fs.mean_density,
+                fs.max_density
             );
         }
     }
@@ -195,10 +275,13 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
         pictures = Some((r, t.elapsed().as_secs_f64()));
     }
     println!(
-        "aerate demo done in {:.1} s (scene {solver_s:.1} s, bubbles {bubble_s:.2} s)",
+        "aerate demo done in {:.1} s (liquid {solver_s:.1} s, bubbles {bubble_s:.2} s)",
         started.elapsed().as_secs_f64()
     );
-    println!("  water:    {water_pattern} ({} particles)", scene.len());
+    println!(
+        "  water:    {water_pattern} ({} particles at the end; density at most {density_mean:.3} of rest on average, {density_max:.3} at worst)",
+        scene.fluid.len()
+    );
     println!("  bubbles:  {bubble_pattern} (at most {peak} alive)");
     println!("  stats:    {}", stats_path.display());
     println!(
