@@ -2,7 +2,9 @@
 
 use crate::bubbles::Bubbles;
 use crate::grid::{Grid, Neighbourhood};
-use crate::params::{Container, Dimension, Params};
+use crate::math::exp_f32;
+use crate::params::{Container, Dimension, Motion, Params};
+use crate::rise::{RiseTable, relaxation_rate};
 
 /// The move a bubble at `x` with velocity `v` makes in `dt`, kept inside
 /// `container`: returns the new position (clamped to the container) and the
@@ -57,6 +59,7 @@ pub(crate) fn set_velocities(
     grid: &Grid,
     nb: &Neighbourhood,
     params: &Params,
+    rise: &RiseTable,
     dt: f32,
 ) {
     let up = params.up.index();
@@ -76,8 +79,23 @@ pub(crate) fn set_velocities(
             Some(c) if c.water > 0 => c.velocity,
             _ => around.mean_velocity,
         };
-        if around.water_cells + around.wall_cells >= params.buoyancy_water_min {
-            nv[up] += params.buoyancy * r;
+        let buoyant = around.water_cells + around.wall_cells >= params.buoyancy_water_min;
+        match params.motion {
+            Motion::Paper => {
+                if buoyant {
+                    nv[up] += params.buoyancy * r;
+                }
+            }
+            Motion::Physical => {
+                // Relax toward water + rise; exact for a constant target,
+                // so the result does not depend on the step size.
+                let u = rise.speed(r);
+                if buoyant {
+                    nv[up] += u;
+                }
+                let keep = exp_f32(-relaxation_rate(u) * dt);
+                nv += (*v - nv) * keep;
+            }
         }
         if let Some(a) = flat {
             nv[a] = 0.0;

@@ -108,6 +108,20 @@ pub enum Shape {
     Cylinder,
 }
 
+/// How bubbles move relative to the water.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Motion {
+    /// Each step, a bubble's velocity relaxes toward the water's velocity
+    /// plus its terminal rise speed for its radius (see [`crate::rise`]),
+    /// at the rate `2 g / u`, integrated exactly over the step: the rise
+    /// speed does not depend on the step size or the frame rate. SI units:
+    /// positions in metres.
+    #[default]
+    Physical,
+    /// The paper's: the water's velocity plus `buoyancy * radius` along up.
+    Paper,
+}
+
 /// The container resolved from [`Params::bounds`] and [`Params::shape`]:
 /// inside tests and clamping in one place.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -206,7 +220,12 @@ pub struct Params {
     /// step of `dt` seconds is `1 - exp(-rate * dt)`. Default 10 /s, about the
     /// paper's per-frame odds at 25 frames per second.
     pub burst_rate: f32,
-    /// Buoyancy (1/s): a bubble mostly surrounded by water rises, relative to
+    /// The motion model. Default [`Motion::Physical`].
+    pub motion: Motion,
+    /// Water purity, for [`Motion::Physical`]'s rise speeds. Default
+    /// [`crate::Purity::Contaminated`].
+    pub purity: crate::rise::Purity,
+    /// [`Motion::Paper`] only. Buoyancy (1/s): a bubble mostly surrounded by water rises, relative to
     /// the water, at `buoyancy * radius` m/s, the paper's model (it used 100
     /// in its own scene units). Default 10 /s.
     pub buoyancy: f32,
@@ -241,6 +260,8 @@ impl Default for Params {
             dimension: Dimension::Three,
             bounds: None,
             shape: Shape::Box,
+            motion: Motion::Physical,
+            purity: crate::rise::Purity::Contaminated,
             radius_min: 0.0125,
             radius_max: 0.05,
             emit_water_above_min: 6,

@@ -1,5 +1,6 @@
 //! [`BubbleSim`]: one frame of the method, stage by stage.
 
+use crate::rise::RiseTable;
 use alloc::vec::Vec;
 use core::fmt;
 
@@ -175,6 +176,7 @@ pub struct BubbleSim {
     sites: Vec<CellKey>,
     frame: u64,
     next_id: u64,
+    rise: RiseTable,
 }
 
 impl BubbleSim {
@@ -184,6 +186,7 @@ impl BubbleSim {
     /// When `params` fails [`Params::validate`].
     pub fn new(params: Params) -> Result<Self, ParamError> {
         params.validate()?;
+        let params_purity = params.purity;
         Ok(Self {
             grid: Grid::new(&params),
             nb: Neighbourhood::new(&params),
@@ -192,6 +195,7 @@ impl BubbleSim {
             sites: Vec::new(),
             frame: 0,
             next_id: 0,
+            rise: RiseTable::new(params_purity),
         })
     }
 
@@ -256,7 +260,14 @@ impl BubbleSim {
             &mut self.next_id,
             &self.sites,
         );
-        set_velocities(&mut self.bubbles, &self.grid, &self.nb, &self.params, dt);
+        set_velocities(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            &self.rise,
+            dt,
+        );
         self.frame += 1;
         Ok(StepStats {
             frame,

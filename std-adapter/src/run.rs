@@ -15,8 +15,8 @@ use std::thread;
 use std::time::Instant;
 
 use aerate_core::{
-    Aabb, Bubble, BubbleSim, Dimension, Params, Shape, StepStats, UpAxis, Vec3, WaterFrame,
-    estimate_spacing,
+    Aabb, Bubble, BubbleSim, Dimension, Motion, Params, Purity, Shape, StepStats, UpAxis, Vec3,
+    WaterFrame, estimate_spacing,
 };
 
 use crate::io::{self, Format, ply};
@@ -229,6 +229,20 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         Dimension::Three
     });
     params.up = up;
+    params.motion = match s.motion.as_deref().unwrap_or("physical") {
+        "physical" => Motion::Physical,
+        "paper" => Motion::Paper,
+        other => return Err(bad(format!("--motion `{other}` must be physical or paper"))),
+    };
+    params.purity = match s.purity.as_deref().unwrap_or("contaminated") {
+        "contaminated" => Purity::Contaminated,
+        "clean" => Purity::Clean,
+        other => {
+            return Err(bad(format!(
+                "--purity `{other}` must be contaminated or clean"
+            )));
+        }
+    };
     params.shape = match s.shape.as_deref().unwrap_or("box") {
         "box" => Shape::Box,
         "cylinder" => Shape::Cylinder,

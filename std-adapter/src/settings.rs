@@ -47,6 +47,16 @@ pub struct Settings {
     /// jar) (default box).
     #[arg(long)]
     pub shape: Option<String>,
+    /// Bubble motion: `physical` (rise speed from the radius by published
+    /// correlations for air in water, relaxed toward at a rate; positions
+    /// must be in metres, see --scale) or `paper` (water velocity plus
+    /// buoyancy times radius) (default physical).
+    #[arg(long)]
+    pub motion: Option<String>,
+    /// Water purity for `physical` motion: `contaminated` (tap, sea) or
+    /// `clean` (small bubbles rise up to 3x faster) (default contaminated).
+    #[arg(long)]
+    pub purity: Option<String>,
     /// Run the 2D variant of the method (3x3 neighbourhoods) in the plane of
     /// the first horizontal axis and up.
     #[arg(long = "2d")]
@@ -117,7 +127,7 @@ pub struct Settings {
 }
 
 /// One line of `aerate config`: key, default shown, meaning and unit.
-const DOC: [(&str, &str, &str); 28] = [
+const DOC: [(&str, &str, &str); 30] = [
     (
         "input",
         "\"sim/fluid_####.bgeo\"",
@@ -153,6 +163,16 @@ const DOC: [(&str, &str, &str); 28] = [
         "bounds",
         "\"auto\"",
         "container: \"auto\", \"none\" or \"x0,y0,z0,x1,y1,z1\" (file units)",
+    ),
+    (
+        "motion",
+        "\"physical\"",
+        "bubble motion: \"physical\" (rise speed from radius, SI units) or \"paper\" (buoyancy * radius)",
+    ),
+    (
+        "purity",
+        "\"contaminated\"",
+        "water purity for physical motion: \"contaminated\" or \"clean\"",
     ),
     (
         "shape",
@@ -309,6 +329,8 @@ impl Settings {
                 "up" => s.up = Some(str_()?),
                 "bounds" => s.bounds = Some(str_()?),
                 "shape" => s.shape = Some(str_()?),
+                "motion" => s.motion = Some(str_()?),
+                "purity" => s.purity = Some(str_()?),
                 "two_d" => s.two_d = boolean()?,
                 "scale" => s.scale = Some(float()?),
                 "cell_size" => s.cell_size = Some(float()?),
@@ -355,6 +377,8 @@ impl Settings {
             threads: self.threads.or(base.threads),
             up: self.up.or(base.up),
             shape: self.shape.or(base.shape),
+            motion: self.motion.or(base.motion),
+            purity: self.purity.or(base.purity),
             bounds: self.bounds.or(base.bounds),
             two_d: self.two_d || base.two_d,
             scale: self.scale.or(base.scale),

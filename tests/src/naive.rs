@@ -8,7 +8,9 @@
 //! hash, a `Vec<Bubble>` instead of columns, a full scan for emission sites
 //! instead of candidates below water) are its own.
 
+use aerate_core::Motion;
 use aerate_core::grid::{quantize_velocity, velocity_quantum};
+use aerate_core::rise::{RiseTable, relaxation_rate};
 use aerate_core::rng::{burst_unit, emission_unit};
 use aerate_core::{Aabb, Bubble, CellMapping, Dimension, IVec3, Params, Shape, Vec3};
 
@@ -282,9 +284,18 @@ impl NaiveSim {
                         continue;
                     }
                     let u = emission_unit(p.seed, self.frame, k);
+                    // Born with the mean velocity of the water around it.
+                    let (mut n, mut sum) = (0u32, Vec3::ZERO);
+                    for &o in &block {
+                        let vox = dense.at(k + o);
+                        if vox.water > 0 {
+                            n += 1;
+                            sum += vox.velocity;
+                        }
+                    }
                     self.bubbles.push(Bubble {
                         position: centre,
-                        velocity: Vec3::ZERO,
+                        velocity: if n > 0 { sum / n as f32 } else { Vec3::ZERO },
                         radius: p.radius_min + u * (p.radius_max - p.radius_min),
                         age: 0.0,
                         id: self.next_id,
@@ -296,6 +307,7 @@ impl NaiveSim {
         }
 
         // Velocities.
+        let rise = RiseTable::new(p.purity);
         for b in &mut self.bubbles {
             let Some(k) = self.mapping.cell_of(b.position) else {
                 continue;
@@ -320,8 +332,21 @@ impl NaiveSim {
             } else {
                 Vec3::ZERO
             };
-            if n + walls >= p.buoyancy_water_min {
-                v[up] += p.buoyancy * b.radius;
+            let buoyant = n + walls >= p.buoyancy_water_min;
+            match p.motion {
+                Motion::Paper => {
+                    if buoyant {
+                        v[up] += p.buoyancy * b.radius;
+                    }
+                }
+                Motion::Physical => {
+                    let u = rise.speed(b.radius);
+                    if buoyant {
+                        v[up] += u;
+                    }
+                    let keep = aerate_core::math::exp_f32(-relaxation_rate(u) * dt);
+                    v += (b.velocity - v) * keep;
+                }
             }
             if let Some(a) = flat {
                 v[a] = 0.0;

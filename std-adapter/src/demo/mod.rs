@@ -12,7 +12,7 @@ pub mod pbf;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use aerate_core::{Aabb, BubbleSim, Dimension, Params, Shape, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Dimension, Motion, Params, Purity, Shape, Vec3, WaterFrame};
 
 use crate::io::{self, Format, PointCloud};
 use crate::water::bubble_cloud;
@@ -137,7 +137,7 @@ pub fn replay_config(p: &Params, water: &str, bubbles: &str) -> String {
     format!(
         "# Redo the demo's bubbles from its water cache: aerate run --config {}\n\
          input = \"{water}\"\noutput = \"{bubbles}\"\nfps = {FPS:?}\nseed = {}\ntwo_d = {}\n\
-         shape = \"{}\"\ncell_size = {:?}\nradius_min = {:?}\nradius_max = {:?}\nbounds = \"{:?},{:?},{:?},{:?},{:?},{:?}\"\n",
+         shape = \"{}\"\nmotion = \"{}\"\npurity = \"{}\"\ncell_size = {:?}\nradius_min = {:?}\nradius_max = {:?}\nbounds = \"{:?},{:?},{:?},{:?},{:?},{:?}\"\n",
         "aerate.toml",
         p.seed,
         p.dimension == Dimension::Two,
@@ -145,6 +145,16 @@ pub fn replay_config(p: &Params, water: &str, bubbles: &str) -> String {
             "cylinder"
         } else {
             "box"
+        },
+        if p.motion == Motion::Paper {
+            "paper"
+        } else {
+            "physical"
+        },
+        if p.purity == Purity::Clean {
+            "clean"
+        } else {
+            "contaminated"
         },
         p.cell_size,
         p.radius_min,
