@@ -54,6 +54,9 @@ impl Scene {
         };
         let mut fluid = Fluid::new(glass, Some(jet), pbf::Settings::new(s, two_d));
         fluid.fill(0.08);
+        // The filled lattice compacts as it melts: let it settle first, so
+        // that frame 1 is water at rest.
+        fluid.settle(1.0, 1.0 / FPS);
         Self {
             spacing: s,
             two_d,
@@ -214,6 +217,7 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
             args.frames
         );
     }
+    let (n0, h0) = (scene.fluid.len(), scene.fluid.surface());
     let mut solver_s = 0.0;
     let mut bubble_s = 0.0;
     let mut peak = 0;
@@ -291,6 +295,14 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
     println!(
         "  water:    {water_pattern} ({} particles at the end; density at most {density_mean:.3} of rest on average, {density_max:.3} at worst)",
         scene.fluid.len()
+    );
+    // Volume: the glass has straight walls, so the surface should rise in
+    // proportion to the particle count from the settled pool of frame 1.
+    let expected = h0 * scene.fluid.len() as f32 / n0.max(1) as f32;
+    let h = scene.fluid.surface();
+    println!(
+        "  volume:   surface {h:.4} m at the end; the settled pool ({h0:.4} m, {n0} particles) predicts {expected:.4} m ({:+.1}%)",
+        (h / expected - 1.0) * 100.0
     );
     println!("  bubbles:  {bubble_pattern} (at most {peak} alive)");
     println!("  stats:    {}", stats_path.display());

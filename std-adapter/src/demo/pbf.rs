@@ -434,6 +434,32 @@ impl Fluid {
         }
     }
 
+    /// Lets the water settle for `seconds` with the jet off, then sets the
+    /// clock back to zero. A filled lattice is not the liquid's rest state:
+    /// as it melts it compacts (a still pool's surface drops about 19% in
+    /// its first second, then holds), so a scene settles before it starts.
+    pub fn settle(&mut self, seconds: f32, frame_dt: f32) {
+        let jet = self.jet.take();
+        let frames = (seconds / frame_dt).ceil() as u32;
+        for _ in 0..frames {
+            self.step_frame(frame_dt);
+        }
+        self.jet = jet;
+        self.time = 0.0;
+    }
+
+    /// Height of the free surface (m): the 98th percentile of the particles'
+    /// heights plus half a spacing (splashes above it are ignored).
+    #[must_use]
+    pub fn surface(&self) -> f32 {
+        if self.x.is_empty() {
+            return 0.0;
+        }
+        let mut y: Vec<f32> = self.x.iter().map(|p| p.y).collect();
+        y.sort_by(f32::total_cmp);
+        y[(y.len() * 98 / 100).min(y.len() - 1)] + 0.5 * self.settings.spacing
+    }
+
     fn push(&mut self, p: Vec3, v: Vec3) {
         self.x.push(p);
         self.v.push(v);
@@ -829,14 +855,6 @@ mod tests {
         }
     }
 
-    /// Height of the water's free surface: the 98th percentile of y plus
-    /// half a spacing.
-    fn surface(f: &Fluid) -> f32 {
-        let mut y: Vec<f32> = f.x.iter().map(|p| p.y).collect();
-        y.sort_by(f32::total_cmp);
-        y[y.len() * 98 / 100] + 0.5 * f.settings.spacing
-    }
-
     fn run(f: &mut Fluid, frames: u32) -> FrameStats {
         let mut worst = FrameStats::default();
         for _ in 0..frames {
@@ -870,12 +888,12 @@ mod tests {
         let worst = run(&mut f, 24);
         assert!(worst.mean_density < 1.05, "{worst:?}");
         assert!(worst.max_density < 1.3, "{worst:?}");
-        let settled = surface(&f);
+        let settled = f.surface();
         assert!(settled > 0.75 * depth, "melted to {settled} m of {depth} m");
         // Then it holds: another second changes the surface by under 2%.
         let worst = run(&mut f, 24);
         assert!(worst.mean_density < 1.05, "{worst:?}");
-        let h = surface(&f);
+        let h = f.surface();
         assert!((h / settled - 1.0).abs() < 0.02, "{settled} m, then {h} m");
         let vmax = f.v.iter().map(|v| v.length()).fold(0.0, f32::max);
         assert!(vmax < 0.5, "a still pool moves at {vmax} m/s");
@@ -894,28 +912,61 @@ mod tests {
         };
         let mut f = Fluid::new(g, Some(jet), Settings::new(s, true));
         f.fill(0.05);
-        let before = f.len();
+        f.settle(1.0, 1.0 / 24.0);
+        let (n0, h0) = (f.len(), f.surface());
         let worst = run(&mut f, 36);
-        assert!(
-            f.len() > before + 500,
-            "the jet poured {}",
-            f.len() - before
-        );
+        assert!(f.len() > n0 + 500, "the jet poured {}", f.len() - n0);
         assert!(worst.mean_density < 1.05, "{worst:?}");
         assert!(worst.max_density < 1.5, "{worst:?}");
-        // The surface is where the particle count puts it, less what the
-        // melt compacts (see the deep-pool test).
-        let lattice = f.len() as f32 * s * s / (2.0 * g.radius - 0.5 * s);
-        let h = surface(&f);
+        // The volume: the glass has straight walls, so the settled surface
+        // rises in proportion to the particle count.
+        f.settle(1.0, 1.0 / 24.0);
+        let expected = h0 * f.len() as f32 / n0 as f32;
+        let h = f.surface();
+        eprintln!(
+            "2d pour: {n0} -> {} particles, surface {h0} -> {h} m, expected {expected} m",
+            f.len()
+        );
         assert!(
-            h > 0.75 * lattice && h < 1.02 * lattice,
-            "surface {h} m, lattice {lattice} m"
+            (h / expected - 1.0).abs() < 0.05,
+            "surface {h} m, expected {expected} m"
         );
         // Ids stay unique through the reordering.
         let mut ids = f.id.clone();
         ids.sort_unstable();
         ids.dedup();
         assert_eq!(ids.len(), f.len());
+    }
+
+    #[test]
+    fn a_3d_pour_keeps_its_volume() {
+        let s = 0.01;
+        let g = glass(0.1, false);
+        let jet = Jet {
+            nozzle: Vec3::new(0.1, 0.25, 0.1),
+            radius: 0.03,
+            speed: 1.5,
+            during: [0.0, 0.75],
+            pulse: [0.25, 0.15],
+        };
+        let mut f = Fluid::new(g, Some(jet), Settings::new(s, false));
+        f.fill(0.06);
+        f.settle(1.0, 1.0 / 24.0);
+        let (n0, h0) = (f.len(), f.surface());
+        let worst = run(&mut f, 24);
+        assert!(f.len() > n0 + 1000, "the jet poured {}", f.len() - n0);
+        assert!(worst.mean_density < 1.05, "{worst:?}");
+        f.settle(1.0, 1.0 / 24.0);
+        let expected = h0 * f.len() as f32 / n0 as f32;
+        let h = f.surface();
+        eprintln!(
+            "3d pour: {n0} -> {} particles, surface {h0} -> {h} m, expected {expected} m",
+            f.len()
+        );
+        assert!(
+            (h / expected - 1.0).abs() < 0.05,
+            "surface {h} m, expected {expected} m"
+        );
     }
 
     #[test]
