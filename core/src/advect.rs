@@ -49,6 +49,49 @@ pub(crate) fn advance(bubbles: &mut Bubbles, params: &Params, dt: f32) {
     }
 }
 
+/// The water velocity at `x`, trilinear between the centres of the 8
+/// voxels around it (4 in 2D), over those that hold water, with the weights
+/// renormalised; `None` when none of them does.
+#[inline]
+fn interpolate(
+    grid: &Grid,
+    x: crate::math::Vec3,
+    flat: Option<usize>,
+) -> Option<crate::math::Vec3> {
+    let (base, t) = grid.mapping().corner_of(x)?;
+    let mut acc = crate::math::Vec3::ZERO;
+    let mut total = 0.0f32;
+    for corner in 0..8u32 {
+        let mut key = base;
+        let mut w = 1.0f32;
+        let mut skip = false;
+        for axis in 0..3 {
+            let bit = (corner >> axis) & 1 == 1;
+            if Some(axis) == flat {
+                skip |= bit;
+                continue;
+            }
+            if bit {
+                let next = crate::math::icomp(key, axis) + 1;
+                crate::math::set_icomp(&mut key, axis, next);
+                w *= t[axis];
+            } else {
+                w *= 1.0 - t[axis];
+            }
+        }
+        if skip || w == 0.0 {
+            continue;
+        }
+        if let Some(c) = grid.get(key)
+            && c.water > 0
+        {
+            acc += c.velocity * w;
+            total += w;
+        }
+    }
+    (total > 0.0).then(|| acc / total)
+}
+
 /// Sets every bubble's velocity from this frame's water: the voxel's mean
 /// velocity in a water voxel, else the mean over the water voxels of its
 /// block; plus `buoyancy * radius` along up when enough of the block is
@@ -79,6 +122,11 @@ pub(crate) fn set_velocities(
             Some(c) if c.water > 0 => c.velocity,
             _ => around.mean_velocity,
         };
+        if params.interpolate_velocity
+            && let Some(v) = interpolate(grid, x, flat)
+        {
+            nv = v;
+        }
         let buoyant = around.water_cells + around.wall_cells >= params.buoyancy_water_min;
         match params.motion {
             Motion::Paper => {
@@ -101,5 +149,52 @@ pub(crate) fn set_velocities(
             nv[a] = 0.0;
         }
         *v = look_ahead(x, nv, dt, bounds).1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+    use alloc::vec::Vec;
+
+    #[test]
+    fn interpolation_is_exact_for_a_linear_field_and_continuous_at_borders() {
+        let p = Params {
+            cell_size: 0.1,
+            ..Params::default()
+        };
+        let field = |x: Vec3| Vec3::new(2.0 * x.x + 0.5, -x.y, 3.0 * x.z);
+        // One particle at each voxel centre of a 10^3 block, with the field's
+        // value there, so each voxel's mean is the field at its centre.
+        let mut xs = Vec::new();
+        let mut vs = Vec::new();
+        for i in 0..10 {
+            for j in 0..10 {
+                for k in 0..10 {
+                    let c = (Vec3::new(i as f32, j as f32, k as f32) + 0.5) * 0.1;
+                    xs.push(c);
+                    vs.push(field(c));
+                }
+            }
+        }
+        let mut grid = Grid::new(&p);
+        grid.classify(&xs, &vs);
+        for q in [
+            Vec3::new(0.31, 0.42, 0.53),
+            Vec3::new(0.2999, 0.5, 0.5),
+            Vec3::new(0.3001, 0.5, 0.5),
+            Vec3::new(0.77, 0.15, 0.6),
+        ] {
+            let v = interpolate(&grid, q, None).unwrap();
+            assert!((v - field(q)).length() < 2e-3, "{q}: {v} vs {}", field(q));
+        }
+        // Across a voxel border the voxel's own value jumps by 0.2; the
+        // interpolated one does not.
+        let a = interpolate(&grid, Vec3::new(0.2999, 0.5, 0.5), None).unwrap();
+        let b = interpolate(&grid, Vec3::new(0.3001, 0.5, 0.5), None).unwrap();
+        assert!((a - b).length() < 1e-3);
+        // No water around: no value.
+        assert!(interpolate(&grid, Vec3::splat(5.0), None).is_none());
     }
 }

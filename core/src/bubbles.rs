@@ -136,6 +136,17 @@ impl Bubbles {
         (index != last).then_some(last)
     }
 
+    /// Overwrites bubble `index` (no-op when out of range).
+    pub(crate) fn set(&mut self, index: usize, b: Bubble) {
+        if index < self.len() {
+            self.position[index] = b.position;
+            self.velocity[index] = b.velocity;
+            self.radius[index] = b.radius;
+            self.age[index] = b.age;
+            self.id[index] = b.id;
+        }
+    }
+
     /// Keeps the bubbles for which `keep` returns true. Order of the kept
     /// bubbles is preserved.
     pub fn retain(&mut self, mut keep: impl FnMut(&Bubble) -> bool) {

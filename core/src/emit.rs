@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 use crate::bubbles::{Bubble, Bubbles};
 use crate::grid::{CellKey, Grid, Neighbourhood};
 use crate::params::Params;
-use crate::rng::emission_unit;
+use crate::rng::emission_units;
 
 /// Result of one emission pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -77,8 +77,8 @@ pub(crate) fn emit(
             counts.capped += 1;
             continue;
         }
-        let u = emission_unit(params.seed, frame, site);
-        let radius = params.radius_min + u * (params.radius_max - params.radius_min);
+        let [u, v] = emission_units(params.seed, frame, site);
+        let radius = params.radius_from(u, v);
         let velocity = grid.surroundings(site, nb.block()).mean_velocity;
         bubbles.push(Bubble {
             position: grid.mapping().centre(site),

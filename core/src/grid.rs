@@ -117,6 +117,29 @@ impl CellMapping {
         Some(key)
     }
 
+    /// For trilinear interpolation between voxel centres: the voxel whose
+    /// centre is the lowest corner of the interpolation cell around `p`, and
+    /// `p`'s fractions in `[0, 1)` across it (0 on a flattened 2D axis).
+    #[inline]
+    #[must_use]
+    pub fn corner_of(&self, p: Vec3) -> Option<(CellKey, Vec3)> {
+        let mut key = IVec3::ZERO;
+        let mut t = Vec3::ZERO;
+        for axis in 0..3 {
+            if Some(axis) == self.flat_axis {
+                continue;
+            }
+            let g = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell - 0.5;
+            let f = floor_f64(g);
+            if f.is_nan() || f < f64::from(KEY_MIN) || f > f64::from(KEY_MAX) - 1.0 {
+                return None;
+            }
+            set_icomp(&mut key, axis, f as i32);
+            t[axis] = (g - f) as f32;
+        }
+        Some((key, t))
+    }
+
     /// The centre of a voxel (m). In 2D the flattened coordinate is the
     /// grid origin's.
     #[must_use]

@@ -70,6 +70,7 @@ mod cull;
 mod emit;
 pub mod grid;
 pub mod math;
+mod merge;
 mod params;
 pub mod rise;
 pub mod rng;
@@ -81,7 +82,9 @@ pub use bubbles::{Bubble, Bubbles};
 pub use cull::burst_probability;
 pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood, Skipped};
 pub use math::{IVec3, Vec3};
-pub use params::{Aabb, Container, Dimension, Motion, ParamError, Params, Shape, UpAxis};
+pub use params::{
+    Aabb, Container, Dimension, Motion, ParamError, Params, RadiusDistribution, Shape, UpAxis,
+};
 pub use rise::Purity;
 pub use spacing::estimate_spacing;
 pub use step::{BubbleSim, FrameError, RestoreError, StepError, StepStats, WaterFrame};

@@ -108,6 +108,23 @@ pub enum Shape {
     Cylinder,
 }
 
+/// How the radii of new bubbles are drawn, within `[radius_min, radius_max]`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum RadiusDistribution {
+    /// Uniform, the paper's.
+    #[default]
+    Uniform,
+    /// Log-normal: `ln r` is normal with mean `ln median` and standard
+    /// deviation `sigma`, clamped to the range. Right-skewed: many small
+    /// bubbles, few large ones, as measured under breaking waves and jets.
+    LogNormal {
+        /// Median radius (m), within the range.
+        median: f32,
+        /// Standard deviation of `ln r` (dimensionless, >= 0).
+        sigma: f32,
+    },
+}
+
 /// How bubbles move relative to the water.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Motion {
@@ -201,6 +218,20 @@ pub struct Params {
     /// Largest radius of a new bubble (m). Default 0.05 m. New radii are
     /// uniform in `[radius_min, radius_max]`.
     pub radius_max: f32,
+    /// How new radii are drawn. Default [`RadiusDistribution::Uniform`].
+    pub radius_distribution: RadiusDistribution,
+    /// Merge overlapping bubbles: the pair becomes one bubble with the summed
+    /// volume (`r = cbrt(r1^3 + r2^3)`), at the volume-weighted centre, with
+    /// the volume-weighted velocity (momentum kept), the older age and the
+    /// smaller id. A bubble merges at most once per step; pairs are taken in
+    /// id order. Overlaps are looked for in the 3x3x3 voxels around a bubble.
+    /// Default false (the paper's).
+    pub merge: bool,
+    /// Interpolate the water velocity trilinearly between voxel centres (over
+    /// the water voxels among the 8 around a bubble, weights renormalised)
+    /// instead of taking the bubble's voxel's, so bubbles do not jump at
+    /// voxel borders. Default false (the paper's).
+    pub interpolate_velocity: bool,
     /// An empty voxel spawns a bubble when at least this many of the voxels in
     /// the layer above it hold water. Paper: 6 of 9 (3D); 2 of 3 in 2D.
     pub emit_water_above_min: u32,
@@ -264,6 +295,9 @@ impl Default for Params {
             purity: crate::rise::Purity::Contaminated,
             radius_min: 0.0125,
             radius_max: 0.05,
+            radius_distribution: RadiusDistribution::Uniform,
+            merge: false,
+            interpolate_velocity: false,
             emit_water_above_min: 6,
             isolated_dry_min: 20,
             surface_dry_above_min: 6,
@@ -339,6 +373,22 @@ impl Params {
         };
         p.validate()?;
         Ok(p)
+    }
+
+    /// The radius of a new bubble from two uniforms in `[0, 1)` (the
+    /// emission stream's), by [`Params::radius_distribution`].
+    #[must_use]
+    pub fn radius_from(&self, u: f32, v: f32) -> f32 {
+        let (lo, hi) = (self.radius_min, self.radius_max);
+        match self.radius_distribution {
+            RadiusDistribution::Uniform => lo + u * (hi - lo),
+            RadiusDistribution::LogNormal { median, sigma } => {
+                // Box-Muller; 1 - u is in (0, 1], so the log is finite.
+                let z = crate::math::sqrt_f32(-2.0 * libm::logf(1.0 - u))
+                    * libm::cosf(core::f32::consts::TAU * v);
+                (median * crate::math::exp_f32(sigma * z)).clamp(lo, hi)
+            }
+        }
     }
 
     /// The container ([`Params::bounds`] shaped by [`Params::shape`]), or
@@ -423,6 +473,18 @@ impl Params {
                 f64::from(r1),
                 "must be >= radius_min and <= 1e9 m",
             ));
+        }
+        if let RadiusDistribution::LogNormal { median, sigma } = self.radius_distribution {
+            if !(median >= r0 && median <= r1) {
+                return Err(err(
+                    "radius_median",
+                    f64::from(median),
+                    "must be within [radius_min, radius_max]",
+                ));
+            }
+            if !(sigma.is_finite() && (0.0..=10.0).contains(&sigma)) {
+                return Err(err("radius_sigma", f64::from(sigma), "must be in [0, 10]"));
+            }
         }
         if !(0.0..=RATE_MAX).contains(&self.burst_rate) {
             return Err(err(

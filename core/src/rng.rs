@@ -56,6 +56,18 @@ pub fn emission_unit(seed: u64, frame: u64, key: CellKey) -> f32 {
     unit(stream_seed(&[EMIT, seed, frame, a, b]))
 }
 
+/// Two uniforms in `[0, 1)` for the emission at `key`: the first is
+/// [`emission_unit`]'s, the second the same stream's next draw.
+#[must_use]
+pub fn emission_units(seed: u64, frame: u64, key: CellKey) -> [f32; 2] {
+    let [a, b] = key_bits(key);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(stream_seed(&[EMIT, seed, frame, a, b]));
+    let scale = 1.0 / (1u32 << 24) as f32;
+    let u = (rng.next_u64() >> 40) as f32 * scale;
+    let v = (rng.next_u64() >> 40) as f32 * scale;
+    [u, v]
+}
+
 /// Uniform number in `[0, 1)` that decides whether bubble `id` bursts at `frame`.
 #[must_use]
 pub fn burst_unit(seed: u64, frame: u64, id: u64) -> f32 {
@@ -72,6 +84,9 @@ mod tests {
         assert_eq!(emission_unit(7, 3, k), emission_unit(7, 3, k));
         assert_ne!(emission_unit(7, 3, k), emission_unit(7, 4, k));
         assert_ne!(emission_unit(7, 3, k), emission_unit(8, 3, k));
+        let [u, v] = emission_units(7, 3, k);
+        assert_eq!(u, emission_unit(7, 3, k));
+        assert_ne!(u, v);
         assert_ne!(burst_unit(7, 3, 1), burst_unit(7, 3, 2));
         let mean: f32 = (0..10_000).map(|i| burst_unit(1, 2, i)).sum::<f32>() / 10_000.0;
         assert!((mean - 0.5).abs() < 0.02, "{mean}");

@@ -1,5 +1,6 @@
 //! [`BubbleSim`]: one frame of the method, stage by stage.
 
+use crate::merge::{MergeScratch, merge};
 use crate::rise::RiseTable;
 use alloc::vec::Vec;
 use core::fmt;
@@ -152,6 +153,8 @@ pub struct StepStats {
     pub culled_isolated: u64,
     /// Bubbles that burst at the surface.
     pub burst: u64,
+    /// Pairs merged into one (with `Params::merge`).
+    pub merged: u64,
     /// Bubbles alive after the step.
     pub alive: u64,
     /// Water particles in the frame.
@@ -177,6 +180,7 @@ pub struct BubbleSim {
     frame: u64,
     next_id: u64,
     rise: RiseTable,
+    merge: MergeScratch,
 }
 
 impl BubbleSim {
@@ -196,6 +200,7 @@ impl BubbleSim {
             frame: 0,
             next_id: 0,
             rise: RiseTable::new(params_purity),
+            merge: MergeScratch::default(),
         })
     }
 
@@ -241,6 +246,16 @@ impl BubbleSim {
         let frame = self.frame;
         let skipped = classify(&mut self.grid, water);
         advance(&mut self.bubbles, &self.params, dt);
+        let merged = if self.params.merge {
+            merge(
+                &mut self.bubbles,
+                self.grid.mapping(),
+                &self.nb,
+                &mut self.merge,
+            )
+        } else {
+            0
+        };
         let culled = cull(
             &mut self.bubbles,
             &self.grid,
@@ -276,6 +291,7 @@ impl BubbleSim {
             culled_out_of_bounds: culled.out_of_bounds,
             culled_isolated: culled.isolated,
             burst: culled.burst,
+            merged,
             alive: self.bubbles.len() as u64,
             water_particles: water.len() as u64,
             water_cells: self.grid.water_cell_count() as u64,

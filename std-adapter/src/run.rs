@@ -15,8 +15,8 @@ use std::thread;
 use std::time::Instant;
 
 use aerate_core::{
-    Aabb, Bubble, BubbleSim, Dimension, Motion, Params, Purity, Shape, StepStats, UpAxis, Vec3,
-    WaterFrame, estimate_spacing,
+    Aabb, Bubble, BubbleSim, Dimension, Motion, Params, Purity, RadiusDistribution, Shape,
+    StepStats, UpAxis, Vec3, WaterFrame, estimate_spacing,
 };
 
 use crate::io::{self, Format, ply};
@@ -278,8 +278,27 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         max_bubbles,
         seed,
         walls_are_water,
-        burst_in_surface_water
+        burst_in_surface_water,
+        merge,
+        interpolate_velocity
     );
+    params.radius_distribution = match s.radius_distribution.as_deref().unwrap_or("uniform") {
+        "uniform" => RadiusDistribution::Uniform,
+        "lognormal" | "log-normal" => {
+            let (lo, hi) = (params.radius_min, params.radius_max);
+            RadiusDistribution::LogNormal {
+                median: s.radius_median.map_or((lo * hi).sqrt(), |m| m * scale),
+                sigma: s
+                    .radius_sigma
+                    .unwrap_or(if lo > 0.0 { (hi / lo).ln() / 4.0 } else { 0.5 }),
+            }
+        }
+        other => {
+            return Err(bad(format!(
+                "--radius-distribution `{other}` must be uniform or lognormal"
+            )));
+        }
+    };
     params.bounds = match s.bounds.as_deref().unwrap_or("auto") {
         "none" => None,
         "auto" => {
@@ -494,17 +513,18 @@ struct Job {
 }
 
 /// The header of a stats CSV (`--stats`, and the demo's `stats.csv`).
-pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,alive,water_particles,skipped,step_ms\n";
+pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,alive,water_particles,skipped,step_ms\n";
 
 /// One row of a stats CSV, matching [`STATS_HEADER`].
 #[must_use]
 pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
     format!(
-        "{frame},{time},{},{},{},{},{},{},{},{ms:.3}\n",
+        "{frame},{time},{},{},{},{},{},{},{},{},{ms:.3}\n",
         s.emitted,
         s.culled_out_of_bounds,
         s.culled_isolated,
         s.burst,
+        s.merged,
         s.alive,
         s.water_particles,
         s.skipped_non_finite + s.skipped_out_of_range

@@ -78,6 +78,25 @@ pub struct Settings {
     /// Largest radius of a new bubble, file units (default: the spacing).
     #[arg(long)]
     pub radius_max: Option<f32>,
+    /// How new radii are drawn: `uniform` (the paper's) or `lognormal` (many
+    /// small bubbles, few large) (default uniform).
+    #[arg(long)]
+    pub radius_distribution: Option<String>,
+    /// Median radius of `lognormal`, file units (default: the geometric mean
+    /// of radius-min and radius-max).
+    #[arg(long)]
+    pub radius_median: Option<f32>,
+    /// Standard deviation of ln(radius) for `lognormal` (default: a quarter
+    /// of ln(radius-max / radius-min)).
+    #[arg(long)]
+    pub radius_sigma: Option<f32>,
+    /// Merge overlapping bubbles (summed volume, momentum kept) (default false).
+    #[arg(long)]
+    pub merge: Option<bool>,
+    /// Interpolate the water velocity trilinearly between voxel centres
+    /// (default false).
+    #[arg(long)]
+    pub interpolate_velocity: Option<bool>,
     /// Water voxels of the layer above an empty voxel that trap air (default 6 of 9; 2D: 2 of 3).
     #[arg(long)]
     pub emit_water_above_min: Option<u32>,
@@ -127,7 +146,7 @@ pub struct Settings {
 }
 
 /// One line of `aerate config`: key, default shown, meaning and unit.
-const DOC: [(&str, &str, &str); 30] = [
+const DOC: [(&str, &str, &str); 35] = [
     (
         "input",
         "\"sim/fluid_####.bgeo\"",
@@ -204,6 +223,31 @@ const DOC: [(&str, &str, &str); 30] = [
         "radius_max",
         "0.04",
         "largest new bubble radius, file units (default: spacing)",
+    ),
+    (
+        "radius_distribution",
+        "\"uniform\"",
+        "how new radii are drawn: \"uniform\" or \"lognormal\" (many small, few large)",
+    ),
+    (
+        "radius_median",
+        "0.02",
+        "lognormal median radius, file units (default: sqrt(radius_min * radius_max))",
+    ),
+    (
+        "radius_sigma",
+        "0.35",
+        "lognormal standard deviation of ln(radius) (default: ln(radius_max / radius_min) / 4)",
+    ),
+    (
+        "merge",
+        "false",
+        "merge overlapping bubbles: summed volume, momentum kept",
+    ),
+    (
+        "interpolate_velocity",
+        "false",
+        "trilinear water velocity between voxel centres",
     ),
     (
         "emit_water_above_min",
@@ -337,6 +381,11 @@ impl Settings {
                 "grid_origin" => s.grid_origin = Some(str_()?),
                 "radius_min" => s.radius_min = Some(float()?),
                 "radius_max" => s.radius_max = Some(float()?),
+                "radius_distribution" => s.radius_distribution = Some(str_()?),
+                "radius_median" => s.radius_median = Some(float()?),
+                "radius_sigma" => s.radius_sigma = Some(float()?),
+                "merge" => s.merge = Some(boolean()?),
+                "interpolate_velocity" => s.interpolate_velocity = Some(boolean()?),
                 "emit_water_above_min" => s.emit_water_above_min = Some(uint()? as u32),
                 "isolated_dry_min" => s.isolated_dry_min = Some(uint()? as u32),
                 "surface_dry_above_min" => s.surface_dry_above_min = Some(uint()? as u32),
@@ -386,6 +435,11 @@ impl Settings {
             grid_origin: self.grid_origin.or(base.grid_origin),
             radius_min: self.radius_min.or(base.radius_min),
             radius_max: self.radius_max.or(base.radius_max),
+            radius_distribution: self.radius_distribution.or(base.radius_distribution),
+            radius_median: self.radius_median.or(base.radius_median),
+            radius_sigma: self.radius_sigma.or(base.radius_sigma),
+            merge: self.merge.or(base.merge),
+            interpolate_velocity: self.interpolate_velocity.or(base.interpolate_velocity),
             emit_water_above_min: self.emit_water_above_min.or(base.emit_water_above_min),
             isolated_dry_min: self.isolated_dry_min.or(base.isolated_dry_min),
             surface_dry_above_min: self.surface_dry_above_min.or(base.surface_dry_above_min),

@@ -133,8 +133,17 @@ fn run_on_the_whole_dam_break_puts_bubbles_where_the_wave_folds() {
         stats.to_str().unwrap(),
     ]);
     assert_eq!(files(&out).len(), 85);
-    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&stats)
-        .unwrap()
+    let text = std::fs::read_to_string(&stats).unwrap();
+    let column = |name: &str| {
+        text.lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|c| c == name)
+            .unwrap()
+    };
+    let (emitted, alive) = (column("emitted"), column("alive"));
+    let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -142,9 +151,9 @@ fn run_on_the_whole_dam_break_puts_bubbles_where_the_wave_folds() {
     assert_eq!(rows.len(), 84);
     // The collapsing column runs along the floor, with no air under water,
     // until it hits the far wall near frame 22.
-    let early: f64 = rows[..18].iter().map(|r| r[2]).sum();
+    let early: f64 = rows[..18].iter().map(|r| r[emitted]).sum();
     assert_eq!(early, 0.0, "no bubbles before the wave breaks");
-    let total: f64 = rows.iter().map(|r| r[2]).sum();
+    let total: f64 = rows.iter().map(|r| r[emitted]).sum();
     assert!(total > 200.0, "emitted {total}");
     // New bubbles (age 0) appear near the far wall, where the wave climbs and falls back.
     let (mut n, mut x) = (0.0, 0.0);
@@ -170,9 +179,9 @@ fn run_on_the_whole_dam_break_puts_bubbles_where_the_wave_folds() {
     );
     // Bubbles rise and burst: few are left when the water has settled.
     assert!(
-        rows[83][6] < 0.2 * rows.iter().map(|r| r[6]).fold(0.0, f64::max),
+        rows[83][alive] < 0.2 * rows.iter().map(|r| r[alive]).fold(0.0, f64::max),
         "alive at the end: {}",
-        rows[83][6]
+        rows[83][alive]
     );
 }
 

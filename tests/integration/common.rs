@@ -1,6 +1,8 @@
 //! Strategies and checks shared by the topic modules.
 
-use aerate_core::{Aabb, BubbleSim, Dimension, Params, Shape, UpAxis, Vec3, WaterFrame};
+use aerate_core::{
+    Aabb, BubbleSim, Dimension, Motion, Params, RadiusDistribution, Shape, UpAxis, Vec3, WaterFrame,
+};
 use aerate_tests::scenes::{Water, random_cloud};
 use proptest::prelude::*;
 
@@ -51,6 +53,18 @@ pub fn case() -> impl Strategy<Value = Case> {
             } else {
                 Shape::Box
             };
+            // Every model: merging, interpolation, both motions, both radius laws.
+            params.merge = seed % 11 < 5;
+            params.interpolate_velocity = seed % 13 < 6;
+            if seed % 17 < 5 {
+                params.motion = Motion::Paper;
+            }
+            if seed % 19 < 8 {
+                params.radius_distribution = RadiusDistribution::LogNormal {
+                    median: 0.25 * cell,
+                    sigma: 0.5,
+                };
+            }
             let size = n as f32 * cell;
             params.bounds = match bounds {
                 0 => None,

@@ -118,3 +118,42 @@ fn the_papers_motion_is_still_there() {
     let s = (b - a) / 0.5;
     assert!(within(s, p.buoyancy * 2e-3, 0.02), "{s}");
 }
+
+#[test]
+fn log_normal_radii_have_the_asked_median_and_spread() {
+    use aerate_core::{CellKey, RadiusDistribution};
+    let p = Params {
+        radius_min: 1e-4,
+        radius_max: 1e-2,
+        radius_distribution: RadiusDistribution::LogNormal {
+            median: 1e-3,
+            sigma: 0.6,
+        },
+        ..Params::default()
+    };
+    p.validate().unwrap();
+    let mut logs: Vec<f64> = (0..20_000)
+        .map(|i| {
+            let [u, v] = aerate_core::rng::emission_units(3, 1, CellKey::new(i, -i, 7));
+            f64::from(p.radius_from(u, v)).ln()
+        })
+        .collect();
+    logs.sort_by(f64::total_cmp);
+    let median = logs[logs.len() / 2].exp();
+    let mean = logs.iter().sum::<f64>() / logs.len() as f64;
+    let sd = (logs.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / logs.len() as f64).sqrt();
+    assert!((median / 1e-3 - 1.0).abs() < 0.03, "median {median}");
+    assert!((sd / 0.6 - 1.0).abs() < 0.03, "sigma {sd}");
+    // Many small, few large: the mean radius is above the median.
+    let mean_r = logs.iter().map(|l| l.exp()).sum::<f64>() / logs.len() as f64;
+    assert!(mean_r > 1.1 * median);
+    // A median outside the range is refused.
+    let bad = Params {
+        radius_distribution: RadiusDistribution::LogNormal {
+            median: 1.0,
+            sigma: 0.6,
+        },
+        ..p
+    };
+    assert!(bad.validate().is_err());
+}

@@ -11,6 +11,16 @@ fn close(a: aerate_core::Vec3, b: aerate_core::Vec3) -> bool {
 }
 
 fn compare(c: &Case) {
+    // The reference has neither merging nor interpolation: those are
+    // checked by their own tests (core merge.rs, advect.rs).
+    let mut params = c.params.clone();
+    params.merge = false;
+    params.interpolate_velocity = false;
+    let c = &Case {
+        params,
+        frames: c.frames.clone(),
+        dt: c.dt,
+    };
     let mut sim = BubbleSim::new(c.params.clone()).unwrap();
     let mut naive = NaiveSim::new(c.params.clone());
     let mapping = CellMapping::new(&c.params);

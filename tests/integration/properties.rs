@@ -25,7 +25,7 @@ fn random_cases_actually_emit_cull_and_burst() {
     use proptest::strategy::ValueTree;
     use proptest::test_runner::TestRunner;
     let mut runner = TestRunner::deterministic();
-    let (mut emitted, mut isolated, mut burst, mut oob) = (0, 0, 0, 0);
+    let (mut emitted, mut isolated, mut burst, mut oob, mut merged) = (0, 0, 0, 0, 0);
     for _ in 0..200 {
         let c = case().new_tree(&mut runner).unwrap().current();
         run_case(&c, |_, s, _| {
@@ -33,11 +33,13 @@ fn random_cases_actually_emit_cull_and_burst() {
             isolated += s.culled_isolated;
             burst += s.burst;
             oob += s.culled_out_of_bounds;
+            merged += s.merged;
         });
     }
     assert!(emitted > 1000, "emitted {emitted}");
     assert!(isolated > 10, "isolated {isolated}");
     assert!(burst > 10, "burst {burst}");
+    assert!(merged > 10, "merged {merged}");
     // The look-ahead keeps bubbles in the box, so nothing is ever out of it.
     assert_eq!(oob, 0);
 }

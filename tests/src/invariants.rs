@@ -141,7 +141,9 @@ pub fn check_step(
         if !(b.position.is_finite() && b.velocity.is_finite() && b.age.is_finite()) {
             return Err(format!("bubble {} not finite: {b:?}", b.id));
         }
-        if !(b.radius >= p.radius_min && b.radius <= p.radius_max) {
+        // Merged bubbles may grow past radius_max.
+        let max = if p.merge { f32::INFINITY } else { p.radius_max };
+        if !(b.radius >= p.radius_min && b.radius <= max) {
             return Err(format!("bubble {} radius {} out of range", b.id, b.radius));
         }
         if let Some(bx) = &p.bounds

@@ -11,7 +11,7 @@
 use aerate_core::Motion;
 use aerate_core::grid::{quantize_velocity, velocity_quantum};
 use aerate_core::rise::{RiseTable, relaxation_rate};
-use aerate_core::rng::{burst_unit, emission_unit};
+use aerate_core::rng::{burst_unit, emission_units};
 use aerate_core::{Aabb, Bubble, CellMapping, Dimension, IVec3, Params, Shape, Vec3};
 
 #[derive(Clone, Copy, Default)]
@@ -283,7 +283,7 @@ impl NaiveSim {
                     if self.bubbles.len() >= p.max_bubbles {
                         continue;
                     }
-                    let u = emission_unit(p.seed, self.frame, k);
+                    let [u, v] = emission_units(p.seed, self.frame, k);
                     // Born with the mean velocity of the water around it.
                     let (mut n, mut sum) = (0u32, Vec3::ZERO);
                     for &o in &block {
@@ -296,7 +296,7 @@ impl NaiveSim {
                     self.bubbles.push(Bubble {
                         position: centre,
                         velocity: if n > 0 { sum / n as f32 } else { Vec3::ZERO },
-                        radius: p.radius_min + u * (p.radius_max - p.radius_min),
+                        radius: p.radius_from(u, v),
                         age: 0.0,
                         id: self.next_id,
                     });

@@ -12,7 +12,9 @@ pub mod pbf;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use aerate_core::{Aabb, BubbleSim, Dimension, Motion, Params, Purity, Shape, Vec3, WaterFrame};
+use aerate_core::{
+    Aabb, BubbleSim, Dimension, Motion, Params, Purity, RadiusDistribution, Shape, Vec3, WaterFrame,
+};
 
 use crate::io::{self, Format, PointCloud};
 use crate::water::bubble_cloud;
@@ -130,45 +132,67 @@ pub fn bubble_params(scene: &Scene, seed: u64) -> Params {
     // The glass: bubbles stay inside it and its wall counts as water.
     p.shape = Shape::Cylinder;
     p.seed = seed;
+    // The physically based options: many small bubbles and few large ones,
+    // merging, and velocities smooth across voxel borders.
+    p.radius_distribution = RadiusDistribution::LogNormal {
+        median: (p.radius_min * p.radius_max).sqrt(),
+        sigma: (p.radius_max / p.radius_min).ln() / 4.0,
+    };
+    p.merge = true;
+    p.interpolate_velocity = true;
     p
 }
 
 /// The `aerate run` config that redoes the demo's bubbles from its water cache.
 #[must_use]
 pub fn replay_config(p: &Params, water: &str, bubbles: &str) -> String {
+    use std::fmt::Write as _;
     let b = p.bounds.expect("the demo has a container");
-    format!(
-        "# Redo the demo's bubbles from its water cache: aerate run --config {}\n\
-         input = \"{water}\"\noutput = \"{bubbles}\"\nfps = {FPS:?}\nseed = {}\ntwo_d = {}\n\
-         shape = \"{}\"\nmotion = \"{}\"\npurity = \"{}\"\ncell_size = {:?}\nradius_min = {:?}\nradius_max = {:?}\nbounds = \"{:?},{:?},{:?},{:?},{:?},{:?}\"\n",
-        "aerate.toml",
+    let mut t = format!(
+        "# Redo the demo's bubbles from its water cache: aerate run --config aerate.toml\n\
+         input = \"{water}\"\noutput = \"{bubbles}\"\nfps = {FPS:?}\nseed = {}\ntwo_d = {}\n",
         p.seed,
         p.dimension == Dimension::Two,
-        if p.shape == Shape::Cylinder {
-            "cylinder"
-        } else {
-            "box"
-        },
-        if p.motion == Motion::Paper {
-            "paper"
-        } else {
-            "physical"
-        },
-        if p.purity == Purity::Clean {
-            "clean"
-        } else {
-            "contaminated"
-        },
-        p.cell_size,
-        p.radius_min,
-        p.radius_max,
-        b.min.x,
-        b.min.y,
-        b.min.z,
-        b.max.x,
-        b.max.y,
-        b.max.z
-    )
+    );
+    let word = |yes: bool, a: &'static str, b: &'static str| if yes { a } else { b };
+    let _ = writeln!(
+        t,
+        "shape = \"{}\"",
+        word(p.shape == Shape::Cylinder, "cylinder", "box")
+    );
+    let _ = writeln!(
+        t,
+        "motion = \"{}\"",
+        word(p.motion == Motion::Paper, "paper", "physical")
+    );
+    let _ = writeln!(
+        t,
+        "purity = \"{}\"",
+        word(p.purity == Purity::Clean, "clean", "contaminated")
+    );
+    let _ = writeln!(t, "cell_size = {:?}", p.cell_size);
+    let _ = writeln!(
+        t,
+        "radius_min = {:?}\nradius_max = {:?}",
+        p.radius_min, p.radius_max
+    );
+    if let RadiusDistribution::LogNormal { median, sigma } = p.radius_distribution {
+        let _ = writeln!(
+            t,
+            "radius_distribution = \"lognormal\"\nradius_median = {median:?}\nradius_sigma = {sigma:?}"
+        );
+    }
+    let _ = writeln!(
+        t,
+        "merge = {}\ninterpolate_velocity = {}",
+        p.merge, p.interpolate_velocity
+    );
+    let _ = writeln!(
+        t,
+        "bounds = \"{:?},{:?},{:?},{:?},{:?},{:?}\"",
+        b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+    );
+    t
 }
 
 fn water_cloud(f: &Fluid) -> PointCloud {

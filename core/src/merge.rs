@@ -1,0 +1,218 @@
+//! Merging overlapping bubbles (optional, `Params::merge`).
+//!
+//! Bubbles are taken in id order. A bubble not yet merged this step looks
+//! in the 3x3x3 voxels around its own for unmerged bubbles it overlaps
+//! (centre distance below the sum of the radii) and merges with the one of
+//! smallest id: the pair becomes one bubble with the summed volume, at the
+//! volume-weighted centre, with the volume-weighted velocity (the momentum of
+//! air of uniform density), the older age and the smaller id. Each bubble
+//! merges at most once per step, so the result depends only on ids and
+//! positions, never on store order or thread count.
+
+use alloc::vec::Vec;
+
+use crate::bubbles::Bubbles;
+use crate::grid::{CellKey, CellMapping, Neighbourhood};
+use crate::math::Vec3;
+
+/// Reused buffers of the merge stage.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct MergeScratch {
+    cells: Vec<(CellKey, u64, u32)>,
+    order: Vec<(u64, u32)>,
+    merged: Vec<bool>,
+    keep: Vec<bool>,
+}
+
+/// Merges overlapping pairs; returns the number of merges.
+#[inline(never)]
+pub(crate) fn merge(
+    bubbles: &mut Bubbles,
+    mapping: &CellMapping,
+    nb: &Neighbourhood,
+    s: &mut MergeScratch,
+) -> u64 {
+    let n = bubbles.len();
+    if n < 2 {
+        return 0;
+    }
+    s.cells.clear();
+    s.order.clear();
+    for (i, (p, &id)) in bubbles.positions().iter().zip(bubbles.ids()).enumerate() {
+        if let Some(k) = mapping.cell_of(*p) {
+            s.cells.push((k, id, i as u32));
+        }
+        s.order.push((id, i as u32));
+    }
+    s.cells
+        .sort_unstable_by_key(|&(k, id, _)| (k.x, k.y, k.z, id));
+    s.order.sort_unstable();
+    s.merged.clear();
+    s.merged.resize(n, false);
+    s.keep.clear();
+    s.keep.resize(n, true);
+    let mut merges = 0;
+    for oi in 0..s.order.len() {
+        let a = s.order[oi].1 as usize;
+        if s.merged[a] {
+            continue;
+        }
+        let pa = bubbles.positions()[a];
+        let ra = bubbles.radii()[a];
+        let Some(ka) = mapping.cell_of(pa) else {
+            continue;
+        };
+        let mut best: Option<(u64, usize)> = None;
+        for &o in nb.block() {
+            let k = ka + o;
+            let key = (k.x, k.y, k.z);
+            let lo = s.cells.partition_point(|&(c, _, _)| (c.x, c.y, c.z) < key);
+            for &(c, id, j) in &s.cells[lo..] {
+                if (c.x, c.y, c.z) != key {
+                    break;
+                }
+                let j = j as usize;
+                if j == a || s.merged[j] {
+                    continue;
+                }
+                let reach = ra + bubbles.radii()[j];
+                if pa.distance_squared(bubbles.positions()[j]) < reach * reach
+                    && best.is_none_or(|(bid, _)| id < bid)
+                {
+                    best = Some((id, j));
+                }
+            }
+        }
+        let Some((_, b)) = best else {
+            continue;
+        };
+        let (va, vb) = (ra * ra * ra, {
+            let r = bubbles.radii()[b];
+            r * r * r
+        });
+        let total = va + vb;
+        let (wa, wb) = (va / total, vb / total);
+        let mix = |x: Vec3, y: Vec3| x * wa + y * wb;
+        let merged = crate::bubbles::Bubble {
+            position: mix(pa, bubbles.positions()[b]),
+            velocity: mix(bubbles.velocities()[a], bubbles.velocities()[b]),
+            radius: libm::cbrtf(total),
+            age: bubbles.ages()[a].max(bubbles.ages()[b]),
+            id: bubbles.ids()[a].min(bubbles.ids()[b]),
+        };
+        bubbles.set(a, merged);
+        s.merged[a] = true;
+        s.merged[b] = true;
+        s.keep[b] = false;
+        merges += 1;
+    }
+    if merges > 0 {
+        let keep = &s.keep;
+        let mut i = 0;
+        bubbles.retain(|_| {
+            let k = keep[i];
+            i += 1;
+            k
+        });
+    }
+    merges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bubbles::Bubble;
+    use crate::params::Params;
+
+    fn cloud(n: u64, seed: u64) -> Vec<Bubble> {
+        let mut s = seed | 1;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        (0..n)
+            .map(|id| Bubble {
+                position: Vec3::new(next(), next(), next()) * 0.5,
+                velocity: Vec3::new(next() - 0.5, next(), next() - 0.5),
+                radius: 0.01 + 0.04 * next(),
+                age: next(),
+                id: id * 3 + 1,
+            })
+            .collect()
+    }
+
+    fn run(bs: &[Bubble]) -> (Vec<Bubble>, u64) {
+        let p = Params {
+            cell_size: 0.1,
+            ..Params::default()
+        };
+        let mut store = Bubbles::new();
+        for b in bs {
+            store.push(*b);
+        }
+        let mut s = MergeScratch::default();
+        let m = merge(
+            &mut store,
+            &CellMapping::new(&p),
+            &Neighbourhood::new(&p),
+            &mut s,
+        );
+        let mut out: Vec<Bubble> = store.iter().collect();
+        out.sort_by_key(|b| b.id);
+        (out, m)
+    }
+
+    #[test]
+    fn merging_keeps_volume_and_momentum_and_ignores_store_order() {
+        for seed in 1..20 {
+            let bs = cloud(300, seed);
+            let volume = |v: &[Bubble]| v.iter().map(|b| f64::from(b.radius).powi(3)).sum::<f64>();
+            let momentum = |v: &[Bubble]| {
+                v.iter().fold([0.0f64; 3], |mut m, b| {
+                    let w = f64::from(b.radius).powi(3);
+                    for (slot, v) in m.iter_mut().zip(b.velocity.to_array()) {
+                        *slot += w * f64::from(v);
+                    }
+                    m
+                })
+            };
+            let (after, merges) = run(&bs);
+            assert!(merges > 10, "seed {seed}: only {merges} merges");
+            assert_eq!(after.len() as u64 + merges, bs.len() as u64);
+            let (v0, v1) = (volume(&bs), volume(&after));
+            assert!((v1 / v0 - 1.0).abs() < 1e-6, "volume {v0} -> {v1}");
+            let (m0, m1) = (momentum(&bs), momentum(&after));
+            for a in 0..3 {
+                assert!(
+                    (m1[a] - m0[a]).abs() <= 1e-6 * v0,
+                    "momentum {m0:?} -> {m1:?}"
+                );
+            }
+            let mut ids: Vec<u64> = after.iter().map(|b| b.id).collect();
+            ids.dedup();
+            assert_eq!(ids.len(), after.len());
+            // The same bubbles in reverse store order merge the same way.
+            let mut rev = bs.clone();
+            rev.reverse();
+            let (again, m2) = run(&rev);
+            assert_eq!(m2, merges);
+            assert_eq!(again, after);
+        }
+    }
+
+    #[test]
+    fn bubbles_apart_do_not_merge() {
+        let bs: Vec<Bubble> = (0..10)
+            .map(|i| Bubble {
+                position: Vec3::new(i as f32 * 0.1, 0.0, 0.0),
+                velocity: Vec3::ZERO,
+                radius: 0.049,
+                age: 0.0,
+                id: i,
+            })
+            .collect();
+        assert_eq!(run(&bs).1, 0);
+    }
+}
