@@ -112,8 +112,8 @@ pub(crate) fn set_velocities(
     };
     let container = params.container();
     let bounds = container.as_ref();
-    let (pos, vel, radius) = bubbles.velocities_mut();
-    for ((&x, v), &r) in pos.iter().zip(vel.iter_mut()).zip(radius) {
+    let (pos, vel, radius, foam) = bubbles.velocities_mut();
+    for (((&x, v), &r), &is_foam) in pos.iter().zip(vel.iter_mut()).zip(radius).zip(foam) {
         let Some(key) = grid.mapping().cell_of(x) else {
             continue;
         };
@@ -128,21 +128,28 @@ pub(crate) fn set_velocities(
             nv = v;
         }
         let buoyant = around.water_cells + around.wall_cells >= params.buoyancy_water_min;
-        match params.motion {
-            Motion::Paper => {
-                if buoyant {
-                    nv[up] += params.buoyancy * r;
-                }
+        if is_foam {
+            // Foam rides the water; under water it floats back up.
+            if grid.is_water(key) {
+                nv[up] += rise.speed(r);
             }
-            Motion::Physical => {
-                // Relax toward water + rise; exact for a constant target,
-                // so the result does not depend on the step size.
-                let u = rise.speed(r);
-                if buoyant {
-                    nv[up] += u;
+        } else {
+            match params.motion {
+                Motion::Paper => {
+                    if buoyant {
+                        nv[up] += params.buoyancy * r;
+                    }
                 }
-                let keep = exp_f32(-relaxation_rate(u) * dt);
-                nv += (*v - nv) * keep;
+                Motion::Physical => {
+                    // Relax toward water + rise; exact for a constant target,
+                    // so the result does not depend on the step size.
+                    let u = rise.speed(r);
+                    if buoyant {
+                        nv[up] += u;
+                    }
+                    let keep = exp_f32(-relaxation_rate(u) * dt);
+                    nv += (*v - nv) * keep;
+                }
             }
         }
         if let Some(a) = flat {

@@ -19,6 +19,8 @@ pub struct Bubble {
     pub age: f32,
     /// Unique id, never reused within a simulation.
     pub id: u64,
+    /// A foam point riding the surface (with `Params::foam`), not a bubble.
+    pub foam: bool,
 }
 
 /// Bubbles in struct-of-arrays layout: one column per field, all of one length.
@@ -29,6 +31,7 @@ pub struct Bubbles {
     radius: Vec<f32>,
     age: Vec<f32>,
     id: Vec<u64>,
+    foam: Vec<bool>,
 }
 
 impl Bubbles {
@@ -47,6 +50,7 @@ impl Bubbles {
             radius: Vec::with_capacity(n),
             age: Vec::with_capacity(n),
             id: Vec::with_capacity(n),
+            foam: Vec::with_capacity(n),
         }
     }
 
@@ -56,7 +60,8 @@ impl Bubbles {
             self.velocity.len() == self.position.len()
                 && self.radius.len() == self.position.len()
                 && self.age.len() == self.position.len()
-                && self.id.len() == self.position.len(),
+                && self.id.len() == self.position.len()
+                && self.foam.len() == self.position.len(),
             "bubble columns differ in length"
         );
     }
@@ -85,6 +90,7 @@ impl Bubbles {
             .min(self.radius.capacity())
             .min(self.age.capacity())
             .min(self.id.capacity())
+            .min(self.foam.capacity())
     }
 
     /// Reserves room for `additional` more bubbles.
@@ -94,6 +100,7 @@ impl Bubbles {
         self.radius.reserve(additional);
         self.age.reserve(additional);
         self.id.reserve(additional);
+        self.foam.reserve(additional);
     }
 
     /// Appends a bubble.
@@ -103,6 +110,7 @@ impl Bubbles {
         self.radius.push(b.radius);
         self.age.push(b.age);
         self.id.push(b.id);
+        self.foam.push(b.foam);
         self.check();
     }
 
@@ -115,6 +123,7 @@ impl Bubbles {
             radius: self.radius[index],
             age: self.age[index],
             id: self.id[index],
+            foam: self.foam[index],
         })
     }
 
@@ -132,6 +141,7 @@ impl Bubbles {
         self.radius.swap_remove(index);
         self.age.swap_remove(index);
         self.id.swap_remove(index);
+        self.foam.swap_remove(index);
         self.check();
         (index != last).then_some(last)
     }
@@ -144,6 +154,7 @@ impl Bubbles {
             self.radius[index] = b.radius;
             self.age[index] = b.age;
             self.id[index] = b.id;
+            self.foam[index] = b.foam;
         }
     }
 
@@ -158,6 +169,7 @@ impl Bubbles {
                 radius: self.radius[read],
                 age: self.age[read],
                 id: self.id[read],
+                foam: self.foam[read],
             };
             if keep(&b) {
                 self.position[write] = b.position;
@@ -165,6 +177,7 @@ impl Bubbles {
                 self.radius[write] = b.radius;
                 self.age[write] = b.age;
                 self.id[write] = b.id;
+                self.foam[write] = b.foam;
                 write += 1;
             }
         }
@@ -178,6 +191,7 @@ impl Bubbles {
         self.radius.truncate(len);
         self.age.truncate(len);
         self.id.truncate(len);
+        self.foam.truncate(len);
         self.check();
     }
 
@@ -194,6 +208,7 @@ impl Bubbles {
             radius: self.radius[i],
             age: self.age[i],
             id: self.id[i],
+            foam: self.foam[i],
         })
     }
 
@@ -227,6 +242,18 @@ impl Bubbles {
         &self.id
     }
 
+    /// Which are foam points rather than bubbles.
+    #[must_use]
+    pub fn foams(&self) -> &[bool] {
+        &self.foam
+    }
+
+    /// Turns bubble `index` into a foam point of age 0.
+    pub(crate) fn make_foam(&mut self, index: usize) {
+        self.foam[index] = true;
+        self.age[index] = 0.0;
+    }
+
     /// Mutable access to the columns the engine moves: positions, velocities
     /// and ages. Radii and ids are not handed out mutably.
     pub(crate) fn motion_mut(&mut self) -> (&mut [Vec3], &mut [Vec3], &mut [f32]) {
@@ -234,8 +261,8 @@ impl Bubbles {
     }
 
     /// Mutable velocities with read-only positions and radii.
-    pub(crate) fn velocities_mut(&mut self) -> (&[Vec3], &mut [Vec3], &[f32]) {
-        (&self.position, &mut self.velocity, &self.radius)
+    pub(crate) fn velocities_mut(&mut self) -> (&[Vec3], &mut [Vec3], &[f32], &[bool]) {
+        (&self.position, &mut self.velocity, &self.radius, &self.foam)
     }
 }
 
@@ -260,6 +287,7 @@ mod tests {
             radius: 0.1,
             age: 0.0,
             id,
+            foam: false,
         }
     }
 

@@ -18,6 +18,10 @@ pub enum Fate {
     Isolated,
     /// At the surface, and its burst draw came up.
     Burst,
+    /// As `Burst`, with `Params::foam`: it becomes a foam point.
+    Foam,
+    /// A foam point whose foam age reached `Params::foam_lifetime`.
+    Expired,
 }
 
 /// Counts of removed bubbles.
@@ -26,6 +30,8 @@ pub(crate) struct CullCounts {
     pub out_of_bounds: u64,
     pub isolated: u64,
     pub burst: u64,
+    pub foamed: u64,
+    pub expired: u64,
 }
 
 /// Chance that a surface bubble of radius `r` bursts during `dt` seconds.
@@ -49,6 +55,7 @@ pub(crate) fn fate(
     frame: u64,
     dt: f32,
     b: (crate::math::Vec3, f32, u64),
+    foam: Option<f32>,
 ) -> Fate {
     let (position, radius, id) = b;
     if grid.container().is_some_and(|bx| !bx.contains(position)) {
@@ -58,6 +65,19 @@ pub(crate) fn fate(
         return Fate::OutOfBounds;
     };
     let in_water = grid.is_water(key);
+    if let Some(age) = foam {
+        // A foam point: it ages out, or dies isolated; it never bursts.
+        if age >= params.foam_lifetime {
+            return Fate::Expired;
+        }
+        if !in_water {
+            let dry = nb.block().len() as u32 - grid.count_solid(key, nb.block());
+            if dry >= params.isolated_dry_min {
+                return Fate::Isolated;
+            }
+        }
+        return Fate::Keep;
+    }
     if in_water && !params.burst_in_surface_water {
         return Fate::Keep;
     }
@@ -74,7 +94,7 @@ pub(crate) fn fate(
         && grid.count_water(key, nb.below()) >= params.surface_water_below_min
         && burst_unit(params.seed, frame, id) < burst_probability(params, radius, dt)
     {
-        return Fate::Burst;
+        return if params.foam { Fate::Foam } else { Fate::Burst };
     }
     Fate::Keep
 }
@@ -94,14 +114,22 @@ pub(crate) fn cull(
     let mut i = 0;
     while i < bubbles.len() {
         let b = (bubbles.positions()[i], bubbles.radii()[i], bubbles.ids()[i]);
-        match fate(grid, nb, params, frame, dt, b) {
+        let foam = bubbles.foams()[i].then(|| bubbles.ages()[i]);
+        match fate(grid, nb, params, frame, dt, b, foam) {
             Fate::Keep => {
+                i += 1;
+                continue;
+            }
+            Fate::Foam => {
+                bubbles.make_foam(i);
+                counts.foamed += 1;
                 i += 1;
                 continue;
             }
             Fate::OutOfBounds => counts.out_of_bounds += 1,
             Fate::Isolated => counts.isolated += 1,
             Fate::Burst => counts.burst += 1,
+            Fate::Expired => counts.expired += 1,
         }
         bubbles.swap_remove(i);
     }

@@ -86,6 +86,7 @@ pub(crate) fn emit(
             radius,
             age: 0.0,
             id: *next_id,
+            foam: false,
         });
         *next_id += 1;
         counts.emitted += 1;

@@ -7,7 +7,7 @@
 //! volume-weighted centre, with the volume-weighted velocity (the momentum of
 //! air of uniform density), the older age and the smaller id. Each bubble
 //! merges at most once per step, so the result depends only on ids and
-//! positions, never on store order or thread count.
+//! positions, never on store order or thread count. Foam points never merge.
 
 use alloc::vec::Vec;
 
@@ -54,7 +54,8 @@ pub(crate) fn merge(
     let mut merges = 0;
     for oi in 0..s.order.len() {
         let a = s.order[oi].1 as usize;
-        if s.merged[a] {
+        // Foam points do not merge.
+        if s.merged[a] || bubbles.foams()[a] {
             continue;
         }
         let pa = bubbles.positions()[a];
@@ -72,7 +73,7 @@ pub(crate) fn merge(
                     break;
                 }
                 let j = j as usize;
-                if j == a || s.merged[j] {
+                if j == a || s.merged[j] || bubbles.foams()[j] {
                     continue;
                 }
                 let reach = ra + bubbles.radii()[j];
@@ -99,6 +100,7 @@ pub(crate) fn merge(
             radius: libm::cbrtf(total),
             age: bubbles.ages()[a].max(bubbles.ages()[b]),
             id: bubbles.ids()[a].min(bubbles.ids()[b]),
+            foam: false,
         };
         bubbles.set(a, merged);
         s.merged[a] = true;
@@ -139,6 +141,7 @@ mod tests {
                 radius: 0.01 + 0.04 * next(),
                 age: next(),
                 id: id * 3 + 1,
+                foam: false,
             })
             .collect()
     }
@@ -211,6 +214,7 @@ mod tests {
                 radius: 0.049,
                 age: 0.0,
                 id: i,
+                foam: false,
             })
             .collect();
         assert_eq!(run(&bs).1, 0);

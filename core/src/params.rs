@@ -232,6 +232,14 @@ pub struct Params {
     /// instead of taking the bubble's voxel's, so bubbles do not jump at
     /// voxel borders. Default false (the paper's).
     pub interpolate_velocity: bool,
+    /// At the surface, a bubble whose burst draw comes up turns into a foam
+    /// point instead of vanishing: it rides the water (carried by its
+    /// velocity; floated back up when under water), is not burst again, and
+    /// is removed when its foam age reaches `foam_lifetime` or it ends up
+    /// isolated. Outputs mark it with `type = 1`. Default false.
+    pub foam: bool,
+    /// Life of a foam point (s). Default 2 s.
+    pub foam_lifetime: f32,
     /// An empty voxel spawns a bubble when at least this many of the voxels in
     /// the layer above it hold water. Paper: 6 of 9 (3D); 2 of 3 in 2D.
     pub emit_water_above_min: u32,
@@ -298,6 +306,8 @@ impl Default for Params {
             radius_distribution: RadiusDistribution::Uniform,
             merge: false,
             interpolate_velocity: false,
+            foam: false,
+            foam_lifetime: 2.0,
             emit_water_above_min: 6,
             isolated_dry_min: 20,
             surface_dry_above_min: 6,
@@ -485,6 +495,13 @@ impl Params {
             if !(sigma.is_finite() && (0.0..=10.0).contains(&sigma)) {
                 return Err(err("radius_sigma", f64::from(sigma), "must be in [0, 10]"));
             }
+        }
+        if !(self.foam_lifetime > 0.0 && self.foam_lifetime <= 1e9) {
+            return Err(err(
+                "foam_lifetime",
+                f64::from(self.foam_lifetime),
+                "must be in (0, 1e9] s",
+            ));
         }
         if !(0.0..=RATE_MAX).contains(&self.burst_rate) {
             return Err(err(

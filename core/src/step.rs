@@ -155,6 +155,10 @@ pub struct StepStats {
     pub burst: u64,
     /// Pairs merged into one (with `Params::merge`).
     pub merged: u64,
+    /// Bubbles turned into foam at the surface (with `Params::foam`).
+    pub foamed: u64,
+    /// Foam points removed at the end of their life.
+    pub foam_expired: u64,
     /// Bubbles alive after the step.
     pub alive: u64,
     /// Water particles in the frame.
@@ -291,6 +295,8 @@ impl BubbleSim {
             culled_out_of_bounds: culled.out_of_bounds,
             culled_isolated: culled.isolated,
             burst: culled.burst,
+            foamed: culled.foamed,
+            foam_expired: culled.expired,
             merged,
             alive: self.bubbles.len() as u64,
             water_particles: water.len() as u64,

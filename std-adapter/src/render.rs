@@ -200,6 +200,7 @@ impl Canvas {
 const BG: [f32; 3] = [0.07, 0.08, 0.11];
 const WATER: [f32; 3] = [0.25, 0.55, 1.0];
 const BUBBLE: [f32; 3] = [1.0, 1.0, 1.0];
+const FOAM: [f32; 3] = [1.0, 0.9, 0.55];
 const INK: [f32; 3] = [0.9, 0.9, 0.9];
 
 /// A frame to draw: water positions, bubble positions and radii (m).
@@ -212,6 +213,8 @@ pub struct Scene<'a> {
     pub bubbles: &'a [Vec3],
     /// Bubble radii.
     pub radii: &'a [f32],
+    /// Which bubbles are foam points (drawn pale yellow); empty for none.
+    pub foam: &'a [bool],
     /// Water particle spacing (m), if known: water dots are drawn that
     /// size, and more opaque where few particles overlap along the view (a
     /// 2D slice is one layer deep).
@@ -262,9 +265,13 @@ pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
             let (x, y) = map(*p);
             c.disc(x, y, dot, WATER, alpha);
         }
-        for (p, r) in scene.bubbles.iter().zip(scene.radii) {
+        for (i, (p, r)) in scene.bubbles.iter().zip(scene.radii).enumerate() {
             let (x, y) = map(*p);
-            c.disc(x, y, (r * s).max(1.2), BUBBLE, 0.9);
+            if scene.foam.get(i).copied().unwrap_or(false) {
+                c.disc(x, y, (0.6 * r * s).max(1.0), FOAM, 0.8);
+            } else {
+                c.disc(x, y, (r * s).max(1.2), BUBBLE, 0.9);
+            }
         }
     }
     c.text(10, 8, &format!("frame {}", scene.frame), 2, INK);
@@ -272,9 +279,10 @@ pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
         10,
         28,
         &format!(
-            "water {}  bubbles {}",
+            "water {}  bubbles {}  foam {}",
             scene.water.len(),
-            scene.bubbles.len()
+            scene.bubbles.len() - scene.foam.iter().filter(|f| **f).count(),
+            scene.foam.iter().filter(|f| **f).count()
         ),
         2,
         INK,
@@ -362,17 +370,22 @@ pub fn render(
         for (i, f) in seq.frames.iter().enumerate() {
             let (_, wc) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
             let w = water_of(&wc, 1.0);
-            let (bp, br) = match &bub {
+            let (bp, br, bf) = match &bub {
                 Some(p) => {
                     let path = p.path(f.frame);
                     let (_, bc) = io::read(&path).map_err(|e| format!("frame {}: {e}", f.frame))?;
                     let r = radii_of(&bc);
+                    let foam: Vec<bool> = bc
+                        .ints(&["type"])
+                        .map(|(_, t)| t.iter().map(|&t| t == 1).collect())
+                        .unwrap_or_default();
                     (
                         bc.positions.iter().map(|p| Vec3::from_array(*p)).collect(),
                         r,
+                        foam,
                     )
                 }
-                None => (Vec::new(), Vec::new()),
+                None => (Vec::new(), Vec::new(), Vec::new()),
             };
             let canvas = draw(
                 &Scene {
@@ -380,6 +393,7 @@ pub fn render(
                     water: &w.positions,
                     bubbles: &bp,
                     radii: &br,
+                    foam: &bf,
                     spacing,
                 },
                 lo,

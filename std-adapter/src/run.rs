@@ -280,7 +280,9 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         walls_are_water,
         burst_in_surface_water,
         merge,
-        interpolate_velocity
+        interpolate_velocity,
+        foam,
+        foam_lifetime
     );
     params.radius_distribution = match s.radius_distribution.as_deref().unwrap_or("uniform") {
         "uniform" => RadiusDistribution::Uniform,
@@ -415,11 +417,13 @@ struct Checkpoint {
     bubbles: Vec<Bubble>,
 }
 
-const CHECKPOINT_MAGIC: &[u8; 16] = b"aerate-resume-v1";
+const CHECKPOINT_MAGIC: &[u8; 16] = b"aerate-resume-v2";
+/// Bytes per bubble in a checkpoint: 8 f32 bit patterns, the id, the foam flag.
+const RECORD: usize = 41;
 
 impl Checkpoint {
     fn encode(&self) -> Vec<u8> {
-        let mut b = Vec::with_capacity(128 + self.bubbles.len() * 40);
+        let mut b = Vec::with_capacity(128 + self.bubbles.len() * RECORD);
         b.extend_from_slice(CHECKPOINT_MAGIC);
         let t = &self.totals;
         for v in [
@@ -448,6 +452,7 @@ impl Checkpoint {
                 b.extend_from_slice(&f.to_bits().to_le_bytes());
             }
             b.extend_from_slice(&x.id.to_le_bytes());
+            b.push(u8::from(x.foam));
         }
         b
     }
@@ -461,11 +466,11 @@ impl Checkpoint {
         };
         let n = usize::try_from(u(10)?).ok()?;
         let body = rest.get(88..)?;
-        if body.len() != n.checked_mul(40)? {
+        if body.len() != n.checked_mul(RECORD)? {
             return None;
         }
         let bubbles = body
-            .chunks_exact(40)
+            .chunks_exact(RECORD)
             .map(|c| {
                 let f = |k: usize| {
                     f32::from_bits(u32::from_le_bytes([
@@ -481,6 +486,7 @@ impl Checkpoint {
                     radius: f(6),
                     age: f(7),
                     id: u64::from_le_bytes(c[32..40].try_into().unwrap_or_default()),
+                    foam: c[40] != 0,
                 }
             })
             .collect();
@@ -513,18 +519,20 @@ struct Job {
 }
 
 /// The header of a stats CSV (`--stats`, and the demo's `stats.csv`).
-pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,alive,water_particles,skipped,step_ms\n";
+pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,foamed,foam_expired,alive,water_particles,skipped,step_ms\n";
 
 /// One row of a stats CSV, matching [`STATS_HEADER`].
 #[must_use]
 pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
     format!(
-        "{frame},{time},{},{},{},{},{},{},{},{},{ms:.3}\n",
+        "{frame},{time},{},{},{},{},{},{},{},{},{},{},{ms:.3}\n",
         s.emitted,
         s.culled_out_of_bounds,
         s.culled_isolated,
         s.burst,
         s.merged,
+        s.foamed,
+        s.foam_expired,
         s.alive,
         s.water_particles,
         s.skipped_non_finite + s.skipped_out_of_range

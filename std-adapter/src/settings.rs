@@ -97,6 +97,13 @@ pub struct Settings {
     /// (default false).
     #[arg(long)]
     pub interpolate_velocity: Option<bool>,
+    /// Bubbles that burst at the surface become foam points that ride the
+    /// water and age out (`type` = 1 in the output) (default false).
+    #[arg(long)]
+    pub foam: Option<bool>,
+    /// Life of a foam point, seconds (default 2).
+    #[arg(long)]
+    pub foam_lifetime: Option<f32>,
     /// Water voxels of the layer above an empty voxel that trap air (default 6 of 9; 2D: 2 of 3).
     #[arg(long)]
     pub emit_water_above_min: Option<u32>,
@@ -146,7 +153,7 @@ pub struct Settings {
 }
 
 /// One line of `aerate config`: key, default shown, meaning and unit.
-const DOC: [(&str, &str, &str); 35] = [
+const DOC: [(&str, &str, &str); 37] = [
     (
         "input",
         "\"sim/fluid_####.bgeo\"",
@@ -249,6 +256,12 @@ const DOC: [(&str, &str, &str); 35] = [
         "false",
         "trilinear water velocity between voxel centres",
     ),
+    (
+        "foam",
+        "false",
+        "bursting bubbles become foam points (type = 1) that ride the surface",
+    ),
+    ("foam_lifetime", "2.0", "life of a foam point, s"),
     (
         "emit_water_above_min",
         "6",
@@ -386,6 +399,8 @@ impl Settings {
                 "radius_sigma" => s.radius_sigma = Some(float()?),
                 "merge" => s.merge = Some(boolean()?),
                 "interpolate_velocity" => s.interpolate_velocity = Some(boolean()?),
+                "foam" => s.foam = Some(boolean()?),
+                "foam_lifetime" => s.foam_lifetime = Some(float()?),
                 "emit_water_above_min" => s.emit_water_above_min = Some(uint()? as u32),
                 "isolated_dry_min" => s.isolated_dry_min = Some(uint()? as u32),
                 "surface_dry_above_min" => s.surface_dry_above_min = Some(uint()? as u32),
@@ -440,6 +455,8 @@ impl Settings {
             radius_sigma: self.radius_sigma.or(base.radius_sigma),
             merge: self.merge.or(base.merge),
             interpolate_velocity: self.interpolate_velocity.or(base.interpolate_velocity),
+            foam: self.foam.or(base.foam),
+            foam_lifetime: self.foam_lifetime.or(base.foam_lifetime),
             emit_water_above_min: self.emit_water_above_min.or(base.emit_water_above_min),
             isolated_dry_min: self.isolated_dry_min.or(base.isolated_dry_min),
             surface_dry_above_min: self.surface_dry_above_min.or(base.surface_dry_above_min),

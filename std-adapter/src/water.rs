@@ -169,6 +169,12 @@ pub fn bubble_cloud(bubbles: &Bubbles, format: Format, scale: f32) -> PointCloud
     c.push_float(rad, 1, bubbles.radii().iter().map(|r| r * inv).collect());
     c.push_int(id, 1, bubbles.ids().iter().map(|&i| i as i64).collect());
     c.push_float("age", 1, bubbles.ages().to_vec());
+    // 0: a bubble, 1: a foam point (`--foam`), as whitewater tools mark them.
+    c.push_int(
+        "type",
+        1,
+        bubbles.foams().iter().map(|&f| i64::from(f)).collect(),
+    );
     c
 }
 

@@ -562,7 +562,11 @@ fn the_demo_runs_live_and_a_replay_from_its_water_cache_gives_the_same_bubbles()
     for n in &live {
         let a = std::fs::read(out.join("bubbles").join(n)).unwrap();
         assert_eq!(a, std::fs::read(out.join("replay").join(n)).unwrap(), "{n}");
-        total += io::read(&out.join("bubbles").join(n)).unwrap().1.len();
+        let c = io::read(&out.join("bubbles").join(n)).unwrap().1;
+        total += c.len();
+        // Every bubble says what it is: 0 a bubble, 1 a foam point.
+        let (_, kinds) = c.ints(&["type"]).expect("a type attribute");
+        assert!(kinds.iter().all(|&k| k == 0 || k == 1));
     }
     assert!(total > 100, "the demo makes bubbles ({total})");
     // And the chart of the stats.

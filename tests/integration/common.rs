@@ -56,6 +56,8 @@ pub fn case() -> impl Strategy<Value = Case> {
             // Every model: merging, interpolation, both motions, both radius laws.
             params.merge = seed % 11 < 5;
             params.interpolate_velocity = seed % 13 < 6;
+            params.foam = seed % 23 < 10;
+            params.foam_lifetime = 0.05;
             if seed % 17 < 5 {
                 params.motion = Motion::Paper;
             }

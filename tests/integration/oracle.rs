@@ -16,6 +16,7 @@ fn compare(c: &Case) {
     let mut params = c.params.clone();
     params.merge = false;
     params.interpolate_velocity = false;
+    params.foam = false;
     let c = &Case {
         params,
         frames: c.frames.clone(),

@@ -9,6 +9,28 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 
     #[test]
+    fn every_bubble_is_accounted_for(c in case()) {
+        // emitted = alive + removed (out of bounds, isolated, burst, foam
+        // expired) + merged away, in every model; foam points never burst.
+        let (mut born, mut gone) = (0u64, 0u64);
+        run_case(&c, |sim, s, _| {
+            born += s.emitted;
+            gone += s.culled_out_of_bounds + s.culled_isolated + s.burst + s.foam_expired + s.merged;
+            assert_eq!(born - gone, s.alive);
+            assert_eq!(s.alive as usize, sim.bubbles().len());
+            if c.params.foam {
+                assert_eq!(s.burst, 0);
+            } else {
+                assert_eq!(s.foamed, 0);
+                assert!(sim.bubbles().foams().iter().all(|f| !f));
+            }
+            for b in sim.bubbles().iter().filter(|b| b.foam) {
+                assert!(b.age < c.params.foam_lifetime + c.dt, "{b:?}");
+            }
+        });
+    }
+
+    #[test]
     fn emission_culling_and_bounds_invariants_hold(c in case()) {
         run_case(&c, |sim, stats, w| {
             if let Err(e) = check_step(sim, stats, &w.positions, &w.velocities) {
@@ -26,6 +48,7 @@ fn random_cases_actually_emit_cull_and_burst() {
     use proptest::test_runner::TestRunner;
     let mut runner = TestRunner::deterministic();
     let (mut emitted, mut isolated, mut burst, mut oob, mut merged) = (0, 0, 0, 0, 0);
+    let (mut foamed, mut expired) = (0, 0);
     for _ in 0..200 {
         let c = case().new_tree(&mut runner).unwrap().current();
         run_case(&c, |_, s, _| {
@@ -34,12 +57,18 @@ fn random_cases_actually_emit_cull_and_burst() {
             burst += s.burst;
             oob += s.culled_out_of_bounds;
             merged += s.merged;
+            foamed += s.foamed;
+            expired += s.foam_expired;
         });
     }
     assert!(emitted > 1000, "emitted {emitted}");
     assert!(isolated > 10, "isolated {isolated}");
     assert!(burst > 10, "burst {burst}");
     assert!(merged > 10, "merged {merged}");
+    assert!(
+        foamed > 10 && expired > 0,
+        "foamed {foamed}, expired {expired}"
+    );
     // The look-ahead keeps bubbles in the box, so nothing is ever out of it.
     assert_eq!(oob, 0);
 }

@@ -27,6 +27,7 @@ fn bubble(x: f32, id: u64) -> Bubble {
         radius: x.abs(),
         age: x * x,
         id,
+        foam: x > 0.5,
     }
 }
 

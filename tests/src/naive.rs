@@ -299,6 +299,7 @@ impl NaiveSim {
                         radius: p.radius_from(u, v),
                         age: 0.0,
                         id: self.next_id,
+                        foam: false,
                     });
                     self.next_id += 1;
                     stats.sites.push(k);

@@ -140,6 +140,8 @@ pub fn bubble_params(scene: &Scene, seed: u64) -> Params {
     };
     p.merge = true;
     p.interpolate_velocity = true;
+    p.foam = true;
+    p.foam_lifetime = 1.5;
     p
 }
 
@@ -186,6 +188,11 @@ pub fn replay_config(p: &Params, water: &str, bubbles: &str) -> String {
         t,
         "merge = {}\ninterpolate_velocity = {}",
         p.merge, p.interpolate_velocity
+    );
+    let _ = writeln!(
+        t,
+        "foam = {}\nfoam_lifetime = {:?}",
+        p.foam, p.foam_lifetime
     );
     let _ = writeln!(
         t,
