@@ -56,7 +56,7 @@ pub fn quantize_velocity(v: Vec3, inv_quantum: f64) -> Option<[i64; 3]> {
         if x.is_nan() || x.abs() > VELOCITY_QUANTA_MAX {
             return None;
         }
-        *slot = libm::round(x) as i64;
+        *slot = crate::math::round_f64(x);
     }
     Some(q)
 }
@@ -184,7 +184,43 @@ pub struct Grid {
     inside: Option<(CellKey, CellKey)>,
     container: Option<Container>,
     walls_are_water: bool,
+    /// A dense index over the key box of the water voxels (grown by one
+    /// voxel), built by [`Grid::finish`] when the box holds at most
+    /// [`DENSE_CELLS_PER_WATER`] slots per water voxel: each slot holds the
+    /// voxel's cell index (or [`NO_CELL`]) and, in its top bit, whether a
+    /// bubble is there. Neighbour queries then cost an index computation
+    /// instead of a hash look-up. Sparse or huge scenes keep the hash map.
+    dense: Vec<u32>,
+    dense_lo: IVec3,
+    dense_dim: [i64; 3],
+    dense_on: bool,
+    /// Each particle's voxel, for the dense classification's second pass.
+    scratch_keys: Vec<CellKey>,
+    /// Whether the dense index may be used (default true).
+    dense_allowed: bool,
 }
+
+/// The key box `lo..=hi` grown by one voxel on every axis but a flattened
+/// 2D one: its low corner and its size. Keys are within `[KEY_MIN,
+/// KEY_MAX]`, so the growth cannot overflow.
+fn grown_box(lo: IVec3, hi: IVec3, flat: Option<usize>) -> (IVec3, [i64; 3]) {
+    let (mut lo, mut dim) = (lo, [0i64; 3]);
+    for (axis, d) in dim.iter_mut().enumerate() {
+        let grow = if Some(axis) == flat { 0 } else { 1 };
+        let (l, h) = (icomp(lo, axis) - grow, icomp(hi, axis) + grow);
+        set_icomp(&mut lo, axis, l);
+        *d = i64::from(h) - i64::from(l) + 1;
+    }
+    (lo, dim)
+}
+
+/// Largest dense-index slots per water voxel (4 bytes each); beyond it the
+/// scene is sparse and only the hash map is used.
+pub const DENSE_CELLS_PER_WATER: usize = 16;
+/// An empty dense slot.
+const NO_CELL: u32 = 0x7fff_ffff;
+/// The bubble bit of a dense slot.
+const BUBBLE_BIT: u32 = 0x8000_0000;
 
 impl Grid {
     /// An empty grid for `params` (which must be valid).
@@ -205,6 +241,70 @@ impl Grid {
             inside: Self::inside_range(params),
             container: params.container(),
             walls_are_water: params.walls_are_water,
+            dense: Vec::new(),
+            dense_lo: IVec3::ZERO,
+            dense_dim: [0; 3],
+            dense_on: false,
+            scratch_keys: Vec::new(),
+            dense_allowed: true,
+        }
+    }
+
+    /// The dense slot of `key`, if the dense index is on and covers it.
+    #[inline]
+    fn slot(&self, key: CellKey) -> Option<usize> {
+        if !self.dense_on {
+            return None;
+        }
+        let d = key - self.dense_lo;
+        let (x, y, z) = (i64::from(d.x), i64::from(d.y), i64::from(d.z));
+        let [nx, ny, nz] = self.dense_dim;
+        if x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz {
+            return None;
+        }
+        Some(((z * ny + y) * nx + x) as usize)
+    }
+
+    /// Allows or forbids the dense index (it is allowed by default). The
+    /// results are the same either way; this exists to compare the two
+    /// paths, in tests and benchmarks. Takes effect at the next classify.
+    pub fn set_dense_allowed(&mut self, allowed: bool) {
+        self.dense_allowed = allowed;
+    }
+
+    /// True when the dense index is in use this frame.
+    #[must_use]
+    pub fn is_dense(&self) -> bool {
+        self.dense_on
+    }
+
+    /// Builds the dense index over the water voxels' key box, if it is small
+    /// enough (see [`DENSE_CELLS_PER_WATER`]).
+    fn build_dense(&mut self) {
+        self.dense_on = false;
+        let n = self.water_cells;
+        if n == 0 || !self.dense_allowed {
+            return;
+        }
+        let (mut lo, mut hi) = (self.keys[0], self.keys[0]);
+        for k in &self.keys[..n] {
+            lo = lo.min(*k);
+            hi = hi.max(*k);
+        }
+        let (lo, dim) = grown_box(lo, hi, self.mapping.flat_axis);
+        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
+        let limit = (n as i64).saturating_mul(DENSE_CELLS_PER_WATER as i64) + 4096;
+        if volume > limit || volume > i64::from(i32::MAX) {
+            return;
+        }
+        self.dense.clear();
+        self.dense.resize(volume as usize, NO_CELL);
+        self.dense_lo = lo;
+        self.dense_dim = dim;
+        self.dense_on = true;
+        for i in 0..n {
+            let s = self.slot(self.keys[i]).expect("inside its own box");
+            self.dense[s] = i as u32;
         }
     }
 
@@ -259,6 +359,7 @@ impl Grid {
 
     /// Empties the grid, keeping its storage.
     pub fn clear(&mut self) {
+        self.dense_on = false;
         self.map.clear();
         self.keys.clear();
         self.cells.clear();
@@ -269,11 +370,85 @@ impl Grid {
     /// Bins water particles: clears the grid, then counts particles and sums
     /// their velocities per voxel, and finally computes each voxel's mean
     /// velocity. `positions` and `velocities` must have the same length.
+    ///
+    /// When the particles' key box is compact (at most 4 slots per particle),
+    /// they are binned straight into the dense index, with no hashing; the
+    /// result is the same grid, cell for cell, as the hash path's.
     pub fn classify(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Skipped {
         self.clear();
+        if let Some(skipped) = self.classify_dense(positions, velocities) {
+            self.water_cells = self.cells.len();
+            self.compute_means();
+            return skipped;
+        }
         let skipped = self.accumulate(positions, velocities);
         self.finish();
         skipped
+    }
+
+    /// The dense classification (see [`Grid::classify`]), or `None` (and
+    /// nothing binned) when the key box is too sparse for it.
+    fn classify_dense(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Option<Skipped> {
+        debug_assert_eq!(positions.len(), velocities.len());
+        const SKIP: IVec3 = IVec3::splat(i32::MIN);
+        let mut skipped = Skipped::default();
+        let (mut lo, mut hi) = (IVec3::splat(i32::MAX), IVec3::splat(i32::MIN));
+        let mapping = self.mapping;
+        self.scratch_keys.clear();
+        let mut valid = 0usize;
+        for (&p, &v) in positions.iter().zip(velocities) {
+            let key = if !(p.is_finite() && v.is_finite()) {
+                skipped.non_finite += 1;
+                SKIP
+            } else if let Some(k) = mapping.cell_of(p) {
+                lo = lo.min(k);
+                hi = hi.max(k);
+                valid += 1;
+                k
+            } else {
+                skipped.out_of_range += 1;
+                SKIP
+            };
+            self.scratch_keys.push(key);
+        }
+        if valid == 0 || !self.dense_allowed {
+            return None;
+        }
+        let (lo, dim) = grown_box(lo, hi, mapping.flat_axis);
+        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
+        if volume > (valid as i64).saturating_mul(4) + 4096 || volume > i64::from(i32::MAX) {
+            return None;
+        }
+        self.dense.clear();
+        self.dense.resize(volume as usize, NO_CELL);
+        self.dense_lo = lo;
+        self.dense_dim = dim;
+        self.dense_on = true;
+        let inv_q = self.inv_quantum;
+        for (i, &v) in velocities.iter().enumerate() {
+            let key = self.scratch_keys[i];
+            if key == SKIP {
+                continue;
+            }
+            let Some(q) = quantize_velocity(v, inv_q) else {
+                skipped.out_of_range += 1;
+                continue;
+            };
+            let s = self.slot(key).expect("inside the particles' box");
+            let mut index = self.dense[s];
+            if index == NO_CELL {
+                index = self.cells.len() as u32;
+                self.dense[s] = index;
+                self.keys.push(key);
+                self.cells.push(Cell::default());
+            }
+            let cell = &mut self.cells[index as usize];
+            cell.water += 1;
+            for (sum, qa) in cell.vsum.iter_mut().zip(q) {
+                *sum += qa;
+            }
+        }
+        Some(skipped)
     }
 
     /// Adds particles to the voxel counts and sums without clearing or
@@ -336,6 +511,11 @@ impl Grid {
     /// [`Grid::merge`].
     pub fn finish(&mut self) {
         self.water_cells = self.cells.len();
+        self.build_dense();
+        self.compute_means();
+    }
+
+    fn compute_means(&mut self) {
         let quantum = self.quantum;
         for cell in &mut self.cells {
             let n = f64::from(cell.water);
@@ -359,16 +539,30 @@ impl Grid {
 
     /// Records which voxels hold a bubble (replacing what was recorded).
     pub fn set_bubbles(&mut self, positions: &[Vec3]) {
+        // Clear the previous bubble bits, then set the new ones.
+        for i in 0..self.bubble_keys.len() {
+            if let Some(s) = self.slot(self.bubble_keys[i]) {
+                self.dense[s] &= !BUBBLE_BIT;
+            }
+        }
         self.bubble_keys.clear();
         let mapping = self.mapping;
         self.bubble_keys
             .extend(positions.iter().filter_map(|&p| mapping.cell_of(p)));
         self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
+        for i in 0..self.bubble_keys.len() {
+            if let Some(s) = self.slot(self.bubble_keys[i]) {
+                self.dense[s] |= BUBBLE_BIT;
+            }
+        }
     }
 
     /// True when voxel `key` holds a bubble (as of [`Grid::set_bubbles`]).
     #[must_use]
     pub fn has_bubble(&self, key: CellKey) -> bool {
+        if let Some(s) = self.slot(key) {
+            return self.dense[s] & BUBBLE_BIT != 0;
+        }
         self.bubble_keys
             .binary_search_by_key(&(key.x, key.y, key.z), |k| (k.x, k.y, k.z))
             .is_ok()
@@ -378,6 +572,12 @@ impl Grid {
     #[inline]
     #[must_use]
     pub fn get(&self, key: CellKey) -> Option<&Cell> {
+        if self.dense_on {
+            // Every water voxel is inside the box: outside it, nothing.
+            let s = self.slot(key)?;
+            let i = self.dense[s] & !BUBBLE_BIT;
+            return (i != NO_CELL).then(|| &self.cells[i as usize]);
+        }
         self.map.get(&key).map(|&i| &self.cells[i as usize])
     }
 

@@ -7,11 +7,34 @@
 
 pub use glam::{IVec3, Vec3};
 
-/// `floor` for `f64`, from libm.
+/// `floor` for `f64`: exact, by truncation (the baseline x86-64 target has
+/// no rounding instruction, and libm's software floor was 6% of a step).
+/// Values beyond 2^52 are integers already; NaN and infinities pass through.
 #[inline]
 #[must_use]
 pub fn floor_f64(x: f64) -> f64 {
-    libm::floor(x)
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
+/// `round` for `f64`, halves away from zero (as libm's `round`), exact, by
+/// truncation; for `|x| < 2^52` (callers check the range).
+#[inline]
+#[must_use]
+pub fn round_f64(x: f64) -> i64 {
+    let t = x as i64;
+    let frac = x - t as f64;
+    if frac >= 0.5 {
+        t + 1
+    } else if frac <= -0.5 {
+        t - 1
+    } else {
+        t
+    }
 }
 
 /// `exp` for `f32`, from libm.
@@ -46,5 +69,39 @@ pub(crate) fn set_icomp(v: &mut IVec3, axis: usize, value: i32) {
         0 => v.x = value,
         1 => v.y = value,
         _ => v.z = value,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_and_round_match_libm() {
+        let mut s = 0x1234_5678_9abc_def1u64;
+        for _ in 0..200_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let x = (s >> 11) as f64 / (1u64 << 53) as f64 * 2e6 - 1e6;
+            let y = x * 0.5f64.powi((s % 40) as i32);
+            assert_eq!(floor_f64(y), libm::floor(y), "{y}");
+            assert_eq!(round_f64(y), libm::round(y) as i64, "{y}");
+        }
+        for y in [
+            -0.5,
+            0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            1e15 + 0.5,
+        ] {
+            assert_eq!(round_f64(y), libm::round(y) as i64, "{y}");
+            assert_eq!(floor_f64(y), libm::floor(y), "{y}");
+        }
+        assert!(floor_f64(f64::NAN).is_nan());
+        assert_eq!(floor_f64(f64::NEG_INFINITY), f64::NEG_INFINITY);
     }
 }

@@ -306,6 +306,12 @@ impl BubbleSim {
         })
     }
 
+    /// Allows or forbids the grid's dense index (see
+    /// [`Grid::set_dense_allowed`]); results are bit-identical either way.
+    pub fn set_dense_index(&mut self, allowed: bool) {
+        self.grid.set_dense_allowed(allowed);
+    }
+
     /// The bubbles, in store order.
     #[must_use]
     pub fn bubbles(&self) -> &Bubbles {

@@ -8,7 +8,12 @@ use proptest::prelude::*;
 use crate::common::{BubbleBits, Case, bits, case};
 
 fn run(c: &Case, permute: Option<u64>) -> Vec<Vec<BubbleBits>> {
+    run_with(c, permute, true)
+}
+
+fn run_with(c: &Case, permute: Option<u64>, dense: bool) -> Vec<Vec<BubbleBits>> {
     let mut sim = BubbleSim::new(c.params.clone()).unwrap();
+    sim.set_dense_index(dense);
     let mut out = Vec::new();
     for w in &c.frames {
         let w = match permute {
@@ -21,6 +26,9 @@ fn run(c: &Case, permute: Option<u64>) -> Vec<Vec<BubbleBits>> {
         )
         .unwrap();
         out.push(bits(&sim));
+        // The cases are compact: the dense index is what they exercise,
+        // unless it was switched off.
+        assert_eq!(sim.grid().is_dense(), dense && !w.positions.is_empty());
     }
     out
 }
@@ -43,6 +51,11 @@ proptest! {
     #[test]
     fn reruns_are_bit_identical(c in case()) {
         prop_assert_eq!(run(&c, None), run(&c, None));
+    }
+
+    #[test]
+    fn the_dense_index_and_the_hash_map_give_the_same_bits(c in case()) {
+        prop_assert_eq!(run_with(&c, None, true), run_with(&c, None, false));
     }
 
     #[test]
