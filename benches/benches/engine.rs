@@ -1,33 +1,199 @@
-//! Criterion benchmarks of the engine: the full step on generated scenes at
-//! the original's 25k particles up to 1M.
+//! Criterion benchmarks of the engine (see BENCHMARKS.md for the figures):
+//!
+//! - `step`: the full step on generated scenes (a still pool, a splash with
+//!   many air pockets, a curling sheet) from the original's 25k particles to
+//!   4M, and on the target case, 1M particles with 100k bubbles;
+//! - `stages`: classify, advance, cull, emit and velocities alone, at 1M
+//!   particles and 100k bubbles;
+//! - `grid`: the dense index against the sparse hash map alone (the engine's
+//!   two paths; the original used a dense array), on a small and a large
+//!   domain;
+//! - `threads`: binning on 1 and 2 threads;
+//! - `layout`: advection over struct-of-arrays against array-of-structs;
+//! - `real`: a step on real frames of sph-a, when `../shared/data` is there.
 
 use std::hint::black_box;
 
-use aerate_benches::{SPACING, warmed};
-use aerate_core::WaterFrame;
-use aerate_tests::scenes::{pool_of, splash_of};
+use aerate::parallel::ParallelClassifier;
+use aerate_benches::{SPACING, warmed, with_bubbles};
+use aerate_core::{Bubble, BubbleSim, Vec3, WaterFrame};
+use aerate_tests::scenes::{Water, pool_of, sheet_of, splash_of};
 use aerate_tests::seeds::SEED_1;
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+
+const DT: f32 = 1.0 / 25.0;
+
+fn frame(w: &Water) -> WaterFrame<'_> {
+    WaterFrame::try_new(&w.positions, &w.velocities).expect("same lengths")
+}
+
+/// Steps a clone of `sim` once per iteration (the clone is not timed), so
+/// every sample measures the same state.
+fn bench_step(b: &mut criterion::Bencher<'_>, sim: &BubbleSim, w: &Water) {
+    let f = frame(w);
+    b.iter_batched_ref(
+        || sim.clone(),
+        |s| black_box(s.step(&f, DT).expect("valid dt")),
+        BatchSize::LargeInput,
+    );
+}
 
 fn step(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
-    group.sample_size(20);
-    for &n in &[25_000usize, 250_000, 1_000_000] {
-        for (name, water) in [
+    group.sample_size(10);
+    for &n in &[25_000usize, 250_000, 1_000_000, 4_000_000] {
+        let mut scenes = vec![
             ("pool", pool_of(SEED_1, n, SPACING)),
             ("splash", splash_of(SEED_1, n, SPACING)),
-        ] {
-            let mut sim = warmed(&water, 10);
-            let frame =
-                WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
+        ];
+        // The sheet folds over air everywhere: a frame of it emits about one
+        // bubble per five particles, so it stops at 250k.
+        if n <= 250_000 {
+            scenes.push(("sheet", sheet_of(SEED_1, n, SPACING)));
+        }
+        for (name, water) in scenes {
+            let sim = warmed(&water, 10);
             group.throughput(Throughput::Elements(water.len() as u64));
-            group.bench_with_input(BenchmarkId::new(name, n), &frame, |b, frame| {
-                b.iter(|| black_box(sim.step(frame, 1.0 / 25.0).expect("valid dt")));
+            group.bench_function(BenchmarkId::new(name, n), |b| bench_step(b, &sim, &water));
+        }
+    }
+    // The target: 1M particles and 100k bubbles.
+    let water = pool_of(SEED_1, 1_000_000, SPACING);
+    let sim = with_bubbles(&water, 100_000);
+    group.throughput(Throughput::Elements(water.len() as u64));
+    group.bench_function("pool+100k-bubbles/1000000", |b| bench_step(b, &sim, &water));
+    group.finish();
+}
+
+fn stages(c: &mut Criterion) {
+    let mut group = c.benchmark_group("stages");
+    group.sample_size(10);
+    let water = pool_of(SEED_1, 1_000_000, SPACING);
+    let f = frame(&water);
+    let mut sim = with_bubbles(&water, 100_000);
+    sim.bench_classify(&f);
+    group.bench_function("classify", |b| {
+        b.iter(|| sim.bench_classify(black_box(&f)));
+    });
+    let batch = |b: &mut criterion::Bencher<'_>, sim: &BubbleSim, run: fn(&mut BubbleSim)| {
+        b.iter_batched_ref(|| sim.clone(), run, BatchSize::LargeInput);
+    };
+    group.bench_function("advance", |b| batch(b, &sim, |s| s.bench_advance(DT)));
+    group.bench_function("cull", |b| {
+        batch(b, &sim, |s| {
+            black_box(s.bench_cull(DT));
+        });
+    });
+    group.bench_function("emit", |b| {
+        batch(b, &sim, |s| {
+            black_box(s.bench_emit());
+        });
+    });
+    group.bench_function("velocities", |b| batch(b, &sim, |s| s.bench_velocities(DT)));
+    group.finish();
+}
+
+fn grid(c: &mut Criterion) {
+    let mut group = c.benchmark_group("grid");
+    group.sample_size(10);
+    for &n in &[25_000usize, 1_000_000] {
+        let water = splash_of(SEED_1, n, SPACING);
+        for (name, dense) in [("dense-index", true), ("hash-map", false)] {
+            let mut sim = warmed(&water, 10);
+            sim.set_dense_index(dense);
+            sim.step(&frame(&water), DT).expect("valid dt");
+            group.throughput(Throughput::Elements(n as u64));
+            group.bench_function(BenchmarkId::new(format!("{name}/step"), n), |b| {
+                bench_step(b, &sim, &water);
+            });
+            let f = frame(&water);
+            group.bench_function(BenchmarkId::new(format!("{name}/classify"), n), |b| {
+                b.iter(|| sim.bench_classify(black_box(&f)));
             });
         }
     }
     group.finish();
 }
 
-criterion_group!(benches, step);
+fn threads(c: &mut Criterion) {
+    let mut group = c.benchmark_group("threads");
+    group.sample_size(10);
+    let water = splash_of(SEED_1, 1_000_000, SPACING);
+    let f = frame(&water);
+    let sim = warmed(&water, 10);
+    group.throughput(Throughput::Elements(water.len() as u64));
+    group.bench_function("1-thread (dense)", |b| bench_step(b, &sim, &water));
+    for t in [1usize, 2] {
+        let mut par = ParallelClassifier::new(&sim, t).expect("a thread pool");
+        group.bench_function(format!("{t}-threads (partial hash grids)"), |b| {
+            b.iter_batched_ref(
+                || sim.clone(),
+                |s| black_box(par.step(s, &f, DT).expect("valid dt")),
+                BatchSize::LargeInput,
+            );
+        });
+    }
+    group.finish();
+}
+
+/// The advance stage's arithmetic on two layouts of the same bubbles.
+fn layout(c: &mut Criterion) {
+    let mut group = c.benchmark_group("layout");
+    let n = 100_000;
+    let bubbles: Vec<Bubble> = (0..n)
+        .map(|i| Bubble {
+            position: Vec3::new(i as f32 * 1e-3, 0.5, 0.25),
+            velocity: Vec3::new(0.1, 0.2, -0.1),
+            radius: 0.01,
+            age: 0.0,
+            id: i as u64,
+            foam: false,
+        })
+        .collect();
+    let (lo, hi) = (Vec3::splat(-1.0), Vec3::splat(200.0));
+    let mut aos = bubbles.clone();
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function("array-of-structs", |b| {
+        b.iter(|| {
+            for x in &mut aos {
+                x.position = (x.position + x.velocity * DT).clamp(lo, hi);
+                x.age += DT;
+            }
+            black_box(&aos);
+        });
+    });
+    let mut pos: Vec<Vec3> = bubbles.iter().map(|b| b.position).collect();
+    let vel: Vec<Vec3> = bubbles.iter().map(|b| b.velocity).collect();
+    let mut age: Vec<f32> = bubbles.iter().map(|b| b.age).collect();
+    group.bench_function("struct-of-arrays", |b| {
+        b.iter(|| {
+            for ((x, v), a) in pos.iter_mut().zip(&vel).zip(age.iter_mut()) {
+                *x = (*x + *v * DT).clamp(lo, hi);
+                *a += DT;
+            }
+            black_box((&pos, &age));
+        });
+    });
+    group.finish();
+}
+
+fn real(c: &mut Criterion) {
+    let Some(frames) = aerate_benches::sph_a_frames() else {
+        eprintln!("note: ../shared/data/sph-a is absent; the `real` group is skipped");
+        return;
+    };
+    let mut group = c.benchmark_group("real");
+    group.sample_size(20);
+    // Frame 40 of the dam break, after 39 frames of history.
+    let mut sim = aerate_benches::sim_for(&frames[0]);
+    for w in &frames[..39] {
+        sim.step(&frame(w), DT).expect("valid dt");
+    }
+    let w = &frames[39];
+    group.throughput(Throughput::Elements(w.len() as u64));
+    group.bench_function("sph-a/frame-40", |b| bench_step(b, &sim, w));
+    group.finish();
+}
+
+criterion_group!(benches, step, stages, grid, threads, layout, real);
 criterion_main!(benches);

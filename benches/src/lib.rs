@@ -27,3 +27,70 @@ pub fn warmed(water: &Water, warm: usize) -> BubbleSim {
     }
     sim
 }
+
+/// A simulation on `water` (as [`warmed`], 10 steps) with `n` more bubbles
+/// spread through the water's box, of radii a quarter to all of the spacing:
+/// the target case of many bubbles.
+#[must_use]
+pub fn with_bubbles(water: &Water, n: usize) -> BubbleSim {
+    let mut sim = warmed(water, 10);
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for p in &water.positions {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let mut rng = aerate_tests::scenes::SplitMix::new(0xb0bb1e);
+    let mut bubbles: Vec<aerate_core::Bubble> = sim.bubbles().iter().collect();
+    let mut next = bubbles.iter().map(|b| b.id + 1).max().unwrap_or(0);
+    for _ in 0..n {
+        let t = Vec3::new(rng.unit(), rng.unit(), rng.unit());
+        bubbles.push(aerate_core::Bubble {
+            position: lo + (hi - lo) * t,
+            velocity: Vec3::ZERO,
+            radius: SPACING * (0.25 + 0.75 * rng.unit()),
+            age: 0.0,
+            id: next,
+            foam: false,
+        });
+        next += 1;
+    }
+    sim.restore(10, next, bubbles).expect("finite bubbles");
+    sim
+}
+
+/// The frames of `../shared/data/sph-a` (84 BGEO files), if present.
+#[must_use]
+pub fn sph_a_frames() -> Option<Vec<Water>> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/sph-a");
+    let mut out = Vec::new();
+    for f in 1..=84 {
+        let path = dir.join(format!("ParticleData_Fluid_{f}.bgeo"));
+        let (_, cloud) = aerate::io::read(&path).ok()?;
+        let w = aerate::water::water_of(&cloud, 1.0);
+        if w.velocities.len() != w.positions.len() {
+            return None;
+        }
+        out.push(Water {
+            positions: w.positions,
+            velocities: w.velocities,
+        });
+    }
+    Some(out)
+}
+
+/// Engine parameters for a real frame: from its measured spacing, in the
+/// water's box.
+#[must_use]
+pub fn sim_for(water: &Water) -> BubbleSim {
+    let spacing = aerate_core::estimate_spacing(&water.positions).unwrap_or(SPACING);
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for p in &water.positions {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let params = Params {
+        bounds: Some(Aabb::new(lo - 0.5 * spacing, hi + 0.5 * spacing)),
+        ..Params::from_spacing(spacing).expect("valid spacing")
+    };
+    BubbleSim::new(params).expect("valid params")
+}

@@ -375,15 +375,28 @@ impl Grid {
     /// they are binned straight into the dense index, with no hashing; the
     /// result is the same grid, cell for cell, as the hash path's.
     pub fn classify(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Skipped {
-        self.clear();
-        if let Some(skipped) = self.classify_dense(positions, velocities) {
-            self.water_cells = self.cells.len();
-            self.compute_means();
+        if let Some(skipped) = self.try_classify_dense(positions, velocities) {
             return skipped;
         }
         let skipped = self.accumulate(positions, velocities);
         self.finish();
         skipped
+    }
+
+    /// Clears the grid and bins the particles through the dense index, if
+    /// their key box is compact enough (see [`Grid::classify`]); `None`
+    /// leaves the grid empty, for the caller to bin another way (the hash
+    /// path, or [`Grid::accumulate`] on several threads).
+    pub fn try_classify_dense(
+        &mut self,
+        positions: &[Vec3],
+        velocities: &[Vec3],
+    ) -> Option<Skipped> {
+        self.clear();
+        let skipped = self.classify_dense(positions, velocities)?;
+        self.water_cells = self.cells.len();
+        self.compute_means();
+        Some(skipped)
     }
 
     /// The dense classification (see [`Grid::classify`]), or `None` (and

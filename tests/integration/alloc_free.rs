@@ -11,6 +11,16 @@ struct Counting;
 
 thread_local! {
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+    /// Bytes live on this thread, and the most that were.
+    static LIVE: Cell<i64> = const { Cell::new(0) };
+    static PEAK: Cell<i64> = const { Cell::new(0) };
+}
+
+fn grow(bytes: i64) {
+    LIVE.with(|l| {
+        l.set(l.get() + bytes);
+        PEAK.with(|p| p.set(p.get().max(l.get())));
+    });
 }
 
 // SAFETY: forwards to the system allocator; only counts.
@@ -18,15 +28,18 @@ thread_local! {
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        grow(layout.size() as i64);
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        grow(-(layout.size() as i64));
         // SAFETY: same contract as the caller's.
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        grow(new_size as i64 - layout.size() as i64);
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -80,4 +93,47 @@ fn steps_after_warm_up_do_not_allocate() {
         "and bursting"
     );
     assert_eq!(during, 0, "{during} allocations in 60 warm steps");
+}
+
+#[test]
+fn memory_stays_within_64_bytes_a_bubble_and_48_a_particle() {
+    // Issue 6's budget: at most 64 B per bubble and 48 B of transient
+    // memory per water particle. Measured as the engine's peak heap over a
+    // step, on this thread, beyond what the caller's water takes.
+    use aerate_core::Bubble;
+    let water = aerate_tests::scenes::pool_of(aerate_tests::seeds::SEED_1, 200_000, 0.04);
+    let params = Params {
+        bounds: Some(Aabb::new(Vec3::splat(-1.0), Vec3::splat(5.0))),
+        ..Params::from_spacing(0.04).unwrap()
+    };
+    let frame = WaterFrame::try_new(&water.positions, &water.velocities).unwrap();
+    // The bubble store alone: 50k bubbles.
+    let before = LIVE.with(Cell::get);
+    let store: aerate_core::Bubbles = (0..50_000u64)
+        .map(|i| Bubble {
+            position: Vec3::splat(i as f32 * 1e-4),
+            velocity: Vec3::ZERO,
+            radius: 0.01,
+            age: 0.0,
+            id: i,
+            foam: false,
+        })
+        .collect();
+    let per_bubble = (LIVE.with(Cell::get) - before) as f64 / 50_000.0;
+    drop(store);
+    assert!(per_bubble <= 64.0, "{per_bubble} B per bubble");
+    // The engine over one step on 200k particles.
+    let base = LIVE.with(Cell::get);
+    PEAK.with(|p| p.set(base));
+    let mut sim = BubbleSim::new(params).unwrap();
+    sim.step(&frame, 0.04).unwrap();
+    let peak = PEAK.with(Cell::get) - base;
+    let per_particle = peak as f64 / water.len() as f64;
+    assert!(
+        per_particle <= 48.0,
+        "{per_particle} B per water particle (peak {peak} B)"
+    );
+    // Guard against a vacuous measurement: the engine did allocate.
+    assert!(per_particle > 4.0, "{per_particle}");
+    eprintln!("memory: {per_bubble:.1} B per bubble, {per_particle:.1} B per water particle");
 }

@@ -15,12 +15,35 @@ fn one_two_three_and_eight_threads_give_identical_bubbles() {
         bounds: Some(Aabb::new(Vec3::splat(-0.1), Vec3::new(2.2, 2.5, 2.2))),
         ..Params::from_spacing(0.04).unwrap()
     };
+    same_on_any_threads(&frames, &params, true);
+}
+
+#[test]
+fn a_sparse_scene_bins_on_the_workers_and_gives_the_same_bubbles() {
+    // Two splashes 400 m apart: the key box is far too sparse for the dense
+    // index, so the workers bin into partial hash grids.
+    let frames: Vec<_> = (0..4)
+        .map(|i| {
+            let mut w = splash_of(aerate_tests::seeds::SEED_2 + i, 30_000, 0.04);
+            let far = splash_of(aerate_tests::seeds::SEED_1 + i, 30_000, 0.04);
+            for (p, v) in far.positions.iter().zip(&far.velocities) {
+                w.positions.push(*p + Vec3::new(400.0, 0.0, 0.0));
+                w.velocities.push(*v);
+            }
+            w
+        })
+        .collect();
+    let params = Params::from_spacing(0.04).unwrap();
+    same_on_any_threads(&frames, &params, false);
+}
+
+fn same_on_any_threads(frames: &[aerate_tests::scenes::Water], params: &Params, dense: bool) {
     let run = |threads: usize| {
         let mut sim = BubbleSim::new(params.clone()).unwrap();
         let mut par = ParallelClassifier::new(&sim, threads).unwrap();
         assert_eq!(par.threads(), threads);
         let mut out = Vec::new();
-        for w in &frames {
+        for w in frames {
             let s = par
                 .step(
                     &mut sim,
@@ -28,6 +51,7 @@ fn one_two_three_and_eight_threads_give_identical_bubbles() {
                     0.04,
                 )
                 .unwrap();
+            assert_eq!(sim.grid().is_dense(), dense);
             out.push((s, bits(&sim)));
         }
         out

@@ -1,5 +1,8 @@
 //! [`BubbleSim`]: one frame of the method, stage by stage.
 
+#[cfg(feature = "bench-stages")]
+mod stages;
+
 use crate::merge::{MergeScratch, merge};
 use crate::rise::RiseTable;
 use alloc::vec::Vec;

@@ -1,0 +1,63 @@
+//! One stage of a step at a time, for the benchmarks only (feature
+//! `bench-stages`, off by default). Each runs exactly what
+//! [`BubbleSim::step`] runs for that stage, on the simulation's state.
+
+use super::BubbleSim;
+use crate::advect::{advance, set_velocities};
+use crate::cull::cull;
+use crate::emit::{emit, find_sites};
+use crate::step::WaterFrame;
+
+impl BubbleSim {
+    /// Stage 1 alone: bins `water` into the grid.
+    pub fn bench_classify(&mut self, water: &WaterFrame<'_>) {
+        self.grid.classify(water.positions(), water.velocities());
+    }
+
+    /// Stage 2 alone: moves and ages the bubbles over `dt`.
+    pub fn bench_advance(&mut self, dt: f32) {
+        advance(&mut self.bubbles, &self.params, dt);
+    }
+
+    /// Stage 3 alone: culls against the current grid; returns the removals.
+    pub fn bench_cull(&mut self, dt: f32) -> u64 {
+        let c = cull(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            self.frame,
+            dt,
+        );
+        c.out_of_bounds + c.isolated + c.burst
+    }
+
+    /// Stage 4 alone: records bubble occupancy, finds the sites and emits;
+    /// returns the bubbles emitted.
+    pub fn bench_emit(&mut self) -> u64 {
+        self.grid.set_bubbles(self.bubbles.positions());
+        find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
+        emit(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            self.frame,
+            &mut self.next_id,
+            &self.sites,
+        )
+        .emitted
+    }
+
+    /// Stage 5 alone: sets every bubble's velocity from the current grid.
+    pub fn bench_velocities(&mut self, dt: f32) {
+        set_velocities(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            &self.rise,
+            dt,
+        );
+    }
+}
