@@ -122,10 +122,12 @@ fn threads(c: &mut Criterion) {
     let f = frame(&water);
     let sim = warmed(&water, 10);
     group.throughput(Throughput::Elements(water.len() as u64));
-    group.bench_function("1-thread (dense)", |b| bench_step(b, &sim, &water));
+    group.bench_function("plain-step", |b| bench_step(b, &sim, &water));
     for t in [1usize, 2] {
         let mut par = ParallelClassifier::new(&sim, t).expect("a thread pool");
-        group.bench_function(format!("{t}-threads (partial hash grids)"), |b| {
+        // ParallelClassifier tries the dense index first (one thread) and
+        // bins on its workers only when the scene is sparse.
+        group.bench_function(format!("parallel-classifier-{t}-workers"), |b| {
             b.iter_batched_ref(
                 || sim.clone(),
                 |s| black_box(par.step(s, &f, DT).expect("valid dt")),

@@ -68,7 +68,6 @@ pub struct Cell {
     pub water: u32,
     /// Mean velocity of the water particles (m/s); zero when `water == 0`.
     pub velocity: Vec3,
-    vsum: [i64; 3],
 }
 
 /// How a point maps to voxels: origin, inverse cell size, 2D flattening.
@@ -174,7 +173,11 @@ pub struct Grid {
     quantum: f64,
     map: FixedHashMap<CellKey, u32>,
     keys: Vec<CellKey>,
+    /// What the queries read (16 B a voxel)...
     cells: Vec<Cell>,
+    /// ...and, beside it, the fixed-point velocity sums, used only while
+    /// binning, so the queries' cache lines hold only what they need.
+    sums: Vec<[i64; 3]>,
     water_cells: usize,
     /// Voxels holding a bubble, sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
@@ -236,6 +239,7 @@ impl Grid {
             )),
             keys: Vec::new(),
             cells: Vec::new(),
+            sums: Vec::new(),
             water_cells: 0,
             bubble_keys: Vec::new(),
             inside: Self::inside_range(params),
@@ -363,6 +367,7 @@ impl Grid {
         self.map.clear();
         self.keys.clear();
         self.cells.clear();
+        self.sums.clear();
         self.water_cells = 0;
         self.bubble_keys.clear();
     }
@@ -454,10 +459,10 @@ impl Grid {
                 self.dense[s] = index;
                 self.keys.push(key);
                 self.cells.push(Cell::default());
+                self.sums.push([0; 3]);
             }
-            let cell = &mut self.cells[index as usize];
-            cell.water += 1;
-            for (sum, qa) in cell.vsum.iter_mut().zip(q) {
+            self.cells[index as usize].water += 1;
+            for (sum, qa) in self.sums[index as usize].iter_mut().zip(q) {
                 *sum += qa;
             }
         }
@@ -495,9 +500,8 @@ impl Grid {
                     i
                 }
             };
-            let cell = &mut self.cells[index as usize];
-            cell.water += 1;
-            for (s, qa) in cell.vsum.iter_mut().zip(q) {
+            self.cells[index as usize].water += 1;
+            for (s, qa) in self.sums[index as usize].iter_mut().zip(q) {
                 *s += qa;
             }
         }
@@ -507,14 +511,13 @@ impl Grid {
     /// Adds another grid's counts and sums (of the same mapping) into this one.
     pub fn merge(&mut self, other: &Grid) {
         debug_assert_eq!(self.mapping, other.mapping);
-        for (key, c) in other.keys.iter().zip(&other.cells) {
+        for ((key, c), sum) in other.keys.iter().zip(&other.cells).zip(&other.sums) {
             if c.water == 0 {
                 continue;
             }
             let i = self.index_or_insert(*key) as usize;
-            let cell = &mut self.cells[i];
-            cell.water += c.water;
-            for (s, o) in cell.vsum.iter_mut().zip(c.vsum) {
+            self.cells[i].water += c.water;
+            for (s, o) in self.sums[i].iter_mut().zip(sum) {
                 *s += o;
             }
         }
@@ -530,12 +533,12 @@ impl Grid {
 
     fn compute_means(&mut self) {
         let quantum = self.quantum;
-        for cell in &mut self.cells {
+        for (cell, sum) in self.cells.iter_mut().zip(&self.sums) {
             let n = f64::from(cell.water);
             cell.velocity = Vec3::new(
-                (cell.vsum[0] as f64 * quantum / n) as f32,
-                (cell.vsum[1] as f64 * quantum / n) as f32,
-                (cell.vsum[2] as f64 * quantum / n) as f32,
+                (sum[0] as f64 * quantum / n) as f32,
+                (sum[1] as f64 * quantum / n) as f32,
+                (sum[2] as f64 * quantum / n) as f32,
             );
         }
     }
@@ -546,6 +549,7 @@ impl Grid {
         if index == next {
             self.keys.push(key);
             self.cells.push(Cell::default());
+            self.sums.push([0; 3]);
         }
         index
     }
