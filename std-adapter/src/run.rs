@@ -78,6 +78,12 @@ pub struct Totals {
     pub culled_isolated: u64,
     /// Bubbles burst at the surface.
     pub burst: u64,
+    /// Pairs merged into one (`--merge`).
+    pub merged: u64,
+    /// Bubbles turned into foam at the surface (`--foam`).
+    pub foamed: u64,
+    /// Foam points removed at the end of their life.
+    pub foam_expired: u64,
     /// Most bubbles alive at once.
     pub peak_alive: u64,
     /// Bubbles alive after the last frame.
@@ -437,6 +443,9 @@ impl Checkpoint {
             t.burst,
             t.peak_alive,
             t.skipped,
+            t.merged,
+            t.foamed,
+            t.foam_expired,
             self.bubbles.len() as u64,
         ] {
             b.extend_from_slice(&v.to_le_bytes());
@@ -464,8 +473,8 @@ impl Checkpoint {
                 rest.get(8 * i..8 * i + 8)?.try_into().ok()?,
             ))
         };
-        let n = usize::try_from(u(10)?).ok()?;
-        let body = rest.get(88..)?;
+        let n = usize::try_from(u(13)?).ok()?;
+        let body = rest.get(112..)?;
         if body.len() != n.checked_mul(RECORD)? {
             return None;
         }
@@ -502,6 +511,9 @@ impl Checkpoint {
                 burst: u(7)?,
                 peak_alive: u(8)?,
                 skipped: u(9)?,
+                merged: u(10)?,
+                foamed: u(11)?,
+                foam_expired: u(12)?,
                 ..Totals::default()
             },
             bubbles,
@@ -829,6 +841,9 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         totals.culled_out_of_bounds += s.culled_out_of_bounds;
         totals.culled_isolated += s.culled_isolated;
         totals.burst += s.burst;
+        totals.merged += s.merged;
+        totals.foamed += s.foamed;
+        totals.foam_expired += s.foam_expired;
         totals.peak_alive = totals.peak_alive.max(s.alive);
         totals.alive = s.alive;
         totals.skipped += s.skipped_non_finite + s.skipped_out_of_range;
@@ -931,13 +946,26 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     if !args.quiet {
         let secs = began.elapsed().as_secs_f64();
         eprintln!(
-            "done: {} frames in {secs:.2} s ({:.1} frames/s); {} emitted, {} burst, {} isolated, {} out of bounds; at most {} alive, {} at the end",
+            "done: {} frames in {secs:.2} s ({:.1} frames/s); {} emitted, {} burst, {} isolated, {} out of bounds{}{}; at most {} alive, {} at the end",
             totals.frames,
             totals.frames as f64 / secs.max(1e-9),
             totals.emitted,
             totals.burst,
             totals.culled_isolated,
             totals.culled_out_of_bounds,
+            if totals.merged > 0 {
+                format!(", {} merged", totals.merged)
+            } else {
+                String::new()
+            },
+            if totals.foamed > 0 {
+                format!(
+                    ", {} turned to foam ({} foam expired)",
+                    totals.foamed, totals.foam_expired
+                )
+            } else {
+                String::new()
+            },
             totals.peak_alive,
             totals.alive
         );
