@@ -65,21 +65,9 @@ pub(crate) fn fate(
         return Fate::OutOfBounds;
     };
     let in_water = grid.is_water(key);
-    if let Some(age) = foam {
-        // A foam point: it ages out, or dies isolated; it never bursts.
-        if age >= params.foam_lifetime {
-            return Fate::Expired;
-        }
-        if !in_water {
-            let dry = nb.block().len() as u32 - grid.count_solid(key, nb.block());
-            if dry >= params.isolated_dry_min {
-                return Fate::Isolated;
-            }
-        }
-        return Fate::Keep;
-    }
-    if in_water && !params.burst_in_surface_water {
-        return Fate::Keep;
+    // A foam point ages out, or dies isolated like a bubble; it never bursts.
+    if foam.is_some_and(|age| age >= params.foam_lifetime) {
+        return Fate::Expired;
     }
     if !in_water {
         let block = nb.block().len() as u32;
@@ -87,6 +75,9 @@ pub(crate) fn fate(
         if dry >= params.isolated_dry_min {
             return Fate::Isolated;
         }
+    }
+    if foam.is_some() || (in_water && !params.burst_in_surface_water) {
+        return Fate::Keep;
     }
     let layer = nb.above().len() as u32;
     let dry_above = layer - grid.count_water(key, nb.above());

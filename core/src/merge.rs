@@ -87,10 +87,8 @@ pub(crate) fn merge(
         let Some((_, b)) = best else {
             continue;
         };
-        let (va, vb) = (ra * ra * ra, {
-            let r = bubbles.radii()[b];
-            r * r * r
-        });
+        let rb = bubbles.radii()[b];
+        let (va, vb) = (ra * ra * ra, rb * rb * rb);
         let total = va + vb;
         let (wa, wb) = (va / total, vb / total);
         let mix = |x: Vec3, y: Vec3| x * wa + y * wb;

@@ -125,6 +125,23 @@ pub enum RadiusDistribution {
     },
 }
 
+impl RadiusDistribution {
+    /// The log-normal that spans `[min, max]` (m): median their geometric
+    /// mean, sigma a quarter of `ln(max / min)` (so the range is +-2 sigma;
+    /// 0.5 when `min` is 0).
+    #[must_use]
+    pub fn log_normal_spanning(min: f32, max: f32) -> Self {
+        Self::LogNormal {
+            median: crate::math::sqrt_f32(min * max),
+            sigma: if min > 0.0 {
+                libm::logf(max / min) / 4.0
+            } else {
+                0.5
+            },
+        }
+    }
+}
+
 /// How bubbles move relative to the water.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Motion {

@@ -62,7 +62,10 @@ impl ParallelClassifier {
             let n = w.len();
             let workers = partials.len().min(n / MIN_CHUNK).max(1);
             if workers == 1 {
-                return grid.classify(w.positions(), w.velocities());
+                // The dense pass just failed (the grid is empty): hash path.
+                let skipped = grid.accumulate(w.positions(), w.velocities());
+                grid.finish();
+                return skipped;
             }
             let chunk = n.div_ceil(workers);
             let (p, v) = (w.positions(), w.velocities());

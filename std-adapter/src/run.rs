@@ -293,13 +293,17 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     params.radius_distribution = match s.radius_distribution.as_deref().unwrap_or("uniform") {
         "uniform" => RadiusDistribution::Uniform,
         "lognormal" | "log-normal" => {
-            let (lo, hi) = (params.radius_min, params.radius_max);
-            RadiusDistribution::LogNormal {
-                median: s.radius_median.map_or((lo * hi).sqrt(), |m| m * scale),
-                sigma: s
-                    .radius_sigma
-                    .unwrap_or(if lo > 0.0 { (hi / lo).ln() / 4.0 } else { 0.5 }),
+            let mut d =
+                RadiusDistribution::log_normal_spanning(params.radius_min, params.radius_max);
+            if let RadiusDistribution::LogNormal { median, sigma } = &mut d {
+                if let Some(m) = s.radius_median {
+                    *median = m * scale;
+                }
+                if let Some(g) = s.radius_sigma {
+                    *sigma = g;
+                }
             }
+            d
         }
         other => {
             return Err(bad(format!(

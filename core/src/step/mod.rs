@@ -10,8 +10,8 @@ use core::fmt;
 
 use crate::advect::{advance, set_velocities};
 use crate::bubbles::{Bubble, Bubbles};
-use crate::cull::cull;
-use crate::emit::{emit, find_sites};
+use crate::cull::{CullCounts, cull};
+use crate::emit::{EmitCounts, emit, find_sites};
 use crate::grid::{CellKey, Grid, Neighbourhood, Skipped};
 use crate::math::Vec3;
 use crate::params::{DT_MAX, ParamError, Params};
@@ -253,43 +253,10 @@ impl BubbleSim {
         let frame = self.frame;
         let skipped = classify(&mut self.grid, water);
         advance(&mut self.bubbles, &self.params, dt);
-        let merged = if self.params.merge {
-            merge(
-                &mut self.bubbles,
-                self.grid.mapping(),
-                &self.nb,
-                &mut self.merge,
-            )
-        } else {
-            0
-        };
-        let culled = cull(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            frame,
-            dt,
-        );
-        self.grid.set_bubbles(self.bubbles.positions());
-        find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
-        let emitted = emit(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            frame,
-            &mut self.next_id,
-            &self.sites,
-        );
-        set_velocities(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            &self.rise,
-            dt,
-        );
+        let merged = self.merge_stage();
+        let culled = self.cull_stage(dt);
+        let emitted = self.emit_stage();
+        self.velocities_stage(dt);
         self.frame += 1;
         Ok(StepStats {
             frame,
@@ -313,6 +280,58 @@ impl BubbleSim {
     /// [`Grid::set_dense_allowed`]); results are bit-identical either way.
     pub fn set_dense_index(&mut self, allowed: bool) {
         self.grid.set_dense_allowed(allowed);
+    }
+
+    /// Merges overlapping bubbles, if `Params::merge`; returns the merges.
+    fn merge_stage(&mut self) -> u64 {
+        if !self.params.merge {
+            return 0;
+        }
+        merge(
+            &mut self.bubbles,
+            self.grid.mapping(),
+            &self.nb,
+            &mut self.merge,
+        )
+    }
+
+    /// Culls against the current grid, with this frame's burst streams.
+    fn cull_stage(&mut self, dt: f32) -> CullCounts {
+        cull(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            self.frame,
+            dt,
+        )
+    }
+
+    /// Records bubble occupancy, finds the sites and emits.
+    fn emit_stage(&mut self) -> EmitCounts {
+        self.grid.set_bubbles(self.bubbles.positions());
+        find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
+        emit(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            self.frame,
+            &mut self.next_id,
+            &self.sites,
+        )
+    }
+
+    /// Sets every bubble's velocity from the current grid.
+    fn velocities_stage(&mut self, dt: f32) {
+        set_velocities(
+            &mut self.bubbles,
+            &self.grid,
+            &self.nb,
+            &self.params,
+            &self.rise,
+            dt,
+        );
     }
 
     /// The bubbles, in store order.

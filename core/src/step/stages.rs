@@ -3,9 +3,7 @@
 //! [`BubbleSim::step`] runs for that stage, on the simulation's state.
 
 use super::BubbleSim;
-use crate::advect::{advance, set_velocities};
-use crate::cull::cull;
-use crate::emit::{emit, find_sites};
+use crate::advect::advance;
 use crate::step::WaterFrame;
 
 impl BubbleSim {
@@ -21,43 +19,18 @@ impl BubbleSim {
 
     /// Stage 3 alone: culls against the current grid; returns the removals.
     pub fn bench_cull(&mut self, dt: f32) -> u64 {
-        let c = cull(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            self.frame,
-            dt,
-        );
+        let c = self.cull_stage(dt);
         c.out_of_bounds + c.isolated + c.burst
     }
 
     /// Stage 4 alone: records bubble occupancy, finds the sites and emits;
     /// returns the bubbles emitted.
     pub fn bench_emit(&mut self) -> u64 {
-        self.grid.set_bubbles(self.bubbles.positions());
-        find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
-        emit(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            self.frame,
-            &mut self.next_id,
-            &self.sites,
-        )
-        .emitted
+        self.emit_stage().emitted
     }
 
     /// Stage 5 alone: sets every bubble's velocity from the current grid.
     pub fn bench_velocities(&mut self, dt: f32) {
-        set_velocities(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            &self.rise,
-            dt,
-        );
+        self.velocities_stage(dt);
     }
 }

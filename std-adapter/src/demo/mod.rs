@@ -134,10 +134,7 @@ pub fn bubble_params(scene: &Scene, seed: u64) -> Params {
     p.seed = seed;
     // The physically based options: many small bubbles and few large ones,
     // merging, and velocities smooth across voxel borders.
-    p.radius_distribution = RadiusDistribution::LogNormal {
-        median: (p.radius_min * p.radius_max).sqrt(),
-        sigma: (p.radius_max / p.radius_min).ln() / 4.0,
-    };
+    p.radius_distribution = RadiusDistribution::log_normal_spanning(p.radius_min, p.radius_max);
     p.merge = true;
     p.interpolate_velocity = true;
     p.foam = true;

@@ -311,6 +311,7 @@ pub struct Fluid {
     pair: Vec<f32>,
     cell: Vec<u32>,
     cell_start: Vec<u32>,
+    cell_next: Vec<u32>,
     perm: Vec<u32>,
     tmp3: Vec<Vec3>,
     tmp_id: Vec<u32>,
@@ -401,6 +402,7 @@ impl Fluid {
             pair: Vec::new(),
             cell: Vec::new(),
             cell_start: Vec::new(),
+            cell_next: Vec::new(),
             perm: Vec::new(),
             tmp3: Vec::new(),
             tmp_id: Vec::new(),
@@ -638,13 +640,11 @@ impl Fluid {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.perm.resize(count, 0);
-        {
-            // Stable: particles keep their relative order within a cell.
-            let mut next = self.cell_start.clone();
-            for (i, &c) in self.cell.iter().enumerate() {
-                self.perm[next[c as usize] as usize] = i as u32;
-                next[c as usize] += 1;
-            }
+        // Stable: particles keep their relative order within a cell.
+        self.cell_next.clone_from(&self.cell_start);
+        for (i, &c) in self.cell.iter().enumerate() {
+            self.perm[self.cell_next[c as usize] as usize] = i as u32;
+            self.cell_next[c as usize] += 1;
         }
         let perm = &self.perm;
         for buf in [&mut self.x, &mut self.v, &mut self.pred] {
@@ -800,17 +800,6 @@ impl Fluid {
         &self.nbr[i * self.max_nbr..i * self.max_nbr + self.nbr_len[i] as usize]
     }
 
-    /// Density ratios of the particles where they are now (1 is rest), in
-    /// the solver's current particle order.
-    pub fn densities(&mut self) -> &[f32] {
-        self.pred.clone_from(&self.x);
-        self.sort_by_cell();
-        let mut stats = FrameStats::default();
-        self.build_neighbours(&mut stats);
-        self.measure_density(&mut stats);
-        &self.density
-    }
-
     fn measure_density(&mut self, stats: &mut FrameStats) {
         // Positions moved in the last iteration and the velocity pass; the
         // neighbour lists are still valid for a density estimate.
@@ -899,10 +888,38 @@ mod tests {
         assert!(vmax < 0.5, "a still pool moves at {vmax} m/s");
     }
 
+    /// Fills to `depth`, settles, pours for `frames`, settles again, and
+    /// checks the volume: the glass has straight walls, so the settled
+    /// surface rises in proportion to the particle count. Returns the worst
+    /// figures of the pour.
+    fn pour_keeps_its_volume(
+        f: &mut Fluid,
+        depth: f32,
+        frames: u32,
+        at_least: usize,
+    ) -> FrameStats {
+        f.fill(depth);
+        f.settle(1.0, 1.0 / 24.0);
+        let (n0, h0) = (f.len(), f.surface());
+        let worst = run(f, frames);
+        assert!(f.len() > n0 + at_least, "the jet poured {}", f.len() - n0);
+        assert!(worst.mean_density < 1.05, "{worst:?}");
+        f.settle(1.0, 1.0 / 24.0);
+        let expected = h0 * f.len() as f32 / n0 as f32;
+        let h = f.surface();
+        eprintln!(
+            "pour: {n0} -> {} particles, surface {h0} -> {h} m, expected {expected} m",
+            f.len()
+        );
+        assert!(
+            (h / expected - 1.0).abs() < 0.05,
+            "surface {h} m, expected {expected} m"
+        );
+        worst
+    }
+
     #[test]
     fn a_2d_pour_keeps_its_volume_and_its_particles() {
-        let s = 0.005;
-        let g = glass(0.1, true);
         let jet = Jet {
             nozzle: Vec3::new(0.1, 0.25, 0.0),
             radius: 0.01,
@@ -910,27 +927,9 @@ mod tests {
             during: [0.0, 0.5],
             pulse: [0.0, 0.0],
         };
-        let mut f = Fluid::new(g, Some(jet), Settings::new(s, true));
-        f.fill(0.05);
-        f.settle(1.0, 1.0 / 24.0);
-        let (n0, h0) = (f.len(), f.surface());
-        let worst = run(&mut f, 36);
-        assert!(f.len() > n0 + 500, "the jet poured {}", f.len() - n0);
-        assert!(worst.mean_density < 1.05, "{worst:?}");
+        let mut f = Fluid::new(glass(0.1, true), Some(jet), Settings::new(0.005, true));
+        let worst = pour_keeps_its_volume(&mut f, 0.05, 36, 500);
         assert!(worst.max_density < 1.5, "{worst:?}");
-        // The volume: the glass has straight walls, so the settled surface
-        // rises in proportion to the particle count.
-        f.settle(1.0, 1.0 / 24.0);
-        let expected = h0 * f.len() as f32 / n0 as f32;
-        let h = f.surface();
-        eprintln!(
-            "2d pour: {n0} -> {} particles, surface {h0} -> {h} m, expected {expected} m",
-            f.len()
-        );
-        assert!(
-            (h / expected - 1.0).abs() < 0.05,
-            "surface {h} m, expected {expected} m"
-        );
         // Ids stay unique through the reordering.
         let mut ids = f.id.clone();
         ids.sort_unstable();
@@ -940,8 +939,6 @@ mod tests {
 
     #[test]
     fn a_3d_pour_keeps_its_volume() {
-        let s = 0.01;
-        let g = glass(0.1, false);
         let jet = Jet {
             nozzle: Vec3::new(0.1, 0.25, 0.1),
             radius: 0.03,
@@ -949,24 +946,8 @@ mod tests {
             during: [0.0, 0.75],
             pulse: [0.25, 0.15],
         };
-        let mut f = Fluid::new(g, Some(jet), Settings::new(s, false));
-        f.fill(0.06);
-        f.settle(1.0, 1.0 / 24.0);
-        let (n0, h0) = (f.len(), f.surface());
-        let worst = run(&mut f, 24);
-        assert!(f.len() > n0 + 1000, "the jet poured {}", f.len() - n0);
-        assert!(worst.mean_density < 1.05, "{worst:?}");
-        f.settle(1.0, 1.0 / 24.0);
-        let expected = h0 * f.len() as f32 / n0 as f32;
-        let h = f.surface();
-        eprintln!(
-            "3d pour: {n0} -> {} particles, surface {h0} -> {h} m, expected {expected} m",
-            f.len()
-        );
-        assert!(
-            (h / expected - 1.0).abs() < 0.05,
-            "surface {h} m, expected {expected} m"
-        );
+        let mut f = Fluid::new(glass(0.1, false), Some(jet), Settings::new(0.01, false));
+        pour_keeps_its_volume(&mut f, 0.06, 24, 1000);
     }
 
     #[test]
