@@ -3,7 +3,8 @@
 //! - `step`: the full step on generated scenes (a still pool, a splash with
 //!   many air pockets, a curling sheet) from the original's 25k particles to
 //!   4M, and on the target case, 1M particles with 100k bubbles;
-//! - `stages`: classify, advance, cull, emit and velocities alone, at 1M
+//! - `stages`: classify, advance, the store sort, cull, emit and velocities
+//!   alone, at 1M
 //!   particles and 100k bubbles;
 //! - `grid`: the dense index against the sparse hash map alone (the engine's
 //!   two paths; the original used a dense array), on a small and a large
@@ -79,6 +80,7 @@ fn stages(c: &mut Criterion) {
         b.iter_batched_ref(|| sim.clone(), run, BatchSize::LargeInput);
     };
     group.bench_function("advance", |b| batch(b, &sim, |s| s.bench_advance(DT)));
+    group.bench_function("sort", |b| batch(b, &sim, BubbleSim::bench_sort));
     group.bench_function("cull", |b| {
         batch(b, &sim, |s| {
             black_box(s.bench_cull(DT));

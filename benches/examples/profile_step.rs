@@ -1,7 +1,7 @@
 //! Steps a generated scene repeatedly, for `perf record`:
-//! `cargo run --release -p aerate-benches --example profile_step -- splash 1000000 30`.
+//! `cargo run --release -p aerate-benches --example profile_step -- splash 1000000 30 [bubbles]`.
 
-use aerate_benches::{SPACING, warmed};
+use aerate_benches::{SPACING, warmed, with_bubbles};
 use aerate_core::WaterFrame;
 use aerate_tests::scenes::{pool_of, sheet_of, splash_of};
 use aerate_tests::seeds::SEED_1;
@@ -19,7 +19,12 @@ fn main() {
         "sheet" => sheet_of(SEED_1, n, SPACING),
         _ => splash_of(SEED_1, n, SPACING),
     };
-    let mut sim = warmed(&water, 10);
+    let bubbles: usize = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(0);
+    let mut sim = if bubbles > 0 {
+        with_bubbles(&water, bubbles)
+    } else {
+        warmed(&water, 10)
+    };
     let frame = WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
     let t = std::time::Instant::now();
     for _ in 0..steps {

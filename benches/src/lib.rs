@@ -29,8 +29,8 @@ pub fn warmed(water: &Water, warm: usize) -> BubbleSim {
 }
 
 /// A simulation on `water` (as [`warmed`], 10 steps) with `n` more bubbles
-/// spread through the water's box, of radii a quarter to all of the spacing:
-/// the target case of many bubbles.
+/// spread through the water's box, of radii a quarter to all of the spacing,
+/// then stepped once: the target case of many bubbles.
 #[must_use]
 pub fn with_bubbles(water: &Water, n: usize) -> BubbleSim {
     let mut sim = warmed(water, 10);
@@ -55,6 +55,10 @@ pub fn with_bubbles(water: &Water, n: usize) -> BubbleSim {
         next += 1;
     }
     sim.restore(10, next, bubbles).expect("finite bubbles");
+    // One step more, so the store is in its steady order (sorted in space)
+    // as in a running simulation, not in the random order of the restore.
+    let frame = WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
+    sim.step(&frame, 1.0 / 25.0).expect("valid dt");
     sim
 }
 

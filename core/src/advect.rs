@@ -2,9 +2,8 @@
 
 use crate::bubbles::Bubbles;
 use crate::grid::{Grid, Neighbourhood};
-use crate::math::exp_f32;
 use crate::params::{Container, Dimension, Motion, Params};
-use crate::rise::{RiseTable, relaxation_rate};
+use crate::rise::RiseTable;
 
 /// The move a bubble at `x` with velocity `v` makes in `dt`, kept inside
 /// `container`: returns the new position (clamped to the container) and the
@@ -143,11 +142,10 @@ pub(crate) fn set_velocities(
                 Motion::Physical => {
                     // Relax toward water + rise; exact for a constant target,
                     // so the result does not depend on the step size.
-                    let u = rise.speed(r);
+                    let (u, keep) = rise.speed_and_keep(r);
                     if buoyant {
                         nv[up] += u;
                     }
-                    let keep = exp_f32(-relaxation_rate(u) * dt);
                     nv += (*v - nv) * keep;
                 }
             }

@@ -158,6 +158,57 @@ impl Bubbles {
         }
     }
 
+    /// Reorders the store so that position `k` holds the bubble that was at
+    /// `order[k]`, in place (by following the permutation's cycles).
+    /// `order` must be a permutation of `0..len()` with fewer than `2^31`
+    /// entries; it is used as scratch (its top bits mark visited entries)
+    /// and left unspecified. If it is not a permutation the store is left
+    /// unchanged and `false` is returned.
+    pub fn permute(&mut self, order: &mut [u32]) -> bool {
+        const DONE: u32 = 1 << 31;
+        let n = self.len();
+        if order.len() != n || n >= DONE as usize {
+            return false;
+        }
+        // Check first (every index once), so a bad order changes nothing.
+        for k in 0..n {
+            let i = (order[k] & !DONE) as usize;
+            if i >= n || order[i] & DONE != 0 {
+                for o in order.iter_mut() {
+                    *o &= !DONE;
+                }
+                return false;
+            }
+            order[i] |= DONE;
+        }
+        for o in order.iter_mut() {
+            *o &= !DONE;
+        }
+        for start in 0..n {
+            if order[start] & DONE != 0 {
+                continue;
+            }
+            if order[start] as usize == start {
+                order[start] |= DONE;
+                continue;
+            }
+            let held = self.get(start).expect("in range");
+            let mut j = start;
+            loop {
+                let src = order[j] as usize;
+                order[j] |= DONE;
+                if src == start {
+                    self.set(j, held);
+                    break;
+                }
+                let moved = self.get(src).expect("in range");
+                self.set(j, moved);
+                j = src;
+            }
+        }
+        true
+    }
+
     /// Keeps the bubbles for which `keep` returns true. Order of the kept
     /// bubbles is preserved.
     pub fn retain(&mut self, mut keep: impl FnMut(&Bubble) -> bool) {
@@ -289,6 +340,22 @@ mod tests {
             id,
             foam: false,
         }
+    }
+
+    #[test]
+    fn permute_reorders_every_column_and_refuses_non_permutations() {
+        let mut s: Bubbles = (0..6).map(b).collect();
+        let mut order = [3, 0, 5, 1, 2, 4];
+        assert!(s.permute(&mut order));
+        assert_eq!(s.ids(), &[3, 0, 5, 1, 2, 4]);
+        for (i, &id) in s.ids().iter().enumerate() {
+            assert_eq!(s.get(i).unwrap(), b(id));
+        }
+        let before = s.clone();
+        assert!(!s.permute(&mut [0, 1, 1, 2, 3, 4]));
+        assert!(!s.permute(&mut [0, 1, 2]));
+        assert!(!s.permute(&mut [0, 1, 2, 3, 4, 6]));
+        assert_eq!(s, before);
     }
 
     #[test]

@@ -27,7 +27,7 @@ pub(crate) fn find_sites(grid: &Grid, nb: &Neighbourhood, params: &Params, out: 
     for &water in grid.water_keys() {
         for (j, &o) in above.iter().enumerate() {
             let site = water - o;
-            if grid.is_water(site) || grid.has_bubble(site) {
+            if grid.is_occupied(site) {
                 continue;
             }
             // Is `water` the first water voxel above `site`? Offsets before j

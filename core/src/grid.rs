@@ -70,6 +70,31 @@ pub struct Cell {
     pub velocity: Vec3,
 }
 
+/// One voxel's binning accumulator: particle count and fixed-point velocity
+/// sums (32 B, so a particle's update touches one half cache line).
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(align(32))]
+struct Acc {
+    sum: [i64; 3],
+    water: u32,
+}
+
+impl Acc {
+    /// The voxel's count and mean velocity, for a velocity quantum (m/s).
+    #[inline]
+    fn mean(&self, quantum: f64) -> Cell {
+        let n = f64::from(self.water);
+        Cell {
+            water: self.water,
+            velocity: Vec3::new(
+                (self.sum[0] as f64 * quantum / n) as f32,
+                (self.sum[1] as f64 * quantum / n) as f32,
+                (self.sum[2] as f64 * quantum / n) as f32,
+            ),
+        }
+    }
+}
+
 /// How a point maps to voxels: origin, inverse cell size, 2D flattening.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CellMapping {
@@ -173,11 +198,13 @@ pub struct Grid {
     quantum: f64,
     map: FixedHashMap<CellKey, u32>,
     keys: Vec<CellKey>,
-    /// What the queries read (16 B a voxel)...
+    /// What the queries read (16 B a voxel), filled from `accs` once the
+    /// particles are binned...
     cells: Vec<Cell>,
-    /// ...and, beside it, the fixed-point velocity sums, used only while
-    /// binning, so the queries' cache lines hold only what they need.
-    sums: Vec<[i64; 3]>,
+    /// ...and the binning accumulators (count and fixed-point velocity sums,
+    /// 32 B a voxel: one access per particle), so the queries' cache lines
+    /// hold only what they need.
+    accs: Vec<Acc>,
     water_cells: usize,
     /// Voxels holding a bubble, sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
@@ -196,9 +223,9 @@ pub struct Grid {
     dense: Vec<u32>,
     dense_lo: IVec3,
     dense_dim: [i64; 3],
+    /// Slot steps along x, y and z (`1`, `nx`, `nx * ny`).
+    dense_stride: [i64; 3],
     dense_on: bool,
-    /// Each particle's voxel, for the dense classification's second pass.
-    scratch_keys: Vec<CellKey>,
     /// Whether the dense index may be used (default true).
     dense_allowed: bool,
 }
@@ -239,7 +266,7 @@ impl Grid {
             )),
             keys: Vec::new(),
             cells: Vec::new(),
-            sums: Vec::new(),
+            accs: Vec::new(),
             water_cells: 0,
             bubble_keys: Vec::new(),
             inside: Self::inside_range(params),
@@ -248,8 +275,8 @@ impl Grid {
             dense: Vec::new(),
             dense_lo: IVec3::ZERO,
             dense_dim: [0; 3],
+            dense_stride: [0; 3],
             dense_on: false,
-            scratch_keys: Vec::new(),
             dense_allowed: true,
         }
     }
@@ -267,6 +294,66 @@ impl Grid {
             return None;
         }
         Some(((z * ny + y) * nx + x) as usize)
+    }
+
+    /// The dense slot of `key` when the dense index is on and `key`'s whole
+    /// block (its 3x3x3 neighbourhood, 3x3 in 2D) lies inside it: then every
+    /// neighbour is the slot plus [`Grid::delta`] of its offset, with no
+    /// bounds checks.
+    #[inline]
+    fn block_slot(&self, key: CellKey) -> Option<usize> {
+        if !self.dense_on {
+            return None;
+        }
+        let d = key - self.dense_lo;
+        let mut slot = 0i64;
+        for axis in 0..3 {
+            let (x, n) = (i64::from(icomp(d, axis)), self.dense_dim[axis]);
+            let inside = if Some(axis) == self.mapping.flat_axis {
+                x == 0
+            } else {
+                x >= 1 && x <= n - 2
+            };
+            if !inside {
+                return None;
+            }
+            slot += x * self.dense_stride[axis];
+        }
+        Some(slot as usize)
+    }
+
+    /// Number of slots of the dense index (0 when it is off).
+    #[must_use]
+    pub fn dense_len(&self) -> usize {
+        if self.dense_on { self.dense.len() } else { 0 }
+    }
+
+    /// The dense slot of the voxel holding `p`, when the dense index is on
+    /// and covers it. Slots run x fastest, then y, then z: sorting by slot
+    /// sorts in space.
+    #[inline]
+    #[must_use]
+    pub fn slot_of_point(&self, p: Vec3) -> Option<usize> {
+        self.slot(self.mapping.cell_of(p)?)
+    }
+
+    /// The slot step of a neighbour offset (see [`Grid::block_slot`]).
+    #[inline]
+    fn delta(&self, o: IVec3) -> i64 {
+        i64::from(o.x) * self.dense_stride[0]
+            + i64::from(o.y) * self.dense_stride[1]
+            + i64::from(o.z) * self.dense_stride[2]
+    }
+
+    /// The water voxel at dense slot `centre + delta(o)`, if any. The slot
+    /// is inside the index (`centre` is a [`Grid::block_slot`] and `o` a
+    /// block offset); should it not be, this answers "no water".
+    #[inline]
+    fn dense_cell(&self, centre: usize, o: IVec3) -> Option<&Cell> {
+        let s = (centre as i64 + self.delta(o)) as usize;
+        let i = *self.dense.get(s)? & !BUBBLE_BIT;
+        // Only water voxels have cells.
+        (i != NO_CELL).then(|| &self.cells[i as usize])
     }
 
     /// Allows or forbids the dense index (it is allowed by default). The
@@ -305,6 +392,7 @@ impl Grid {
         self.dense.resize(volume as usize, NO_CELL);
         self.dense_lo = lo;
         self.dense_dim = dim;
+        self.dense_stride = [1, dim[0], dim[0] * dim[1]];
         self.dense_on = true;
         for i in 0..n {
             let s = self.slot(self.keys[i]).expect("inside its own box");
@@ -367,7 +455,7 @@ impl Grid {
         self.map.clear();
         self.keys.clear();
         self.cells.clear();
-        self.sums.clear();
+        self.accs.clear();
         self.water_cells = 0;
         self.bubble_keys.clear();
     }
@@ -399,72 +487,96 @@ impl Grid {
     ) -> Option<Skipped> {
         self.clear();
         let skipped = self.classify_dense(positions, velocities)?;
-        self.water_cells = self.cells.len();
-        self.compute_means();
+        self.water_cells = self.accs.len();
+        self.finish_dense();
         Some(skipped)
     }
 
     /// The dense classification (see [`Grid::classify`]), or `None` (and
-    /// nothing binned) when the key box is too sparse for it.
+    /// nothing binned) when the key box is too sparse for it, or when a
+    /// finite position lies outside the key range (the hash path skips and
+    /// counts it).
+    ///
+    /// Two passes: the box of the finite positions, then one binning pass.
+    /// The voxel key is monotonic in the position on each axis, so the keys
+    /// of the box's corners bound every particle's key and the binning needs
+    /// no range checks.
     fn classify_dense(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Option<Skipped> {
         debug_assert_eq!(positions.len(), velocities.len());
-        const SKIP: IVec3 = IVec3::splat(i32::MIN);
-        let mut skipped = Skipped::default();
-        let (mut lo, mut hi) = (IVec3::splat(i32::MAX), IVec3::splat(i32::MIN));
-        let mapping = self.mapping;
-        self.scratch_keys.clear();
-        let mut valid = 0usize;
-        for (&p, &v) in positions.iter().zip(velocities) {
-            let key = if !(p.is_finite() && v.is_finite()) {
-                skipped.non_finite += 1;
-                SKIP
-            } else if let Some(k) = mapping.cell_of(p) {
-                lo = lo.min(k);
-                hi = hi.max(k);
-                valid += 1;
-                k
-            } else {
-                skipped.out_of_range += 1;
-                SKIP
-            };
-            self.scratch_keys.push(key);
-        }
-        if valid == 0 || !self.dense_allowed {
+        if !self.dense_allowed {
             return None;
         }
+        let (mut lo_p, mut hi_p) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        let mut finite = 0usize;
+        for &p in positions {
+            if p.is_finite() {
+                lo_p = lo_p.min(p);
+                hi_p = hi_p.max(p);
+                finite += 1;
+            }
+        }
+        if finite == 0 {
+            return None;
+        }
+        let mapping = self.mapping;
+        let (lo, hi) = (mapping.cell_of(lo_p)?, mapping.cell_of(hi_p)?);
         let (lo, dim) = grown_box(lo, hi, mapping.flat_axis);
         let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
-        if volume > (valid as i64).saturating_mul(4) + 4096 || volume > i64::from(i32::MAX) {
+        if volume > (finite as i64).saturating_mul(4) + 4096 || volume > i64::from(i32::MAX) {
             return None;
         }
         self.dense.clear();
         self.dense.resize(volume as usize, NO_CELL);
         self.dense_lo = lo;
         self.dense_dim = dim;
+        self.dense_stride = [1, dim[0], dim[0] * dim[1]];
         self.dense_on = true;
+
+        // Per axis: origin, inverse cell size and the box's low key, with a
+        // flattened 2D axis mapped to 0 (a zero inverse size).
+        let mut origin = mapping.origin;
+        let mut inv = [mapping.inv_cell; 3];
+        if let Some(a) = mapping.flat_axis {
+            origin[a] = 0.0;
+            inv[a] = 0.0;
+        }
+        let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
+        let stride = self.dense_stride;
         let inv_q = self.inv_quantum;
-        for (i, &v) in velocities.iter().enumerate() {
-            let key = self.scratch_keys[i];
-            if key == SKIP {
+        let mut skipped = Skipped::default();
+        let (dense, accs) = (&mut self.dense, &mut self.accs);
+        for (&p, &v) in positions.iter().zip(velocities) {
+            if !(p.is_finite() && v.is_finite()) {
+                skipped.non_finite += 1;
                 continue;
             }
             let Some(q) = quantize_velocity(v, inv_q) else {
                 skipped.out_of_range += 1;
                 continue;
             };
-            let s = self.slot(key).expect("inside the particles' box");
-            let mut index = self.dense[s];
-            if index == NO_CELL {
-                index = self.cells.len() as u32;
-                self.dense[s] = index;
-                self.keys.push(key);
-                self.cells.push(Cell::default());
-                self.sums.push([0; 3]);
+            let mut slot = 0i64;
+            for axis in 0..3 {
+                // In the key range (the corners' keys were), so truncation
+                // is exact and this is `floor`, as in `CellMapping::cell_of`.
+                let t = (f64::from(p[axis]) - origin[axis]) * inv[axis];
+                let trunc = t as i64;
+                let k = trunc - i64::from((trunc as f64) > t);
+                slot += (k - low[axis]) * stride[axis];
             }
-            self.cells[index as usize].water += 1;
-            for (sum, qa) in self.sums[index as usize].iter_mut().zip(q) {
-                *sum += qa;
+            let Some(entry) = dense.get_mut(slot as usize) else {
+                debug_assert!(false, "a particle beyond its own box");
+                skipped.out_of_range += 1;
+                continue;
+            };
+            if *entry == NO_CELL {
+                *entry = accs.len() as u32;
+                accs.push(Acc::default());
             }
+            let acc = &mut accs[*entry as usize];
+            acc.water += 1;
+            acc.sum[0] += q[0];
+            acc.sum[1] += q[1];
+            acc.sum[2] += q[2];
         }
         Some(skipped)
     }
@@ -500,8 +612,9 @@ impl Grid {
                     i
                 }
             };
-            self.cells[index as usize].water += 1;
-            for (s, qa) in self.sums[index as usize].iter_mut().zip(q) {
+            let acc = &mut self.accs[index as usize];
+            acc.water += 1;
+            for (s, qa) in acc.sum.iter_mut().zip(q) {
                 *s += qa;
             }
         }
@@ -511,14 +624,15 @@ impl Grid {
     /// Adds another grid's counts and sums (of the same mapping) into this one.
     pub fn merge(&mut self, other: &Grid) {
         debug_assert_eq!(self.mapping, other.mapping);
-        for ((key, c), sum) in other.keys.iter().zip(&other.cells).zip(&other.sums) {
-            if c.water == 0 {
+        for (key, o) in other.keys.iter().zip(&other.accs) {
+            if o.water == 0 {
                 continue;
             }
             let i = self.index_or_insert(*key) as usize;
-            self.cells[i].water += c.water;
-            for (s, o) in self.sums[i].iter_mut().zip(sum) {
-                *s += o;
+            let acc = &mut self.accs[i];
+            acc.water += o.water;
+            for (s, os) in acc.sum.iter_mut().zip(o.sum) {
+                *s += os;
             }
         }
     }
@@ -526,30 +640,48 @@ impl Grid {
     /// Computes every voxel's mean velocity after [`Grid::accumulate`] and
     /// [`Grid::merge`].
     pub fn finish(&mut self) {
-        self.water_cells = self.cells.len();
+        self.water_cells = self.accs.len();
         self.build_dense();
         self.compute_means();
     }
 
-    fn compute_means(&mut self) {
+    /// After the dense binning: renumbers the voxels in slot order (so that
+    /// neighbours in space are neighbours in memory, whatever the particles'
+    /// order), records their keys, and computes the means.
+    fn finish_dense(&mut self) {
         let quantum = self.quantum;
-        for (cell, sum) in self.cells.iter_mut().zip(&self.sums) {
-            let n = f64::from(cell.water);
-            cell.velocity = Vec3::new(
-                (sum[0] as f64 * quantum / n) as f32,
-                (sum[1] as f64 * quantum / n) as f32,
-                (sum[2] as f64 * quantum / n) as f32,
-            );
+        let nx = self.dense_dim[0] as usize;
+        let ny = self.dense_dim[1];
+        let lo = self.dense_lo;
+        self.cells.clear();
+        self.keys.clear();
+        for (row, entries) in self.dense.chunks_exact_mut(nx).enumerate() {
+            let row = row as i64;
+            let (y, z) = ((row % ny) as i32, (row / ny) as i32);
+            for (x, entry) in entries.iter_mut().enumerate() {
+                if *entry == NO_CELL {
+                    continue;
+                }
+                let a = self.accs[*entry as usize];
+                *entry = self.cells.len() as u32;
+                self.cells.push(a.mean(quantum));
+                self.keys.push(lo + IVec3::new(x as i32, y, z));
+            }
         }
     }
 
+    fn compute_means(&mut self) {
+        let quantum = self.quantum;
+        self.cells.clear();
+        self.cells.extend(self.accs.iter().map(|a| a.mean(quantum)));
+    }
+
     fn index_or_insert(&mut self, key: CellKey) -> u32 {
-        let next = self.cells.len() as u32;
+        let next = self.accs.len() as u32;
         let index = *self.map.entry(key).or_insert(next);
         if index == next {
             self.keys.push(key);
-            self.cells.push(Cell::default());
-            self.sums.push([0; 3]);
+            self.accs.push(Acc::default());
         }
         index
     }
@@ -566,7 +698,11 @@ impl Grid {
         let mapping = self.mapping;
         self.bubble_keys
             .extend(positions.iter().filter_map(|&p| mapping.cell_of(p)));
-        self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
+        // Only the hash path searches the list (the dense one uses it to
+        // clear the bits next time).
+        if !self.dense_on {
+            self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
+        }
         for i in 0..self.bubble_keys.len() {
             if let Some(s) = self.slot(self.bubble_keys[i]) {
                 self.dense[s] |= BUBBLE_BIT;
@@ -583,6 +719,17 @@ impl Grid {
         self.bubble_keys
             .binary_search_by_key(&(key.x, key.y, key.z), |k| (k.x, k.y, k.z))
             .is_ok()
+    }
+
+    /// True when voxel `key` holds water or a bubble (one look-up with the
+    /// dense index).
+    #[inline]
+    #[must_use]
+    pub fn is_occupied(&self, key: CellKey) -> bool {
+        if self.dense_on {
+            return self.slot(key).is_some_and(|s| self.dense[s] != NO_CELL);
+        }
+        self.is_water(key) || self.has_bubble(key)
     }
 
     /// The voxel at `key`, if anything is in it.
@@ -611,7 +758,8 @@ impl Grid {
         self.water_cells
     }
 
-    /// Keys of the voxels holding water, in first-seen order.
+    /// Keys of the voxels holding water: in slot order (x fastest, then y,
+    /// then z) when the dense binning ran, else in first-seen order.
     #[must_use]
     pub fn water_keys(&self) -> &[CellKey] {
         &self.keys[..self.water_cells]
@@ -702,14 +850,27 @@ impl Grid {
         let mut n = 0u32;
         let mut walls = 0u32;
         let mut sum = Vec3::ZERO;
-        for &o in offsets {
-            if let Some(c) = self.get(key + o)
-                && c.water > 0
-            {
-                n += 1;
-                sum += c.velocity;
-            } else if self.is_wall(key + o) {
-                walls += 1;
+        if let Some(centre) = self.block_slot(key) {
+            // Per-component scalars (the same additions in the same order as
+            // a `Vec3` sum) keep the sums in registers.
+            (n, sum) = self.dense_water_sum(centre, offsets);
+            if (n as usize) < offsets.len() && self.inside.is_some() {
+                for &o in offsets {
+                    if self.dense_cell(centre, o).is_none() && self.is_wall(key + o) {
+                        walls += 1;
+                    }
+                }
+            }
+        } else {
+            for &o in offsets {
+                if let Some(c) = self.get(key + o)
+                    && c.water > 0
+                {
+                    n += 1;
+                    sum += c.velocity;
+                } else if self.is_wall(key + o) {
+                    walls += 1;
+                }
             }
         }
         Surroundings {
@@ -719,15 +880,52 @@ impl Grid {
         }
     }
 
+    /// The water voxels among `offsets` around dense slot `centre`: their
+    /// number and velocity sum (in offset order). A function of its own,
+    /// and the walls counted apart, so that the sums stay in registers: a
+    /// call in the loop, or the register pressure of a large caller, would
+    /// put them through memory.
+    #[inline(never)]
+    fn dense_water_sum(&self, centre: usize, offsets: &[IVec3]) -> (u32, Vec3) {
+        let mut n = 0u32;
+        let (mut sx, mut sy, mut sz) = (0.0f32, 0.0f32, 0.0f32);
+        for &o in offsets {
+            if let Some(c) = self.dense_cell(centre, o) {
+                n += 1;
+                sx += c.velocity.x;
+                sy += c.velocity.y;
+                sz += c.velocity.z;
+            }
+        }
+        (n, Vec3::new(sx, sy, sz))
+    }
+
     /// Number of cells in `offsets` around `key` that hold water.
     #[inline]
     pub(crate) fn count_water(&self, key: CellKey, offsets: &[IVec3]) -> u32 {
+        if let Some(centre) = self.block_slot(key) {
+            return offsets
+                .iter()
+                .filter(|&&o| self.dense_cell(centre, o).is_some())
+                .count() as u32;
+        }
         offsets.iter().filter(|&&o| self.is_water(key + o)).count() as u32
     }
 
     /// Number of cells in `offsets` around `key` that hold water or are walls.
     #[inline]
     pub(crate) fn count_solid(&self, key: CellKey, offsets: &[IVec3]) -> u32 {
+        if let Some(centre) = self.block_slot(key) {
+            let water = self.count_water(key, offsets);
+            if water as usize == offsets.len() || self.inside.is_none() {
+                return water;
+            }
+            let walls = offsets
+                .iter()
+                .filter(|&&o| self.dense_cell(centre, o).is_none() && self.is_wall(key + o))
+                .count() as u32;
+            return water + walls;
+        }
         offsets.iter().filter(|&&o| self.is_solid(key + o)).count() as u32
     }
 }

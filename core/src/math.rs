@@ -15,7 +15,8 @@ pub use glam::{IVec3, Vec3};
 pub fn floor_f64(x: f64) -> f64 {
     if x.abs() < 4_503_599_627_370_496.0 {
         let t = x as i64 as f64;
-        if t > x { t - 1.0 } else { t }
+        // Branch-free, as positions' fractions are random.
+        t - f64::from(u8::from(t > x))
     } else {
         x
     }
@@ -28,13 +29,9 @@ pub fn floor_f64(x: f64) -> f64 {
 pub fn round_f64(x: f64) -> i64 {
     let t = x as i64;
     let frac = x - t as f64;
-    if frac >= 0.5 {
-        t + 1
-    } else if frac <= -0.5 {
-        t - 1
-    } else {
-        t
-    }
+    // Branch-free: velocity fractions are random, so branches here would be
+    // mispredicted about half the time.
+    t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5)
 }
 
 /// `exp` for `f32`, from libm.

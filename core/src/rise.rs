@@ -77,54 +77,117 @@ pub fn terminal_speed(radius: f32, purity: Purity) -> f32 {
     sphere.min(wave) as f32
 }
 
-/// Terminal speeds tabulated over radii from 1 micrometre to 1 m, log
-/// spaced, so a step looks a bubble's speed up instead of solving for it.
+/// Terminal speeds tabulated over radii from about 1 micrometre to 16 m,
+/// so that a step looks a bubble's speed up instead of solving for it; and,
+/// for the step size last given to [`RiseTable::prepare`], the velocity
+/// relaxation factor `exp(-relaxation_rate(u) dt)` at the same nodes.
+///
+/// The nodes are the radii whose f32 bits end in 19 zeros: 16 a binary
+/// octave, so the look-up is integer arithmetic on the radius's bits (no
+/// logarithm), linear in the radius between nodes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RiseTable {
     purity: Purity,
     speeds: [f32; Self::N],
+    keeps: [f32; Self::N],
+    dt: f32,
 }
 
 impl RiseTable {
-    const N: usize = 241;
-    const LOG_MIN: f32 = -6.0;
-    const PER_DECADE: f32 = 40.0;
+    /// Bits below a node's.
+    const SHIFT: u32 = 19;
+    /// The first node, 2^-20 m (about 0.95 micrometres), as `bits >> SHIFT`.
+    const FIRST: u32 = (127 - 20) << 4;
+    /// Nodes: 24 octaves, to 2^4 m, and the end node.
+    const N: usize = 24 * 16 + 1;
 
-    /// The table for `purity`.
+    /// The node radius `k` (m).
+    fn node(k: usize) -> f32 {
+        f32::from_bits((Self::FIRST + k as u32) << Self::SHIFT)
+    }
+
+    /// Tabulates [`terminal_speed`] for `purity` (about a thousand drag
+    /// solves: done once per simulation). The relaxation factors are for a
+    /// zero step until [`RiseTable::prepare`] is called.
     #[must_use]
     pub fn new(purity: Purity) -> Self {
         let mut speeds = [0.0; Self::N];
-        for (i, s) in speeds.iter_mut().enumerate() {
-            let r = libm::powf(10.0, Self::LOG_MIN + i as f32 / Self::PER_DECADE);
-            *s = terminal_speed(r, purity);
+        for (k, s) in speeds.iter_mut().enumerate() {
+            *s = terminal_speed(Self::node(k), purity);
         }
-        Self { purity, speeds }
+        Self {
+            purity,
+            speeds,
+            keeps: [1.0; Self::N],
+            dt: 0.0,
+        }
     }
 
-    /// The purity it was built for.
+    /// The water purity the table was built for.
     #[must_use]
     pub fn purity(&self) -> Purity {
         self.purity
     }
 
-    /// Rise speed (m/s) at `radius` (m), interpolated in log radius; radii
-    /// beyond the table take its end values.
+    /// Tabulates the relaxation factors for steps of `dt` seconds (a no-op
+    /// when `dt` is the one already tabulated).
+    pub fn prepare(&mut self, dt: f32) {
+        if dt.to_bits() == self.dt.to_bits() {
+            return;
+        }
+        for (keep, &u) in self.keeps.iter_mut().zip(&self.speeds) {
+            *keep = crate::math::exp_f32(-relaxation_rate(u) * dt);
+        }
+        self.dt = dt;
+    }
+
+    /// The node below `radius` and the fraction towards the next, or the
+    /// end node to use alone; `None` for a radius that is not positive.
+    #[inline]
+    fn locate(radius: f32) -> Option<(usize, Option<f32>)> {
+        if radius.is_nan() || radius <= 0.0 {
+            return None;
+        }
+        let bits = radius.to_bits();
+        let k = bits >> Self::SHIFT;
+        if k < Self::FIRST {
+            return Some((0, None));
+        }
+        let k = (k - Self::FIRST) as usize;
+        if k + 1 >= Self::N {
+            return Some((Self::N - 1, None));
+        }
+        let t = (bits & ((1 << Self::SHIFT) - 1)) as f32 * (1.0 / (1 << Self::SHIFT) as f32);
+        Some((k, Some(t)))
+    }
+
+    #[inline]
+    fn lerp(table: &[f32; Self::N], at: (usize, Option<f32>)) -> f32 {
+        match at {
+            (k, None) => table[k],
+            (k, Some(t)) => table[k] + (table[k + 1] - table[k]) * t,
+        }
+    }
+
+    /// Rise speed (m/s) at `radius` (m), interpolated between nodes; radii
+    /// beyond the table take its end values, and a radius that is not
+    /// positive rises at 0.
     #[inline]
     #[must_use]
     pub fn speed(&self, radius: f32) -> f32 {
-        if radius.is_nan() || radius <= 0.0 {
-            return 0.0;
+        Self::locate(radius).map_or(0.0, |at| Self::lerp(&self.speeds, at))
+    }
+
+    /// Rise speed at `radius` and the share of the old velocity a step of
+    /// the prepared `dt` keeps (`exp(-relaxation_rate(speed) dt)`, both
+    /// interpolated between nodes).
+    #[inline]
+    #[must_use]
+    pub fn speed_and_keep(&self, radius: f32) -> (f32, f32) {
+        match Self::locate(radius) {
+            None => (0.0, crate::math::exp_f32(-relaxation_rate(0.0) * self.dt)),
+            Some(at) => (Self::lerp(&self.speeds, at), Self::lerp(&self.keeps, at)),
         }
-        let x = (libm::log10f(radius) - Self::LOG_MIN) * Self::PER_DECADE;
-        if x.is_nan() || x <= 0.0 {
-            return self.speeds[0];
-        }
-        let i = x as usize;
-        if i + 1 >= Self::N {
-            return self.speeds[Self::N - 1];
-        }
-        let t = x - i as f32;
-        self.speeds[i] + (self.speeds[i + 1] - self.speeds[i]) * t
     }
 }
 
@@ -141,6 +204,34 @@ pub fn relaxation_rate(u: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table_look_up_follows_the_solver_and_the_exact_relaxation() {
+        for purity in [Purity::Clean, Purity::Contaminated] {
+            let mut t = RiseTable::new(purity);
+            for dt in [1.0 / 24.0, 1.0 / 96.0, 0.004] {
+                t.prepare(dt);
+                // Radii between nodes, from 2 micrometres to 5 cm.
+                let mut r = 2e-6f32;
+                while r < 5e-2 {
+                    let (u, keep) = t.speed_and_keep(r);
+                    let exact = terminal_speed(r, purity);
+                    assert!((u / exact - 1.0).abs() < 0.01, "{r}: {u} vs {exact}");
+                    let k = crate::math::exp_f32(-relaxation_rate(u) * dt);
+                    assert!((keep - k).abs() < 2e-3, "{r} {dt}: {keep} vs {k}");
+                    assert_eq!(u, t.speed(r));
+                    r *= 1.37;
+                }
+            }
+        }
+        // The ends and bad radii.
+        let t = RiseTable::new(Purity::Clean);
+        assert_eq!(t.speed(0.0), 0.0);
+        assert_eq!(t.speed(-1.0), 0.0);
+        assert_eq!(t.speed(f32::NAN), 0.0);
+        assert_eq!(t.speed(1e-9), t.speed(RiseTable::node(0)));
+        assert_eq!(t.speed(1e3), t.speed(RiseTable::node(RiseTable::N - 1)));
+    }
 
     #[test]
     fn table_matches_the_solver() {

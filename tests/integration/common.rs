@@ -109,7 +109,16 @@ pub fn run_case(case: &Case, mut check: impl FnMut(&BubbleSim, &aerate_core::Ste
 /// One bubble as exact bits: id, position, velocity, radius, age.
 pub type BubbleBits = (u64, [u32; 3], [u32; 3], u32, u32);
 
-/// Every bubble as exact bits, for bit-identity comparisons.
+/// Every bubble as exact bits, sorted by id: for comparing runs whose store
+/// orders may differ (the dense path sorts the store in space, the hash path
+/// does not).
+pub fn bits_by_id(sim: &BubbleSim) -> Vec<BubbleBits> {
+    let mut b = bits(sim);
+    b.sort_by_key(|x| x.0);
+    b
+}
+
+/// Every bubble as exact bits, in store order, for bit-identity comparisons.
 pub fn bits(sim: &BubbleSim) -> Vec<BubbleBits> {
     sim.bubbles()
         .iter()

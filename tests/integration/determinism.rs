@@ -5,7 +5,7 @@ use aerate_core::{BubbleSim, WaterFrame};
 use aerate_tests::scenes::{SplitMix, Water};
 use proptest::prelude::*;
 
-use crate::common::{BubbleBits, Case, bits, case};
+use crate::common::{BubbleBits, Case, bits, bits_by_id, case};
 
 fn run(c: &Case, permute: Option<u64>) -> Vec<Vec<BubbleBits>> {
     run_with(c, permute, true)
@@ -25,7 +25,8 @@ fn run_with(c: &Case, permute: Option<u64>, dense: bool) -> Vec<Vec<BubbleBits>>
             c.dt,
         )
         .unwrap();
-        out.push(bits(&sim));
+        // Store order is compared too, except between the two grid paths.
+        out.push(if dense { bits(&sim) } else { bits_by_id(&sim) });
         // The cases are compact: the dense index is what they exercise,
         // unless it was switched off.
         assert_eq!(sim.grid().is_dense(), dense && !w.positions.is_empty());
@@ -55,7 +56,10 @@ proptest! {
 
     #[test]
     fn the_dense_index_and_the_hash_map_give_the_same_bits(c in case()) {
-        prop_assert_eq!(run_with(&c, None, true), run_with(&c, None, false));
+        let by_id = |frames: Vec<Vec<BubbleBits>>| {
+            frames.into_iter().map(|mut f| { f.sort_by_key(|x| x.0); f }).collect::<Vec<_>>()
+        };
+        prop_assert_eq!(by_id(run_with(&c, None, true)), run_with(&c, None, false));
     }
 
     #[test]

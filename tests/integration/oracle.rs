@@ -46,8 +46,14 @@ fn compare(c: &Case) {
             "frame {f}: cull counts differ"
         );
         assert_eq!(bubbles.len(), naive.bubbles.len(), "frame {f}");
-        for (a, b) in bubbles.iter().zip(&naive.bubbles) {
-            assert_eq!(a.id, b.id, "frame {f}: store order differs");
+        // The engine sorts its store in space; the reference does not, so
+        // the bubbles are compared by id.
+        let mut ours: Vec<_> = bubbles.iter().collect();
+        ours.sort_by_key(|b| b.id);
+        let mut theirs = naive.bubbles.clone();
+        theirs.sort_by_key(|b| b.id);
+        for (a, b) in ours.iter().zip(&theirs) {
+            assert_eq!(a.id, b.id, "frame {f}: different bubbles");
             assert_eq!(a.radius, b.radius);
             assert!(
                 close(a.position, b.position),

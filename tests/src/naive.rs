@@ -10,7 +10,7 @@
 
 use aerate_core::Motion;
 use aerate_core::grid::{quantize_velocity, velocity_quantum};
-use aerate_core::rise::{RiseTable, relaxation_rate};
+use aerate_core::rise::RiseTable;
 use aerate_core::rng::{burst_unit, emission_units};
 use aerate_core::{Aabb, Bubble, CellMapping, Dimension, IVec3, Params, Shape, Vec3};
 
@@ -60,7 +60,9 @@ impl Dense {
 pub struct NaiveSim {
     params: Params,
     mapping: CellMapping,
-    /// The bubbles, in the same order the engine keeps them.
+    /// The bubbles, in the order of the original's store (swap-remove,
+    /// emission appends); the engine also sorts its store in space, so
+    /// compare by id.
     pub bubbles: Vec<Bubble>,
     frame: u64,
     next_id: u64,
@@ -308,7 +310,10 @@ impl NaiveSim {
         }
 
         // Velocities.
-        let rise = RiseTable::new(p.purity);
+        // The engine's tables of rise speed and relaxation (the solver
+        // behind them has its own tests in core's rise.rs).
+        let mut rise = RiseTable::new(p.purity);
+        rise.prepare(dt);
         for b in &mut self.bubbles {
             let Some(k) = self.mapping.cell_of(b.position) else {
                 continue;
@@ -341,11 +346,10 @@ impl NaiveSim {
                     }
                 }
                 Motion::Physical => {
-                    let u = rise.speed(b.radius);
+                    let (u, keep) = rise.speed_and_keep(b.radius);
                     if buoyant {
                         v[up] += u;
                     }
-                    let keep = aerate_core::math::exp_f32(-relaxation_rate(u) * dt);
                     v += (b.velocity - v) * keep;
                 }
             }

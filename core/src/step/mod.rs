@@ -188,6 +188,14 @@ pub struct BubbleSim {
     next_id: u64,
     rise: RiseTable,
     merge: MergeScratch,
+    sort: SortScratch,
+}
+
+/// Buffers of the spatial sort of the bubble store (kept between steps).
+#[derive(Clone, Debug, Default)]
+struct SortScratch {
+    order: Vec<u32>,
+    starts: Vec<u32>,
 }
 
 impl BubbleSim {
@@ -208,6 +216,7 @@ impl BubbleSim {
             next_id: 0,
             rise: RiseTable::new(params_purity),
             merge: MergeScratch::default(),
+            sort: SortScratch::default(),
         })
     }
 
@@ -253,6 +262,7 @@ impl BubbleSim {
         let frame = self.frame;
         let skipped = classify(&mut self.grid, water);
         advance(&mut self.bubbles, &self.params, dt);
+        self.sort_stage();
         let merged = self.merge_stage();
         let culled = self.cull_stage(dt);
         let emitted = self.emit_stage();
@@ -280,6 +290,44 @@ impl BubbleSim {
     /// [`Grid::set_dense_allowed`]); results are bit-identical either way.
     pub fn set_dense_index(&mut self, allowed: bool) {
         self.grid.set_dense_allowed(allowed);
+    }
+
+    /// Sorts the bubble store in space, by the dense slot of each bubble's
+    /// voxel, so that the stages after it read the grid in order instead of
+    /// at random (a stable counting sort on buckets of slots, about four
+    /// bubbles a bucket, then an in-place permutation). Only the store's
+    /// order changes, and no stage's result depends on it; the hash path
+    /// (sparse scenes) keeps the order as it is.
+    fn sort_stage(&mut self) {
+        let n = self.bubbles.len();
+        let slots = self.grid.dense_len();
+        if slots == 0 || !(2..1 << 31).contains(&n) {
+            return;
+        }
+        let per = slots.div_ceil(n.div_ceil(4)).max(1);
+        // Bucket `slots / per + 1`... one past the last: bubbles the index
+        // does not cover.
+        let buckets = slots.div_ceil(per) + 1;
+        let grid = &self.grid;
+        let bucket = |p| grid.slot_of_point(p).map_or(buckets - 1, |s| s / per);
+        let SortScratch { order, starts } = &mut self.sort;
+        starts.clear();
+        starts.resize(buckets + 1, 0);
+        for &p in self.bubbles.positions() {
+            starts[bucket(p) + 1] += 1;
+        }
+        for b in 1..=buckets {
+            starts[b] += starts[b - 1];
+        }
+        order.clear();
+        order.resize(n, 0);
+        for (i, &p) in self.bubbles.positions().iter().enumerate() {
+            let b = bucket(p);
+            order[starts[b] as usize] = i as u32;
+            starts[b] += 1;
+        }
+        let done = self.bubbles.permute(order);
+        debug_assert!(done, "a counting sort gives a permutation");
     }
 
     /// Merges overlapping bubbles, if `Params::merge`; returns the merges.
@@ -324,6 +372,7 @@ impl BubbleSim {
 
     /// Sets every bubble's velocity from the current grid.
     fn velocities_stage(&mut self, dt: f32) {
+        self.rise.prepare(dt);
         set_velocities(
             &mut self.bubbles,
             &self.grid,

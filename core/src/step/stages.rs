@@ -17,6 +17,11 @@ impl BubbleSim {
         advance(&mut self.bubbles, &self.params, dt);
     }
 
+    /// The spatial sort of the store alone (it runs between stages 2 and 3).
+    pub fn bench_sort(&mut self) {
+        self.sort_stage();
+    }
+
     /// Stage 3 alone: culls against the current grid; returns the removals.
     pub fn bench_cull(&mut self, dt: f32) -> u64 {
         let c = self.cull_stage(dt);
