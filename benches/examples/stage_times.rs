@@ -1,6 +1,6 @@
 //! Times each stage of a step on the target state (1M particles,
 //! 100k bubbles), the best of 15 runs on fresh clones, and `loop` adds the
-//! velocity stage repeated in place: a quick look while working, for
+//! velocity stage (`classify`: the binning) repeated in place: a quick look while working, for
 //! `perf record`; the recorded figures come from the criterion benches.
 //! `cargo run --release -p aerate-benches --features aerate-core/bench-stages --example stage_times [loop]`
 use aerate_benches::{SPACING, with_bubbles};
@@ -37,6 +37,16 @@ fn main() {
         s.step(&f, 0.04).unwrap();
     });
     println!("bubbles {}", sim.bubbles().len());
+    if std::env::args().any(|a| a == "classify") {
+        let t = Instant::now();
+        for _ in 0..100 {
+            sim.bench_classify(&f);
+        }
+        println!(
+            "classify in place {:.2} ms",
+            t.elapsed().as_secs_f64() * 1e3 / 100.0
+        );
+    }
     if std::env::args().any(|a| a == "loop") {
         let t = Instant::now();
         for _ in 0..200 {

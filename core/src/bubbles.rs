@@ -158,52 +158,35 @@ impl Bubbles {
         }
     }
 
-    /// Reorders the store so that position `k` holds the bubble that was at
-    /// `order[k]`, in place (by following the permutation's cycles).
-    /// `order` must be a permutation of `0..len()` with fewer than `2^31`
-    /// entries; it is used as scratch (its top bits mark visited entries)
-    /// and left unspecified. If it is not a permutation the store is left
-    /// unchanged and `false` is returned.
-    pub fn permute(&mut self, order: &mut [u32]) -> bool {
-        const DONE: u32 = 1 << 31;
+    /// Reorders the store so that the bubble at `i` moves to `dest[i]`, in
+    /// place, by swaps (each puts one bubble in its final place). `dest`
+    /// must be a permutation of `0..len()`; it is used as scratch and left
+    /// as the identity. If it is not a permutation, `false` is returned and
+    /// the store holds the same bubbles in some order.
+    pub fn permute_to(&mut self, dest: &mut [u32]) -> bool {
         let n = self.len();
-        if order.len() != n || n >= DONE as usize {
+        if dest.len() != n || u32::try_from(n).is_err() {
             return false;
         }
-        // Check first (every index once), so a bad order changes nothing.
-        for k in 0..n {
-            let i = (order[k] & !DONE) as usize;
-            if i >= n || order[i] & DONE != 0 {
-                for o in order.iter_mut() {
-                    *o &= !DONE;
-                }
-                return false;
-            }
-            order[i] |= DONE;
-        }
-        for o in order.iter_mut() {
-            *o &= !DONE;
-        }
-        for start in 0..n {
-            if order[start] & DONE != 0 {
-                continue;
-            }
-            if order[start] as usize == start {
-                order[start] |= DONE;
-                continue;
-            }
-            let held = self.get(start).expect("in range");
-            let mut j = start;
+        // A permutation needs fewer than n swaps; more means it is not one.
+        let mut budget = n;
+        for i in 0..n {
             loop {
-                let src = order[j] as usize;
-                order[j] |= DONE;
-                if src == start {
-                    self.set(j, held);
+                let j = dest[i] as usize;
+                if j == i {
                     break;
                 }
-                let moved = self.get(src).expect("in range");
-                self.set(j, moved);
-                j = src;
+                if j >= n || dest[j] as usize == j || budget == 0 {
+                    return false;
+                }
+                budget -= 1;
+                self.position.swap(i, j);
+                self.velocity.swap(i, j);
+                self.radius.swap(i, j);
+                self.age.swap(i, j);
+                self.id.swap(i, j);
+                self.foam.swap(i, j);
+                dest.swap(i, j);
             }
         }
         true
@@ -343,19 +326,26 @@ mod tests {
     }
 
     #[test]
-    fn permute_reorders_every_column_and_refuses_non_permutations() {
+    fn permute_to_moves_every_column_and_refuses_non_permutations() {
         let mut s: Bubbles = (0..6).map(b).collect();
-        let mut order = [3, 0, 5, 1, 2, 4];
-        assert!(s.permute(&mut order));
+        let mut dest = [1, 3, 4, 0, 5, 2];
+        assert!(s.permute_to(&mut dest));
         assert_eq!(s.ids(), &[3, 0, 5, 1, 2, 4]);
+        assert_eq!(dest, [0, 1, 2, 3, 4, 5]);
         for (i, &id) in s.ids().iter().enumerate() {
             assert_eq!(s.get(i).unwrap(), b(id));
         }
-        let before = s.clone();
-        assert!(!s.permute(&mut [0, 1, 1, 2, 3, 4]));
-        assert!(!s.permute(&mut [0, 1, 2]));
-        assert!(!s.permute(&mut [0, 1, 2, 3, 4, 6]));
-        assert_eq!(s, before);
+        for bad in [
+            &mut [0, 1, 1, 2, 3, 4][..],
+            &mut [0, 1, 2],
+            &mut [0, 1, 2, 3, 4, 6],
+        ] {
+            let mut t = s.clone();
+            assert!(!t.permute_to(bad));
+            let mut ids = t.ids().to_vec();
+            ids.sort_unstable();
+            assert_eq!(ids, [0, 1, 2, 3, 4, 5], "the same bubbles");
+        }
     }
 
     #[test]

@@ -25,6 +25,10 @@ pub(crate) fn find_sites(grid: &Grid, nb: &Neighbourhood, params: &Params, out: 
     out.clear();
     let above = nb.above();
     for &water in grid.water_keys() {
+        // Under the surface every candidate is full: skip them at once.
+        if grid.all_occupied_behind(water, above) {
+            continue;
+        }
         for (j, &o) in above.iter().enumerate() {
             let site = water - o;
             if grid.is_occupied(site) {

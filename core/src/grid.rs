@@ -209,6 +209,8 @@ pub struct Grid {
     /// Voxels holding a bubble, sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
     bubble_keys: Vec<CellKey>,
+    /// Whether the dense index holds bubble bits to clear.
+    bubble_bits: bool,
     /// Key range of the voxels that touch the container, when voxels beyond
     /// it count as water (`Params::walls_are_water`).
     inside: Option<(CellKey, CellKey)>,
@@ -228,6 +230,19 @@ pub struct Grid {
     dense_on: bool,
     /// Whether the dense index may be used (default true).
     dense_allowed: bool,
+    /// The key box of the last dense frame's water, to bin the next frame
+    /// in without a pass to find its box.
+    hint: Option<(CellKey, CellKey)>,
+    /// The key box of this frame's binned particles, when the dense binning
+    /// ran.
+    water_box: Option<(CellKey, CellKey)>,
+}
+
+/// What one dense binning pass did.
+struct DenseBinning {
+    skipped: Skipped,
+    /// Particles binned.
+    binned: usize,
 }
 
 /// The key box `lo..=hi` grown by one voxel on every axis but a flattened
@@ -247,6 +262,12 @@ fn grown_box(lo: IVec3, hi: IVec3, flat: Option<usize>) -> (IVec3, [i64; 3]) {
 /// Largest dense-index slots per water voxel (4 bytes each); beyond it the
 /// scene is sparse and only the hash map is used.
 pub const DENSE_CELLS_PER_WATER: usize = 16;
+/// Largest dense-index slots per particle when binning straight into it.
+const DENSE_CELLS_PER_PARTICLE: i64 = 4;
+/// Voxels the dense binning's box extends beyond the last frame's water on
+/// each side, so that water moving a little stays inside it (see
+/// [`Grid::try_classify_dense`]).
+const DENSE_MARGIN: i32 = 2;
 /// An empty dense slot.
 const NO_CELL: u32 = 0x7fff_ffff;
 /// The bubble bit of a dense slot.
@@ -269,6 +290,7 @@ impl Grid {
             accs: Vec::new(),
             water_cells: 0,
             bubble_keys: Vec::new(),
+            bubble_bits: false,
             inside: Self::inside_range(params),
             container: params.container(),
             walls_are_water: params.walls_are_water,
@@ -278,6 +300,8 @@ impl Grid {
             dense_stride: [0; 3],
             dense_on: false,
             dense_allowed: true,
+            hint: None,
+            water_box: None,
         }
     }
 
@@ -322,19 +346,33 @@ impl Grid {
         Some(slot as usize)
     }
 
-    /// Number of slots of the dense index (0 when it is off).
-    #[must_use]
-    pub fn dense_len(&self) -> usize {
-        if self.dense_on { self.dense.len() } else { 0 }
-    }
-
-    /// The dense slot of the voxel holding `p`, when the dense index is on
-    /// and covers it. Slots run x fastest, then y, then z: sorting by slot
-    /// sorts in space.
+    /// With the dense binning: the row of voxels along x, in the key box of
+    /// this frame's particles, that holds `p` (its key clamped into the box;
+    /// `None` outside the key range or without the dense binning). Rows run
+    /// in (z, y) order, and depend on this frame's water alone, not on the
+    /// extent of the index.
     #[inline]
     #[must_use]
-    pub fn slot_of_point(&self, p: Vec3) -> Option<usize> {
-        self.slot(self.mapping.cell_of(p)?)
+    pub fn row_of_point(&self, p: Vec3) -> Option<usize> {
+        let (lo, hi) = self.water_box?;
+        let k = self.mapping.cell_of(p)?.clamp(lo, hi);
+        let ny = i64::from(hi.y) - i64::from(lo.y) + 1;
+        let row = (i64::from(k.z) - i64::from(lo.z)) * ny + (i64::from(k.y) - i64::from(lo.y));
+        Some(row as usize)
+    }
+
+    /// Rows of voxels along x in the key box of this frame's particles (0
+    /// without the dense binning); see [`Grid::row_of_point`].
+    #[must_use]
+    pub fn water_rows(&self) -> usize {
+        match self.water_box {
+            Some((lo, hi)) => {
+                let ny = i64::from(hi.y) - i64::from(lo.y) + 1;
+                let nz = i64::from(hi.z) - i64::from(lo.z) + 1;
+                (ny * nz) as usize
+            }
+            None => 0,
+        }
     }
 
     /// The slot step of a neighbour offset (see [`Grid::block_slot`]).
@@ -390,6 +428,7 @@ impl Grid {
         }
         self.dense.clear();
         self.dense.resize(volume as usize, NO_CELL);
+        self.bubble_bits = false;
         self.dense_lo = lo;
         self.dense_dim = dim;
         self.dense_stride = [1, dim[0], dim[0] * dim[1]];
@@ -452,6 +491,7 @@ impl Grid {
     /// Empties the grid, keeping its storage.
     pub fn clear(&mut self) {
         self.dense_on = false;
+        self.water_box = None;
         self.map.clear();
         self.keys.clear();
         self.cells.clear();
@@ -485,48 +525,121 @@ impl Grid {
         positions: &[Vec3],
         velocities: &[Vec3],
     ) -> Option<Skipped> {
-        self.clear();
-        let skipped = self.classify_dense(positions, velocities)?;
-        self.water_cells = self.accs.len();
-        self.finish_dense();
-        Some(skipped)
-    }
-
-    /// The dense classification (see [`Grid::classify`]), or `None` (and
-    /// nothing binned) when the key box is too sparse for it, or when a
-    /// finite position lies outside the key range (the hash path skips and
-    /// counts it).
-    ///
-    /// Two passes: the box of the finite positions, then one binning pass.
-    /// The voxel key is monotonic in the position on each axis, so the keys
-    /// of the box's corners bound every particle's key and the binning needs
-    /// no range checks.
-    fn classify_dense(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Option<Skipped> {
         debug_assert_eq!(positions.len(), velocities.len());
+        self.clear();
         if !self.dense_allowed {
             return None;
         }
-        let (mut lo_p, mut hi_p) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-        let mut finite = 0usize;
-        for &p in positions {
-            if p.is_finite() {
-                lo_p = lo_p.min(p);
-                hi_p = hi_p.max(p);
-                finite += 1;
+        // First in the box of the last frame's water, grown by a margin: no
+        // pass to find the box when the water has not moved out of it.
+        let mut binned = None;
+        if let Some((lo, hi)) = self.hint.take() {
+            binned = self.bin_dense(lo, hi, DENSE_MARGIN, positions, velocities);
+            if binned.is_none() {
+                self.clear();
             }
         }
-        if finite == 0 {
+        let binned = match binned {
+            Some(b) => b,
+            None => {
+                let (lo, hi) = self.particle_box(positions, velocities)?;
+                let b = self.bin_dense(lo, hi, 0, positions, velocities);
+                debug_assert!(b.is_some(), "every particle is inside its own box");
+                b?
+            }
+        };
+        // The choice of path depends on the binned particles alone (not on
+        // the box binned in): the grown key box of their voxels must hold at
+        // most 4 slots a particle.
+        let Some((lo, hi)) = self.occupied_box() else {
+            self.clear();
+            return None;
+        };
+        let (_, dim) = grown_box(lo, hi, self.mapping.flat_axis);
+        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
+        let limit = (binned.binned as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
+        if volume > limit {
+            self.clear();
             return None;
         }
+        self.water_cells = self.accs.len();
+        self.finish_dense();
+        self.hint = Some((lo, hi));
+        self.water_box = Some((lo, hi));
+        Some(binned.skipped)
+    }
+
+    /// The key box of the particles with a finite position and velocity
+    /// and a voxel in the key range, if it is compact enough for the dense
+    /// index. One pass over the positions, as the key is monotonic in the
+    /// position on each axis (the corners' keys bound every particle's);
+    /// should a corner be out of the key range, a second pass keys every
+    /// particle.
+    fn particle_box(&self, positions: &[Vec3], velocities: &[Vec3]) -> Option<(CellKey, CellKey)> {
+        let (mut lo_p, mut hi_p) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        let mut count = 0usize;
+        for (&p, v) in positions.iter().zip(velocities) {
+            if p.is_finite() && v.is_finite() {
+                lo_p = lo_p.min(p);
+                hi_p = hi_p.max(p);
+                count += 1;
+            }
+        }
+        if count == 0 {
+            return None;
+        }
+        let m = &self.mapping;
+        let (lo, hi) = match (m.cell_of(lo_p), m.cell_of(hi_p)) {
+            (Some(lo), Some(hi)) => (lo, hi),
+            _ => {
+                let mut bounds: Option<(CellKey, CellKey)> = None;
+                count = 0;
+                for (&p, v) in positions.iter().zip(velocities) {
+                    if let (true, Some(k)) = (v.is_finite(), m.cell_of(p)) {
+                        bounds = Some(bounds.map_or((k, k), |(l, h)| (l.min(k), h.max(k))));
+                        count += 1;
+                    }
+                }
+                bounds?
+            }
+        };
+        let (_, dim) = grown_box(lo, hi, m.flat_axis);
+        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
+        let limit = (count as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
+        (volume <= limit).then_some((lo, hi))
+    }
+
+    /// Bins the particles into a dense index over the key box `lo..=hi`
+    /// (grown by `margin` voxels, and by one more for the block queries), or
+    /// `None` when a particle that would be binned falls outside it (the
+    /// grid is then half-filled: clear it) or the box is too big. Particles
+    /// are skipped and counted as by [`Grid::accumulate`].
+    fn bin_dense(
+        &mut self,
+        lo: CellKey,
+        hi: CellKey,
+        margin: i32,
+        positions: &[Vec3],
+        velocities: &[Vec3],
+    ) -> Option<DenseBinning> {
         let mapping = self.mapping;
-        let (lo, hi) = (mapping.cell_of(lo_p)?, mapping.cell_of(hi_p)?);
+        let (mut lo, mut hi) = (lo, hi);
+        for axis in 0..3 {
+            if Some(axis) != mapping.flat_axis {
+                let (l, h) = (icomp(lo, axis), icomp(hi, axis));
+                set_icomp(&mut lo, axis, l.saturating_sub(margin).max(KEY_MIN));
+                set_icomp(&mut hi, axis, h.saturating_add(margin).min(KEY_MAX));
+            }
+        }
         let (lo, dim) = grown_box(lo, hi, mapping.flat_axis);
         let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
-        if volume > (finite as i64).saturating_mul(4) + 4096 || volume > i64::from(i32::MAX) {
+        let limit = (positions.len() as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
+        if volume > limit || volume > i64::from(i32::MAX) {
             return None;
         }
         self.dense.clear();
         self.dense.resize(volume as usize, NO_CELL);
+        self.bubble_bits = false;
         self.dense_lo = lo;
         self.dense_dim = dim;
         self.dense_stride = [1, dim[0], dim[0] * dim[1]];
@@ -542,32 +655,54 @@ impl Grid {
         }
         let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
         let stride = self.dense_stride;
-        let inv_q = self.inv_quantum;
-        let mut skipped = Skipped::default();
-        let (dense, accs) = (&mut self.dense, &mut self.accs);
-        for (&p, &v) in positions.iter().zip(velocities) {
-            if !(p.is_finite() && v.is_finite()) {
-                skipped.non_finite += 1;
-                continue;
-            }
-            let Some(q) = quantize_velocity(v, inv_q) else {
-                skipped.out_of_range += 1;
-                continue;
-            };
+        // The slot of a finite position, or `None` outside the box. Keys
+        // inside the box are in the key range, where truncation is exact:
+        // this is `floor`, as in `CellMapping::cell_of`. Beyond it the cast
+        // saturates and the wrapping difference is far outside the box.
+        let slot_of = |p: Vec3| -> Option<usize> {
             let mut slot = 0i64;
             for axis in 0..3 {
-                // In the key range (the corners' keys were), so truncation
-                // is exact and this is `floor`, as in `CellMapping::cell_of`.
                 let t = (f64::from(p[axis]) - origin[axis]) * inv[axis];
                 let trunc = t as i64;
-                let k = trunc - i64::from((trunc as f64) > t);
-                slot += (k - low[axis]) * stride[axis];
+                let rel = trunc
+                    .wrapping_sub(i64::from((trunc as f64) > t))
+                    .wrapping_sub(low[axis]);
+                if rel as u64 >= dim[axis] as u64 {
+                    return None;
+                }
+                slot += rel * stride[axis];
             }
-            let Some(entry) = dense.get_mut(slot as usize) else {
-                debug_assert!(false, "a particle beyond its own box");
-                skipped.out_of_range += 1;
+            Some(slot as usize)
+        };
+        let inv_q = self.inv_quantum;
+        let mut out = DenseBinning {
+            skipped: Skipped::default(),
+            binned: 0,
+        };
+        let (dense, accs) = (&mut self.dense, &mut self.accs);
+        for (&p, &v) in positions.iter().zip(velocities) {
+            if !p.is_finite() {
+                out.skipped.non_finite += 1;
+                continue;
+            }
+            // Quantizing refuses NaN and infinities too: tell them apart
+            // only then.
+            let Some(q) = quantize_velocity(v, inv_q) else {
+                if v.is_finite() {
+                    out.skipped.out_of_range += 1;
+                } else {
+                    out.skipped.non_finite += 1;
+                }
                 continue;
             };
+            let Some(slot) = slot_of(p) else {
+                if mapping.cell_of(p).is_none() {
+                    out.skipped.out_of_range += 1;
+                    continue;
+                }
+                return None;
+            };
+            let entry = &mut dense[slot];
             if *entry == NO_CELL {
                 *entry = accs.len() as u32;
                 accs.push(Acc::default());
@@ -577,8 +712,28 @@ impl Grid {
             acc.sum[0] += q[0];
             acc.sum[1] += q[1];
             acc.sum[2] += q[2];
+            out.binned += 1;
         }
-        Some(skipped)
+        Some(out)
+    }
+
+    /// The key box of the occupied slots of the dense index.
+    fn occupied_box(&self) -> Option<(CellKey, CellKey)> {
+        let nx = self.dense_dim[0] as usize;
+        let ny = self.dense_dim[1];
+        let mut bounds: Option<(CellKey, CellKey)> = None;
+        for (row, entries) in self.dense.chunks_exact(nx).enumerate() {
+            let Some(first) = entries.iter().position(|&e| e != NO_CELL) else {
+                continue;
+            };
+            let last = entries.iter().rposition(|&e| e != NO_CELL).unwrap_or(first);
+            let row = row as i64;
+            let (y, z) = ((row % ny) as i32, (row / ny) as i32);
+            let a = self.dense_lo + IVec3::new(first as i32, y, z);
+            let b = self.dense_lo + IVec3::new(last as i32, y, z);
+            bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
+        }
+        bounds
     }
 
     /// Adds particles to the voxel counts and sums without clearing or
@@ -688,26 +843,27 @@ impl Grid {
 
     /// Records which voxels hold a bubble (replacing what was recorded).
     pub fn set_bubbles(&mut self, positions: &[Vec3]) {
-        // Clear the previous bubble bits, then set the new ones.
-        for i in 0..self.bubble_keys.len() {
-            if let Some(s) = self.slot(self.bubble_keys[i]) {
-                self.dense[s] &= !BUBBLE_BIT;
+        // Clear the previous bubble bits (a fresh index has none), then set
+        // the new ones. Voxels the dense index does not cover go to a sorted
+        // list: all of them on the hash path, few or none on the dense one
+        // (so it costs no memory per bubble there).
+        if self.dense_on && self.bubble_bits {
+            for e in &mut self.dense {
+                *e &= !BUBBLE_BIT;
             }
         }
         self.bubble_keys.clear();
-        let mapping = self.mapping;
-        self.bubble_keys
-            .extend(positions.iter().filter_map(|&p| mapping.cell_of(p)));
-        // Only the hash path searches the list (the dense one uses it to
-        // clear the bits next time).
-        if !self.dense_on {
-            self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
-        }
-        for i in 0..self.bubble_keys.len() {
-            if let Some(s) = self.slot(self.bubble_keys[i]) {
-                self.dense[s] |= BUBBLE_BIT;
+        for &p in positions {
+            let Some(k) = self.mapping.cell_of(p) else {
+                continue;
+            };
+            match self.slot(k) {
+                Some(s) => self.dense[s] |= BUBBLE_BIT,
+                None => self.bubble_keys.push(k),
             }
         }
+        self.bubble_bits = self.dense_on;
+        self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
     }
 
     /// True when voxel `key` holds a bubble (as of [`Grid::set_bubbles`]).
@@ -898,6 +1054,20 @@ impl Grid {
             }
         }
         (n, Vec3::new(sx, sy, sz))
+    }
+
+    /// True when every voxel `key - o`, for `o` in `offsets`, holds water or a
+    /// bubble: a quick test with the dense index when `key`'s block is inside
+    /// it; otherwise `false`, meaning "look voxel by voxel".
+    #[inline]
+    pub(crate) fn all_occupied_behind(&self, key: CellKey, offsets: &[IVec3]) -> bool {
+        let Some(centre) = self.block_slot(key) else {
+            return false;
+        };
+        offsets.iter().all(|&o| {
+            let s = (centre as i64 - self.delta(o)) as usize;
+            self.dense.get(s).is_some_and(|&e| e != NO_CELL)
+        })
     }
 
     /// Number of cells in `offsets` around `key` that hold water.

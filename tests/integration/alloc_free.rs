@@ -107,11 +107,20 @@ fn memory_stays_within_64_bytes_a_bubble_and_48_a_particle() {
         ..Params::from_spacing(0.04).unwrap()
     };
     let frame = WaterFrame::try_new(&water.positions, &water.velocities).unwrap();
-    // The bubble store alone: 50k bubbles.
-    let before = LIVE.with(Cell::get);
-    let store: aerate_core::Bubbles = (0..50_000u64)
+    // The engine per bubble: a simulation holding 50k bubbles in the water
+    // (the store, and the scratch of the spatial sort), after a step,
+    // beyond the same simulation without them.
+    let mut rng = aerate_tests::scenes::SplitMix::new(7);
+    let inside = |rng: &mut aerate_tests::scenes::SplitMix| {
+        Vec3::new(
+            rng.range(0.2, 3.4),
+            rng.range(0.2, 1.4),
+            rng.range(0.2, 1.6),
+        )
+    };
+    let bubbles: Vec<Bubble> = (0..50_000u64)
         .map(|i| Bubble {
-            position: Vec3::splat(i as f32 * 1e-4),
+            position: inside(&mut rng),
             velocity: Vec3::ZERO,
             radius: 0.01,
             age: 0.0,
@@ -119,9 +128,26 @@ fn memory_stays_within_64_bytes_a_bubble_and_48_a_particle() {
             foam: false,
         })
         .collect();
-    let per_bubble = (LIVE.with(Cell::get) - before) as f64 / 50_000.0;
-    drop(store);
+    let before = LIVE.with(Cell::get);
+    let mut empty = BubbleSim::new(params.clone()).unwrap();
+    empty.step(&frame, 0.04).unwrap();
+    let without = LIVE.with(Cell::get) - before;
+    drop(empty);
+    let before = LIVE.with(Cell::get);
+    let mut full = BubbleSim::new(params.clone()).unwrap();
+    full.restore(0, 50_000, bubbles.iter().copied()).unwrap();
+    full.step(&frame, 0.04).unwrap();
+    let with = LIVE.with(Cell::get) - before;
+    assert!(
+        full.bubbles().len() > 45_000,
+        "the bubbles stay in the water"
+    );
+    assert!(full.grid().is_dense(), "the sort runs on the dense path");
+    drop(full);
+    let per_bubble = (with - without) as f64 / 50_000.0;
     assert!(per_bubble <= 64.0, "{per_bubble} B per bubble");
+    // Guard against a vacuous measurement: a bubble's fields are 41 B.
+    assert!(per_bubble >= 41.0, "{per_bubble} B per bubble");
     // The engine over one step on 200k particles.
     let base = LIVE.with(Cell::get);
     PEAK.with(|p| p.set(base));

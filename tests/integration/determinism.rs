@@ -63,6 +63,26 @@ proptest! {
     }
 
     #[test]
+    fn a_restored_simulation_steps_like_the_original(c in case()) {
+        // A resumed run starts from a saved store with a fresh grid: no
+        // binning box carried over from the last frame, and the store order
+        // as saved. Every frame, store order included, must match the run
+        // that never stopped.
+        let mut sim = BubbleSim::new(c.params.clone()).unwrap();
+        for (f, w) in c.frames.iter().enumerate() {
+            let mut resumed = BubbleSim::new(c.params.clone()).unwrap();
+            resumed
+                .restore(sim.frame(), sim.next_id(), sim.bubbles().iter())
+                .unwrap();
+            let frame = WaterFrame::try_new(&w.positions, &w.velocities).unwrap();
+            let a = sim.step(&frame, c.dt).unwrap();
+            let b = resumed.step(&frame, c.dt).unwrap();
+            prop_assert_eq!(a, b, "frame {}", f);
+            prop_assert_eq!(bits(&sim), bits(&resumed), "frame {}", f);
+        }
+    }
+
+    #[test]
     fn particle_order_does_not_matter(c in case(), perm in any::<u64>()) {
         // Emission sites, burst decisions and every bit of every bubble.
         prop_assert_eq!(run(&c, None), run(&c, Some(perm)));

@@ -8,6 +8,7 @@ enum Op {
     Push(f32, u64),
     SwapRemove(usize),
     Retain(u64),
+    Permute(u64),
     Clear,
 }
 
@@ -16,6 +17,7 @@ fn op() -> impl Strategy<Value = Op> {
         6 => (-10.0f32..10.0, any::<u64>()).prop_map(|(x, id)| Op::Push(x, id)),
         3 => any::<usize>().prop_map(Op::SwapRemove),
         1 => (1u64..5).prop_map(Op::Retain),
+        1 => any::<u64>().prop_map(Op::Permute),
         1 => Just(Op::Clear),
     ]
 }
@@ -53,6 +55,20 @@ proptest! {
                 Op::Retain(m) => {
                     model.retain(|b| b.id % m != 0);
                     store.retain(|b| b.id % m != 0);
+                }
+                Op::Permute(seed) => {
+                    // A permutation from the seed: bubble i moves to dest[i].
+                    let mut rng = aerate_tests::scenes::SplitMix::new(seed);
+                    let mut dest: Vec<u32> = (0..model.len() as u32).collect();
+                    for i in (1..dest.len()).rev() {
+                        dest.swap(i, rng.below(i + 1));
+                    }
+                    let mut moved = model.clone();
+                    for (i, &d) in dest.iter().enumerate() {
+                        moved[d as usize] = model[i];
+                    }
+                    model = moved;
+                    prop_assert!(store.permute_to(&mut dest));
                 }
                 Op::Clear => {
                     model.clear();

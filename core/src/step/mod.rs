@@ -194,7 +194,9 @@ pub struct BubbleSim {
 /// Buffers of the spatial sort of the bubble store (kept between steps).
 #[derive(Clone, Debug, Default)]
 struct SortScratch {
-    order: Vec<u32>,
+    /// Each bubble's bucket, then its place in the sorted store.
+    dest: Vec<u32>,
+    /// Bucket starts (a histogram, then its prefix sums).
     starts: Vec<u32>,
 }
 
@@ -292,41 +294,46 @@ impl BubbleSim {
         self.grid.set_dense_allowed(allowed);
     }
 
-    /// Sorts the bubble store in space, by the dense slot of each bubble's
-    /// voxel, so that the stages after it read the grid in order instead of
-    /// at random (a stable counting sort on buckets of slots, about four
-    /// bubbles a bucket, then an in-place permutation). Only the store's
-    /// order changes, and no stage's result depends on it; the hash path
-    /// (sparse scenes) keeps the order as it is.
+    /// Sorts the bubble store in space, by the row of voxels (along x) that
+    /// holds each bubble, rows in (z, y) order, so that the stages after it
+    /// read the grid in order instead of at random: a stable counting sort,
+    /// then an in-place permutation by swaps. The order depends on the
+    /// bubbles and this frame's water only (not on the extent of the dense
+    /// index), so a resumed run keeps it. No stage's result depends on the
+    /// order; the hash path (sparse scenes) keeps it as it is.
     fn sort_stage(&mut self) {
         let n = self.bubbles.len();
-        let slots = self.grid.dense_len();
-        if slots == 0 || !(2..1 << 31).contains(&n) {
+        let rows = self.grid.water_rows();
+        if rows == 0 || !(2..1 << 31).contains(&n) {
             return;
         }
-        let per = slots.div_ceil(n.div_ceil(4)).max(1);
-        // Bucket `slots / per + 1`... one past the last: bubbles the index
-        // does not cover.
-        let buckets = slots.div_ceil(per) + 1;
-        let grid = &self.grid;
-        let bucket = |p| grid.slot_of_point(p).map_or(buckets - 1, |s| s / per);
-        let SortScratch { order, starts } = &mut self.sort;
+        // The last bucket holds the bubbles outside the key range.
+        let buckets = rows + 1;
+        let SortScratch { dest, starts } = &mut self.sort;
         starts.clear();
         starts.resize(buckets + 1, 0);
+        dest.clear();
+        let mut sorted = true;
+        let mut last = 0;
         for &p in self.bubbles.positions() {
-            starts[bucket(p) + 1] += 1;
+            let b = self.grid.row_of_point(p).unwrap_or(rows);
+            starts[b + 1] += 1;
+            dest.push(b as u32);
+            sorted &= b >= last;
+            last = b;
+        }
+        if sorted {
+            return;
         }
         for b in 1..=buckets {
             starts[b] += starts[b - 1];
         }
-        order.clear();
-        order.resize(n, 0);
-        for (i, &p) in self.bubbles.positions().iter().enumerate() {
-            let b = bucket(p);
-            order[starts[b] as usize] = i as u32;
+        for d in dest.iter_mut() {
+            let b = *d as usize;
+            *d = starts[b];
             starts[b] += 1;
         }
-        let done = self.bubbles.permute(order);
+        let done = self.bubbles.permute_to(dest);
         debug_assert!(done, "a counting sort gives a permutation");
     }
 
