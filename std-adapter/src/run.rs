@@ -109,6 +109,9 @@ struct Plan {
     spacing: Option<f32>,
 }
 
+/// Threads reading and decoding frames during a run.
+const READERS: usize = 2;
+
 const HINT_READ: &str = "fix or replace that frame (or leave it out with --frames); frames before it are written and --resume continues from there";
 
 fn read_water(f: &FrameFile, scale: f32) -> Result<Water, RunError> {
@@ -321,9 +324,24 @@ fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
             } else {
                 (0..16).map(|k| k * (n - 1) / 15).collect()
             };
+            // Read on READERS threads; the first error in frame order wins.
+            let picks: Vec<usize> = picks.into_iter().filter(|&i| i > 0).collect();
+            let mut read: Vec<Option<Result<Water, RunError>>> = Vec::new();
+            read.resize_with(picks.len(), || None);
+            let per = picks.len().div_ceil(READERS).max(1);
+            thread::scope(|scope| {
+                for (out, mine) in read.chunks_mut(per).zip(picks.chunks(per)) {
+                    let frames = &seq.frames;
+                    scope.spawn(move || {
+                        for (slot, &i) in out.iter_mut().zip(mine) {
+                            *slot = Some(read_water(&frames[i], scale));
+                        }
+                    });
+                }
+            });
             let mut waters = vec![first.clone()];
-            for &i in picks.iter().filter(|&&i| i > 0) {
-                waters.push(read_water(&seq.frames[i], scale)?);
+            for r in read {
+                waters.push(r.expect("every pick is read")?);
             }
             bounds_of(waters.into_iter()).map(|b| {
                 // The particles' centres sit about half a spacing from the
@@ -555,35 +573,140 @@ pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
     )
 }
 
+/// Encodes and writes each frame under a temporary name, then hands it to
+/// the committer, so that encoding the next frame overlaps the wait for the
+/// disk.
 fn writer(
     plan_format: Format,
     checkpoint: PathBuf,
-    mut stats: Option<fs::File>,
+    stats: Option<fs::File>,
     jobs: Receiver<Job>,
 ) -> Result<(), RunError> {
+    let (commit_tx, commit_rx) = sync_channel::<Commit>(COMMITS_IN_FLIGHT);
+    let committer = thread::Builder::new()
+        .name("aerate-commit".into())
+        .spawn(move || committer(checkpoint, stats, commit_rx))
+        .map_err(|e| {
+            fail(
+                format!("cannot start the commit thread: {e}"),
+                "check the system's thread limits",
+            )
+        })?;
+    let mut result = Ok(());
     for job in jobs {
-        let bytes = io::encode(plan_format, &job.cloud).map_err(|e| {
-            fail(
-                format!("frame {}: {}: {e}", job.frame, job.path.display()),
-                "use a format that can hold the bubbles (BGEO, VTK and PLY take ids below 2^31)",
-            )
-        })?;
-        io::write_atomic(&job.path, &bytes).map_err(|e| {
-            fail(
-                format!("frame {}: {e}", job.frame),
-                "check that the output directory exists, is writable and has space",
-            )
-        })?;
-        io::write_atomic(&checkpoint, &job.checkpoint).map_err(|e| {
-            fail(
-                format!("frame {}: {e}", job.frame),
-                "the checkpoint lives next to the outputs; check that directory",
-            )
-        })?;
-        if let (Some(f), Some(row)) = (stats.as_mut(), job.stats_row) {
-            f.write_all(row.as_bytes())
-                .and_then(|()| f.flush())
-                .map_err(|e| fail(format!("stats file: {e}"), "check the --stats path"))?;
+        let written = io::encode(plan_format, &job.cloud)
+            .map_err(|e| {
+                fail(
+                    format!("frame {}: {}: {e}", job.frame, job.path.display()),
+                    "use a format that can hold the bubbles (BGEO, VTK and PLY take ids below 2^31)",
+                )
+            })
+            .and_then(|bytes| {
+                io::write_pending(&job.path, &bytes).map_err(|e| {
+                    fail(
+                        format!("frame {}: {e}", job.frame),
+                        "check that the output directory exists, is writable and has space",
+                    )
+                })
+            });
+        let output = match written {
+            Ok(p) => p,
+            Err(e) => {
+                result = Err(e);
+                break;
+            }
+        };
+        let commit = Commit {
+            frame: job.frame,
+            output,
+            checkpoint: job.checkpoint,
+            stats_row: job.stats_row,
+        };
+        if commit_tx.send(commit).is_err() {
+            // The committer stopped on an error: it reports it below.
+            break;
+        }
+    }
+    drop(commit_tx);
+    let committed = committer
+        .join()
+        .unwrap_or_else(|_| Err(fail("the commit thread panicked", "report this as a bug")));
+    committed.and(result)
+}
+
+/// Frames written but not yet committed, at most.
+const COMMITS_IN_FLIGHT: usize = 4;
+
+/// A written frame waiting to be made durable.
+struct Commit {
+    frame: i64,
+    output: io::Pending,
+    checkpoint: Vec<u8>,
+    stats_row: Option<String>,
+}
+
+/// Commits frames in order: flushes the output to disk and renames it into
+/// place, then writes the checkpoint, then the stats row. So the checkpoint
+/// never names a frame that is not on disk whole, and a resume starts from
+/// there. The frames waiting are taken as a batch: their outputs are flushed
+/// at once (one thread each, so the file system can share journal commits)
+/// and one checkpoint, for the last of them, is written.
+fn committer(
+    checkpoint: PathBuf,
+    mut stats: Option<fs::File>,
+    commits: Receiver<Commit>,
+) -> Result<(), RunError> {
+    let disk_hint = "check that the output directory exists, is writable and has space";
+    while let Ok(first) = commits.recv() {
+        let mut batch = vec![first];
+        while batch.len() <= COMMITS_IN_FLIGHT
+            && let Ok(c) = commits.try_recv()
+        {
+            batch.push(c);
+        }
+        let synced: Vec<Result<(), io::IoError>> = thread::scope(|scope| {
+            let flushes: Vec<_> = batch
+                .iter_mut()
+                .map(|c| scope.spawn(|| c.output.sync()))
+                .collect();
+            flushes
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(io::IoError {
+                            path: PathBuf::new(),
+                            at: None,
+                            message: "the flush thread panicked".into(),
+                        })
+                    })
+                })
+                .collect()
+        });
+        // In frame order: commit up to the first failure, checkpoint that.
+        let mut last: Option<(i64, Vec<u8>)> = None;
+        let mut failed = None;
+        for (c, flushed) in batch.into_iter().zip(synced) {
+            if let Err(e) = flushed.and_then(|()| c.output.commit()) {
+                failed = Some(fail(format!("frame {}: {e}", c.frame), disk_hint));
+                break;
+            }
+            if let (Some(f), Some(row)) = (stats.as_mut(), c.stats_row) {
+                f.write_all(row.as_bytes())
+                    .and_then(|()| f.flush())
+                    .map_err(|e| fail(format!("stats file: {e}"), "check the --stats path"))?;
+            }
+            last = Some((c.frame, c.checkpoint));
+        }
+        if let Some((frame, bytes)) = last {
+            io::write_atomic(&checkpoint, &bytes).map_err(|e| {
+                fail(
+                    format!("frame {frame}: {e}"),
+                    "the checkpoint lives next to the outputs; check that directory",
+                )
+            })?;
+        }
+        if let Some(e) = failed {
+            return Err(e);
         }
     }
     Ok(())
@@ -744,26 +867,38 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     } else {
         start
     };
-    let (read_tx, read_rx): (SyncSender<Result<(usize, Water), RunError>>, _) = sync_channel(2);
-    let reader_frames = plan.frames.clone();
-    let scale = plan.scale;
-    let reader = thread::Builder::new()
-        .name("aerate-read".into())
-        .spawn(move || {
-            for (i, f) in reader_frames.iter().enumerate().skip(load_from) {
-                let r = read_water(f, scale).map(|w| (i, w));
-                let stop = r.is_err();
-                if read_tx.send(r).is_err() || stop {
-                    return;
+    // Readers: decoding is most of a run's work, so READERS threads take
+    // turns at the frames, each with its own channel, and the frames are
+    // taken from the channels in turn: in order, at most two waiting per
+    // reader.
+    let mut read_rxs = Vec::with_capacity(READERS);
+    let mut readers = Vec::with_capacity(READERS);
+    for k in 0..READERS {
+        let (read_tx, read_rx): (SyncSender<Result<(usize, Water), RunError>>, _) = sync_channel(1);
+        read_rxs.push(read_rx);
+        let reader_frames = plan.frames.clone();
+        let scale = plan.scale;
+        let reader = thread::Builder::new()
+            .name(format!("aerate-read-{k}"))
+            .spawn(move || {
+                let mine = reader_frames.iter().enumerate().skip(load_from + k);
+                for (i, f) in mine.step_by(READERS) {
+                    let r = read_water(f, scale).map(|w| (i, w));
+                    let stop = r.is_err();
+                    if read_tx.send(r).is_err() || stop {
+                        return;
+                    }
                 }
-            }
-        })
-        .map_err(|e| {
-            fail(
-                format!("cannot start the reader thread: {e}"),
-                "check the system's thread limits",
-            )
-        })?;
+            })
+            .map_err(|e| {
+                fail(
+                    format!("cannot start a reader thread: {e}"),
+                    "check the system's thread limits",
+                )
+            })?;
+        readers.push(reader);
+    }
+    let read_rx = (0..).map_while(|turn: usize| read_rxs[turn % READERS].recv().ok());
     let (job_tx, job_rx) = sync_channel::<Job>(2);
     let (format, checkpoint_path) = (plan.format, plan.checkpoint.clone());
     let writer = thread::Builder::new()
@@ -876,7 +1011,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         bar.inc(1);
         Ok(())
     };
-    for item in &read_rx {
+    for item in read_rx {
         let (i, water) = match item {
             Ok(x) => x,
             Err(e) => {
@@ -939,8 +1074,10 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     }
     // Closing the job channel lets the writer finish.
     drop(job_tx);
-    drop(read_rx);
-    let _ = reader.join();
+    drop(read_rxs);
+    for reader in readers {
+        let _ = reader.join();
+    }
     let written = writer
         .join()
         .unwrap_or_else(|_| Err(fail("the writer thread panicked", "report this as a bug")));

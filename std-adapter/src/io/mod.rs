@@ -521,11 +521,33 @@ pub fn write(path: &Path, format: Format, cloud: &PointCloud) -> Result<(), IoEr
     write_atomic(path, &bytes)
 }
 
-/// Writes bytes atomically (temporary file in the same directory + rename).
+/// Writes bytes atomically (temporary file in the same directory, flushed
+/// to disk, then renamed).
 ///
 /// # Errors
 /// An [`IoError`] naming the file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    write_pending(path, bytes)?.commit()
+}
+
+/// A file written under a temporary name in its destination's directory:
+/// [`Pending::commit`] flushes it to disk and renames it into place, so the
+/// destination only ever names a whole, durable file. Dropped uncommitted,
+/// the temporary file is removed.
+#[derive(Debug)]
+pub struct Pending {
+    file: Option<fs::File>,
+    tmp: PathBuf,
+    path: PathBuf,
+    synced: bool,
+}
+
+/// Writes bytes to a temporary file next to `path`, without waiting for the
+/// disk (see [`Pending`]).
+///
+/// # Errors
+/// An [`IoError`] naming the file.
+pub fn write_pending(path: &Path, bytes: &[u8]) -> Result<Pending, IoError> {
     let fail = |message: String| IoError {
         path: path.to_owned(),
         at: None,
@@ -540,15 +562,116 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
         .ok_or_else(|| fail("not a file name".into()))?
         .to_string_lossy()
         .into_owned();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        fail(format!("cannot write: {e}"))
-    })
+    // Unique within the process too: several writes may be pending at once.
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!(".{name}.tmp-{}-{n}", std::process::id()));
+    let mut pending = Pending {
+        file: None,
+        tmp,
+        path: path.to_owned(),
+        synced: false,
+    };
+    let mut f = fs::File::create(&pending.tmp).map_err(|e| fail(format!("cannot write: {e}")))?;
+    f.write_all(bytes)
+        .map_err(|e| fail(format!("cannot write: {e}")))?;
+    pending.file = Some(f);
+    Ok(pending)
+}
+
+impl Pending {
+    /// The destination.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes the file to disk (without renaming it yet). Several pending
+    /// files flushed at once, from several threads, share the file system's
+    /// journal commits.
+    ///
+    /// # Errors
+    /// An [`IoError`] naming the destination.
+    pub fn sync(&mut self) -> Result<(), IoError> {
+        if let (Some(f), false) = (&self.file, self.synced) {
+            f.sync_all().map_err(|e| IoError {
+                path: self.path.clone(),
+                at: None,
+                message: format!("cannot write: {e}"),
+            })?;
+        }
+        self.synced = true;
+        Ok(())
+    }
+
+    /// Flushes the file to disk (unless [`Pending::sync`] did) and renames
+    /// it to its destination.
+    ///
+    /// # Errors
+    /// An [`IoError`] naming the destination; the temporary file is removed.
+    pub fn commit(mut self) -> Result<(), IoError> {
+        self.sync()?;
+        drop(self.file.take());
+        let result = fs::rename(&self.tmp, &self.path);
+        result.map_err(|e| IoError {
+            path: self.path.clone(),
+            at: None,
+            message: format!("cannot write: {e}"),
+        })
+        // On error, Drop removes the temporary file; on success it is gone.
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.tmp);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hidden_files(dir: &Path) -> usize {
+        fs::read_dir(dir)
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with('.')
+            })
+            .count()
+    }
+
+    #[test]
+    fn pending_writes_appear_only_when_committed_and_leave_nothing_behind() {
+        let dir = std::env::temp_dir().join(format!("aerate-pending-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("frame.bin");
+        fs::write(&path, b"old").unwrap();
+        // Two writes of one destination pending at once do not collide.
+        let mut a = write_pending(&path, b"first").unwrap();
+        let b = write_pending(&path, b"second").unwrap();
+        assert_eq!(
+            fs::read(&path).unwrap(),
+            b"old",
+            "not visible before commit"
+        );
+        assert_eq!(hidden_files(&dir), 2);
+        a.sync().unwrap();
+        a.commit().unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"first");
+        drop(b);
+        assert_eq!(fs::read(&path).unwrap(), b"first", "dropped uncommitted");
+        assert_eq!(hidden_files(&dir), 0, "no temporary file is left");
+        write_atomic(&path, b"third").unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"third");
+        // A destination in a missing directory is an error naming it.
+        let e = write_pending(&dir.join("missing/frame.bin"), b"x").unwrap_err();
+        assert!(e.to_string().contains("missing"), "{e}");
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }
