@@ -1,5 +1,6 @@
 //! Steps a generated scene repeatedly, for `perf record`:
-//! `cargo run --release -p aerate-benches --example profile_step -- splash 1000000 30 [bubbles]`.
+//! `cargo run --release -p aerate-benches --example profile_step -- splash 1000000 30 [bubbles]`
+//! (with `AERATE_STEP_TIMES` set, it prints each step's time).
 
 use aerate_benches::{SPACING, warmed, with_bubbles};
 use aerate_core::WaterFrame;
@@ -26,9 +27,20 @@ fn main() {
         warmed(&water, 10)
     };
     let frame = WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
+    let verbose = std::env::var_os("AERATE_STEP_TIMES").is_some();
     let t = std::time::Instant::now();
     for _ in 0..steps {
-        sim.step(&frame, 1.0 / 25.0).expect("valid dt");
+        let s0 = std::time::Instant::now();
+        let stats = sim.step(&frame, 1.0 / 25.0).expect("valid dt");
+        if verbose {
+            println!(
+                "  {:.2} ms, {} alive, {} emitted, {} burst",
+                s0.elapsed().as_secs_f64() * 1e3,
+                stats.alive,
+                stats.emitted,
+                stats.burst
+            );
+        }
     }
     println!(
         "{scene} {n}: {} bubbles, {:.2} ms per step",

@@ -191,6 +191,10 @@ pub struct BubbleSim {
     sort: SortScratch,
 }
 
+/// The sort stage re-sorts the store once more than one bubble in this many
+/// is out of row order.
+const SORT_DESCENTS_PER: usize = 8;
+
 /// Buffers of the spatial sort of the bubble store (kept between steps).
 #[derive(Clone, Debug, Default)]
 struct SortScratch {
@@ -297,7 +301,8 @@ impl BubbleSim {
     /// Sorts the bubble store in space, by the row of voxels (along x) that
     /// holds each bubble, rows in (z, y) order, so that the stages after it
     /// read the grid in order instead of at random: a stable counting sort,
-    /// then an in-place permutation by swaps. The order depends on the
+    /// then an in-place permutation by swaps, once the store is out of order
+    /// in more than one bubble in [`SORT_DESCENTS_PER`]. The order depends on the
     /// bubbles and this frame's water only (not on the extent of the dense
     /// index), so a resumed run keeps it. No stage's result depends on the
     /// order; the hash path (sparse scenes) keeps it as it is.
@@ -313,16 +318,19 @@ impl BubbleSim {
         starts.clear();
         starts.resize(buckets + 1, 0);
         dest.clear();
-        let mut sorted = true;
+        let mut descents = 0usize;
         let mut last = 0;
         for &p in self.bubbles.positions() {
             let b = self.grid.row_of_point(p).unwrap_or(rows);
             starts[b + 1] += 1;
             dest.push(b as u32);
-            sorted &= b >= last;
+            descents += usize::from(b < last);
             last = b;
         }
-        if sorted {
+        // Nearly sorted is sorted enough: the few bubbles out of place (a
+        // swap-remove's move, the new bubbles at the end) cost little, and a
+        // sort would shift everything after each of them.
+        if descents <= n / SORT_DESCENTS_PER {
             return;
         }
         for b in 1..=buckets {
