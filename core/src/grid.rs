@@ -44,21 +44,27 @@ pub fn velocity_quantum(cell_size: f32) -> f64 {
     f64::from(cell_size) / f64::from(1u32 << VELOCITY_FRACTION_BITS)
 }
 
-/// Converts a velocity to fixed-point quanta, or `None` if a component is
-/// out of the accepted range or not finite.
+/// Converts a velocity to fixed-point quanta (rounded to nearest, halves to
+/// even), or `None` if a component is out of the accepted range or not
+/// finite.
 #[inline]
 #[must_use]
 pub fn quantize_velocity(v: Vec3, inv_quantum: f64) -> Option<[i64; 3]> {
-    let mut q = [0i64; 3];
-    for (axis, slot) in q.iter_mut().enumerate() {
-        let x = f64::from(v[axis]) * inv_quantum;
-        // NaN fails this test too.
-        if x.is_nan() || x.abs() > VELOCITY_QUANTA_MAX {
-            return None;
-        }
-        *slot = crate::math::round_f64(x);
+    let (x, y, z) = (
+        f64::from(v.x) * inv_quantum,
+        f64::from(v.y) * inv_quantum,
+        f64::from(v.z) * inv_quantum,
+    );
+    // One test for all three (NaN fails it too), and no early exit between
+    // the axes.
+    let inside = (x.abs() <= VELOCITY_QUANTA_MAX)
+        & (y.abs() <= VELOCITY_QUANTA_MAX)
+        & (z.abs() <= VELOCITY_QUANTA_MAX);
+    if !inside {
+        return None;
     }
-    Some(q)
+    let r = crate::math::round_even_f64;
+    Some([r(x), r(y), r(z)])
 }
 
 /// What one voxel holds.
@@ -132,11 +138,13 @@ impl CellMapping {
             if Some(axis) == self.flat_axis {
                 continue;
             }
-            let t = floor_f64((f64::from(p[axis]) - self.origin[axis]) * self.inv_cell);
-            if t.is_nan() || t < f64::from(KEY_MIN) || t > f64::from(KEY_MAX) {
+            let t = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell;
+            // `floor(t)` is in the key range exactly when `t` is in
+            // `[KEY_MIN, KEY_MAX + 1)`; NaN fails the test too.
+            if !(t >= f64::from(KEY_MIN) && t < f64::from(KEY_MAX) + 1.0) {
                 return None;
             }
-            set_icomp(&mut key, axis, t as i32);
+            set_icomp(&mut key, axis, crate::math::floor_i64(t) as i32);
         }
         Some(key)
     }
@@ -654,23 +662,37 @@ impl Grid {
             inv[a] = 0.0;
         }
         let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
+        // `floor(t)` is in `low..low + dim` exactly when `t` is in
+        // `[low, low + dim)`: a float test, which NaN and infinities fail.
+        let t_lo = [low[0] as f64, low[1] as f64, low[2] as f64];
+        let t_hi = [
+            (low[0] + dim[0]) as f64,
+            (low[1] + dim[1]) as f64,
+            (low[2] + dim[2]) as f64,
+        ];
         let stride = self.dense_stride;
-        // The slot of a finite position, or `None` outside the box. Keys
-        // inside the box are in the key range, where truncation is exact:
-        // this is `floor`, as in `CellMapping::cell_of`. Beyond it the cast
-        // saturates and the wrapping difference is far outside the box.
+        // The slot of a position, or `None` outside the box (or not finite).
+        // Inside the box, keys are in the key range, where `floor_i64` is
+        // exact: the same keys as `CellMapping::cell_of`.
         let slot_of = |p: Vec3| -> Option<usize> {
+            let t = [
+                (f64::from(p.x) - origin[0]) * inv[0],
+                (f64::from(p.y) - origin[1]) * inv[1],
+                (f64::from(p.z) - origin[2]) * inv[2],
+            ];
+            let inside = (t[0] >= t_lo[0])
+                & (t[0] < t_hi[0])
+                & (t[1] >= t_lo[1])
+                & (t[1] < t_hi[1])
+                & (t[2] >= t_lo[2])
+                & (t[2] < t_hi[2]);
+            if !inside {
+                return None;
+            }
             let mut slot = 0i64;
             for axis in 0..3 {
-                let t = (f64::from(p[axis]) - origin[axis]) * inv[axis];
-                let trunc = t as i64;
-                let rel = trunc
-                    .wrapping_sub(i64::from((trunc as f64) > t))
-                    .wrapping_sub(low[axis]);
-                if rel as u64 >= dim[axis] as u64 {
-                    return None;
-                }
-                slot += rel * stride[axis];
+                let k = crate::math::floor_i64(t[axis]);
+                slot += (k - low[axis]) * stride[axis];
             }
             Some(slot as usize)
         };
@@ -681,26 +703,19 @@ impl Grid {
         };
         let (dense, accs) = (&mut self.dense, &mut self.accs);
         for (&p, &v) in positions.iter().zip(velocities) {
-            if !p.is_finite() {
-                out.skipped.non_finite += 1;
-                continue;
-            }
-            // Quantizing refuses NaN and infinities too: tell them apart
-            // only then.
-            let Some(q) = quantize_velocity(v, inv_q) else {
-                if v.is_finite() {
+            // Both tests refuse NaN and infinities: tell the cases apart only
+            // when one fails (counted as `Grid::accumulate` counts them).
+            let (q, slot) = (quantize_velocity(v, inv_q), slot_of(p));
+            let (Some(q), Some(slot)) = (q, slot) else {
+                if !(p.is_finite() && v.is_finite()) {
+                    out.skipped.non_finite += 1;
+                } else if q.is_none() || mapping.cell_of(p).is_none() {
                     out.skipped.out_of_range += 1;
                 } else {
-                    out.skipped.non_finite += 1;
+                    // A particle to bin, outside the box binned in.
+                    return None;
                 }
                 continue;
-            };
-            let Some(slot) = slot_of(p) else {
-                if mapping.cell_of(p).is_none() {
-                    out.skipped.out_of_range += 1;
-                    continue;
-                }
-                return None;
             };
             let entry = &mut dense[slot];
             if *entry == NO_CELL {

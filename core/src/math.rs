@@ -22,16 +22,30 @@ pub fn floor_f64(x: f64) -> f64 {
     }
 }
 
-/// `round` for `f64`, halves away from zero (as libm's `round`), exact, by
-/// truncation; for `|x| < 2^52` (callers check the range).
+/// `1.5 * 2^52`: added to an `|x| <= 2^51`, it leaves no fraction bits, so
+/// the FPU's own round-to-nearest-even rounds `x`, and the integer is the low
+/// bits of the sum.
+const MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// Rounds to the nearest integer, halves to even (as libm's `rint` in the
+/// default rounding mode), exact, for `|x| <= 2^51` (callers check the
+/// range). One addition and an integer subtraction: no conversion
+/// instruction, and none of the saturation checks of `as i64`.
 #[inline]
 #[must_use]
-pub fn round_f64(x: f64) -> i64 {
-    let t = x as i64;
-    let frac = x - t as f64;
-    // Branch-free: velocity fractions are random, so branches here would be
-    // mispredicted about half the time.
-    t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5)
+pub fn round_even_f64(x: f64) -> i64 {
+    (x + MAGIC).to_bits() as i64 - MAGIC.to_bits() as i64
+}
+
+/// `floor` as an integer, exact, for `|x| <= 2^51` (callers check the
+/// range): the nearest integer (as [`round_even_f64`]), less one when that
+/// is above `x`.
+#[inline]
+#[must_use]
+pub fn floor_i64(x: f64) -> i64 {
+    let big = x + MAGIC;
+    let nearest = big.to_bits() as i64 - MAGIC.to_bits() as i64;
+    nearest - i64::from(big - MAGIC > x)
 }
 
 /// `exp` for `f32`, from libm.
@@ -74,7 +88,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn floor_and_round_match_libm() {
+    fn floor_matches_libm() {
         let mut s = 0x1234_5678_9abc_def1u64;
         for _ in 0..200_000 {
             s ^= s << 13;
@@ -83,7 +97,6 @@ mod tests {
             let x = (s >> 11) as f64 / (1u64 << 53) as f64 * 2e6 - 1e6;
             let y = x * 0.5f64.powi((s % 40) as i32);
             assert_eq!(floor_f64(y), libm::floor(y), "{y}");
-            assert_eq!(round_f64(y), libm::round(y) as i64, "{y}");
         }
         for y in [
             -0.5,
@@ -95,10 +108,48 @@ mod tests {
             -0.49999999999999994,
             1e15 + 0.5,
         ] {
-            assert_eq!(round_f64(y), libm::round(y) as i64, "{y}");
             assert_eq!(floor_f64(y), libm::floor(y), "{y}");
         }
         assert!(floor_f64(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn round_even_and_integer_floor_match_libm() {
+        let mut s = 0x0fed_cba9_8765_4321u64;
+        for _ in 0..200_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let x = (s >> 11) as f64 / (1u64 << 53) as f64 * 2e6 - 1e6;
+            let y = x * 2f64.powi((s % 80) as i32 - 40);
+            if y.abs() <= (1u64 << 51) as f64 {
+                assert_eq!(round_even_f64(y), libm::rint(y) as i64, "{y}");
+                assert_eq!(floor_i64(y), libm::floor(y) as i64, "{y}");
+            }
+        }
+        for y in [
+            -0.5,
+            0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            1e15 + 0.5,
+            -3.0,
+            3.0,
+            -0.0,
+            -1e-300,
+            2147483647.999,
+            -2147483648.5,
+        ] {
+            assert_eq!(round_even_f64(y), libm::rint(y) as i64, "{y}");
+            assert_eq!(floor_i64(y), libm::floor(y) as i64, "{y}");
+        }
+        assert_eq!(round_even_f64(2.5), 2);
+        assert_eq!(round_even_f64(-3.5), -4);
+        assert_eq!(round_even_f64((1u64 << 51) as f64), 1 << 51);
         assert_eq!(floor_f64(f64::NEG_INFINITY), f64::NEG_INFINITY);
     }
 }
