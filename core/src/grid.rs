@@ -214,7 +214,8 @@ pub struct Grid {
     /// hold only what they need.
     accs: Vec<Acc>,
     water_cells: usize,
-    /// Voxels holding a bubble, sorted: a second structure, so that the map
+    /// Voxels holding a bubble that the dense index does not cover (all of
+    /// them on the hash path), sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
     bubble_keys: Vec<CellKey>,
     /// Whether the dense index holds bubble bits to clear.
@@ -224,12 +225,14 @@ pub struct Grid {
     inside: Option<(CellKey, CellKey)>,
     container: Option<Container>,
     walls_are_water: bool,
-    /// A dense index over the key box of the water voxels (grown by one
-    /// voxel), built by [`Grid::finish`] when the box holds at most
-    /// [`DENSE_CELLS_PER_WATER`] slots per water voxel: each slot holds the
-    /// voxel's cell index (or [`NO_CELL`]) and, in its top bit, whether a
-    /// bubble is there. Neighbour queries then cost an index computation
-    /// instead of a hash look-up. Sparse or huge scenes keep the hash map.
+    /// A dense index over a key box holding every water voxel with a voxel
+    /// to spare: filled by the dense binning (the last frame's box grown by
+    /// [`DENSE_MARGIN`], or this frame's), or built by [`Grid::finish`] on
+    /// the hash path when the box holds at most [`DENSE_CELLS_PER_WATER`]
+    /// slots per water voxel. Each slot holds the voxel's cell index (or
+    /// [`NO_CELL`]) and, in its top bit, whether a bubble is there.
+    /// Neighbour queries then cost an index computation instead of a hash
+    /// look-up. Sparse or huge scenes keep the hash map.
     dense: Vec<u32>,
     dense_lo: IVec3,
     dense_dim: [i64; 3],
@@ -238,8 +241,8 @@ pub struct Grid {
     dense_on: bool,
     /// Whether the dense index may be used (default true).
     dense_allowed: bool,
-    /// The key box of the last dense frame's water, to bin the next frame
-    /// in without a pass to find its box.
+    /// The key box of the last dense frame's binned particles, to bin the
+    /// next frame in without a pass to find its box.
     hint: Option<(CellKey, CellKey)>,
     /// The key box of this frame's binned particles, when the dense binning
     /// ran.
