@@ -33,7 +33,8 @@ for scene, style in [("pool", "o-"), ("splash", "s-"), ("sheet", "^-")]:
 target = base / "pool+100k-bubbles_1000000" / "new" / "estimates.json"
 if target.exists():
     ms = json.loads(target.read_text())["median"]["point_estimate"] / 1e6
-    ax.plot([1e6], [ms], "k*", markersize=10, label="pool + 100k bubbles")
+    ax.plot([1e6], [ms], "k*", markersize=10, label="pool + 100k bubbles (target 20 ms)")
+    ax.annotate(f"{ms:.3g} ms", (1e6, ms), textcoords="offset points", xytext=(-44, 4), fontsize=7)
 ns = [2.5e4, 4e6]
 ax.plot(ns, [n * 20e-6 for n in ns], "k--", linewidth=0.8, label="20 ns per particle (target)")
 ax.set_xscale("log")
