@@ -127,8 +127,8 @@ fn threads(c: &mut Criterion) {
     group.bench_function("plain-step", |b| bench_step(b, &sim, &water));
     for t in [1usize, 2] {
         let mut par = ParallelClassifier::new(&sim, t).expect("a thread pool");
-        // ParallelClassifier tries the dense index first (one thread) and
-        // bins on its workers only when the scene is sparse.
+        // ParallelClassifier bins a compact scene into dense indices on
+        // its workers, a sparse one into partial hash grids.
         group.bench_function(format!("parallel-classifier-{t}-workers"), |b| {
             b.iter_batched_ref(
                 || sim.clone(),

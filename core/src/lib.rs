@@ -80,7 +80,7 @@ mod step;
 pub use advect::look_ahead;
 pub use bubbles::{Bubble, Bubbles};
 pub use cull::burst_probability;
-pub use grid::{Cell, CellKey, CellMapping, Grid, Neighbourhood, Skipped};
+pub use grid::{Cell, CellKey, CellMapping, DenseBox, DensePart, Grid, Neighbourhood, Skipped};
 pub use math::{IVec3, Vec3};
 pub use params::{
     Aabb, Container, Dimension, Motion, ParamError, Params, RadiusDistribution, Shape, UpAxis,

@@ -1,14 +1,21 @@
 //! Parallel binning of the water, bit-identical to one thread: each worker
-//! accumulates a contiguous chunk of particles into its own grid (integer
-//! sums), the grids are merged, and the means are computed once.
+//! bins a contiguous chunk of particles into its own grid (integer sums),
+//! the grids are added, and the means are computed once. Compact scenes bin
+//! into dense indices over one box, added slot by slot; sparse ones into
+//! partial hash grids.
 
-use aerate_core::{BubbleSim, Grid, Skipped, StepError, StepStats, WaterFrame};
+use aerate_core::{
+    BubbleSim, DenseBox, DensePart, Grid, Skipped, StepError, StepStats, WaterFrame,
+};
+use rayon::prelude::*;
 
 /// A pool of workers and their scratch grids, kept between frames.
 pub struct ParallelClassifier {
     pool: rayon::ThreadPool,
     partials: Vec<Grid>,
     skipped: Vec<Skipped>,
+    parts: Vec<Option<DensePart>>,
+    done: Vec<DensePart>,
 }
 
 /// Below this many particles per worker, one thread bins everything.
@@ -29,6 +36,8 @@ impl ParallelClassifier {
         Ok(Self {
             partials: (0..n).map(|_| Grid::new(sim.params())).collect(),
             skipped: vec![Skipped::default(); n],
+            parts: vec![None; n],
+            done: Vec::with_capacity(n),
             pool,
         })
     }
@@ -51,33 +60,69 @@ impl ParallelClassifier {
     ) -> Result<StepStats, StepError> {
         let partials = &mut self.partials;
         let skipped = &mut self.skipped;
+        let parts = &mut self.parts;
+        let done = &mut self.done;
         let pool = &self.pool;
         sim.step_with(water, dt, |grid, w| {
-            // A compact scene bins fastest through the dense index on one
-            // thread (measured: 2 threads of partial hash grids were 20%
-            // slower at 1M particles); sparse scenes bin on the workers.
-            if let Some(skipped) = grid.try_classify_dense(w.positions(), w.velocities()) {
-                return skipped;
-            }
             let n = w.len();
             let workers = partials.len().min(n / MIN_CHUNK).max(1);
             if workers == 1 {
-                // The dense pass just failed (the grid is empty): hash path.
+                if let Some(skipped) = grid.try_classify_dense(w.positions(), w.velocities()) {
+                    return skipped;
+                }
+                // The dense pass failed (the grid is empty): hash path.
                 let skipped = grid.accumulate(w.positions(), w.velocities());
                 grid.finish();
                 return skipped;
             }
             let chunk = n.div_ceil(workers);
             let (p, v) = (w.positions(), w.velocities());
-            pool.scope(|s| {
-                for ((part, k), out) in partials.iter_mut().zip(0..workers).zip(skipped.iter_mut())
-                {
-                    let range = k * chunk..((k + 1) * chunk).min(n);
-                    s.spawn(move |_| {
+            // A compact scene: each worker bins its chunk into a dense index
+            // over one box, and the parts are added slot by slot (integer
+            // sums: the same bits as one thread). The last frame's box first,
+            // then, if a particle fell outside it, the particles' own box.
+            // (Parallel iterators split by `join`, which, unlike spawned
+            // tasks, allocates nothing.)
+            // The step's own grid bins the first chunk, so it keeps its
+            // buffers.
+            let mut dense = |b: DenseBox, grid: &mut Grid, partials: &mut [Grid]| -> bool {
+                pool.install(|| {
+                    rayon::iter::once(grid)
+                        .chain(partials[..workers - 1].par_iter_mut())
+                        .zip(parts[..workers].par_iter_mut())
+                        .enumerate()
+                        .for_each(|(k, (part, out))| {
+                            let range = k * chunk..((k + 1) * chunk).min(n);
+                            *out = part.bin_dense_part(b, n, &p[range.clone()], &v[range]);
+                        });
+                });
+                parts[..workers].iter().all(Option::is_some)
+            };
+            let binned = match grid.dense_box_guess() {
+                Some(b) if dense(b, grid, partials) => true,
+                _ => match grid.dense_box_of(p, v) {
+                    Some(b) => dense(b, grid, partials),
+                    None => false,
+                },
+            };
+            if binned {
+                done.clear();
+                done.extend(parts[..workers].iter().flatten().copied());
+                if let Some(skipped) = grid.conclude_dense_parts(&partials[..workers - 1], done) {
+                    return skipped;
+                }
+            }
+            // A sparse scene: partial hash grids on the workers.
+            pool.install(|| {
+                partials[..workers]
+                    .par_iter_mut()
+                    .zip(skipped[..workers].par_iter_mut())
+                    .enumerate()
+                    .for_each(|(k, (part, out))| {
+                        let range = k * chunk..((k + 1) * chunk).min(n);
                         part.clear();
                         *out = part.accumulate(&p[range.clone()], &v[range]);
                     });
-                }
             });
             grid.clear();
             for part in &partials[..workers] {

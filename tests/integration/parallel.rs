@@ -8,11 +8,31 @@ use crate::common::bits;
 
 #[test]
 fn one_two_three_and_eight_threads_give_identical_bubbles() {
-    let frames: Vec<_> = (0..6)
+    let mut frames: Vec<_> = (0..6)
         .map(|i| splash_of(aerate_tests::seeds::SEED_2 + i, 60_000, 0.04))
         .collect();
+    // The workers bin in the last frame's box when the water stays in it
+    // (a frame repeated), and in the particles' own box when it does not
+    // (a frame moved by 0.5 m, 6 voxels); bad particles are skipped and
+    // counted in every chunk.
+    frames.insert(1, frames[0].clone());
+    let mut moved = frames[3].clone();
+    for p in &mut moved.positions {
+        p.x += 0.5;
+    }
+    frames.insert(4, moved);
+    for (k, w) in frames.iter_mut().enumerate() {
+        for j in 0..8 {
+            let i = (j * 7919 + k * 13) % w.len();
+            match j % 3 {
+                0 => w.positions[i].y = f32::NAN,
+                1 => w.velocities[i].x = f32::INFINITY,
+                _ => w.positions[i].z = 1e30,
+            }
+        }
+    }
     let params = Params {
-        bounds: Some(Aabb::new(Vec3::splat(-0.1), Vec3::new(2.2, 2.5, 2.2))),
+        bounds: Some(Aabb::new(Vec3::splat(-0.1), Vec3::new(2.7, 2.5, 2.2))),
         ..Params::from_spacing(0.04).unwrap()
     };
     same_on_any_threads(&frames, &params, true);
