@@ -16,10 +16,17 @@ pub struct ParallelClassifier {
     skipped: Vec<Skipped>,
     parts: Vec<Option<DensePart>>,
     done: Vec<DensePart>,
+    dense_min_chunk: usize,
 }
 
-/// Below this many particles per worker, one thread bins everything.
+/// Below this many particles per worker, one thread bins a sparse scene.
 const MIN_CHUNK: usize = 4096;
+
+/// Below this many particles per worker, one thread bins a compact scene:
+/// the dense binning is fast enough that smaller chunks lose more to waking
+/// the workers and adding their parts than they gain (sph-a's 18k-particle
+/// frames ran slower on 2 workers than on one).
+pub const DENSE_MIN_CHUNK: usize = 65_536;
 
 impl ParallelClassifier {
     /// `threads` workers (0: one per core) for a simulation's parameters.
@@ -38,8 +45,18 @@ impl ParallelClassifier {
             skipped: vec![Skipped::default(); n],
             parts: vec![None; n],
             done: Vec::with_capacity(n),
+            dense_min_chunk: DENSE_MIN_CHUNK,
             pool,
         })
+    }
+
+    /// Sets the fewest particles per worker for binning a compact scene on
+    /// several workers (default [`DENSE_MIN_CHUNK`]); the result is the same
+    /// either way.
+    #[must_use]
+    pub fn with_dense_min_chunk(mut self, particles: usize) -> Self {
+        self.dense_min_chunk = particles.max(1);
+        self
     }
 
     /// Number of worker threads.
@@ -63,56 +80,32 @@ impl ParallelClassifier {
         let parts = &mut self.parts;
         let done = &mut self.done;
         let pool = &self.pool;
+        let dense_min_chunk = self.dense_min_chunk;
         sim.step_with(water, dt, |grid, w| {
             let n = w.len();
-            let workers = partials.len().min(n / MIN_CHUNK).max(1);
+            let (p, v) = (w.positions(), w.velocities());
+            let workers = partials.len().min(n / dense_min_chunk).max(1);
             if workers == 1 {
-                if let Some(skipped) = grid.try_classify_dense(w.positions(), w.velocities()) {
+                if let Some(skipped) = grid.try_classify_dense(p, v) {
                     return skipped;
                 }
-                // The dense pass failed (the grid is empty): hash path.
-                let skipped = grid.accumulate(w.positions(), w.velocities());
+            } else if let Some(skipped) = Self::dense_on_workers(
+                grid,
+                (p, v),
+                workers,
+                (pool, &mut partials[..], &mut parts[..], done),
+            ) {
+                return skipped;
+            }
+            // A sparse scene (the grid is empty): partial hash grids on the
+            // workers, or one thread for a small frame.
+            let workers = partials.len().min(n / MIN_CHUNK).max(1);
+            if workers == 1 {
+                let skipped = grid.accumulate(p, v);
                 grid.finish();
                 return skipped;
             }
             let chunk = n.div_ceil(workers);
-            let (p, v) = (w.positions(), w.velocities());
-            // A compact scene: each worker bins its chunk into a dense index
-            // over one box, and the parts are added slot by slot (integer
-            // sums: the same bits as one thread). The last frame's box first,
-            // then, if a particle fell outside it, the particles' own box.
-            // (Parallel iterators split by `join`, which, unlike spawned
-            // tasks, allocates nothing.)
-            // The step's own grid bins the first chunk, so it keeps its
-            // buffers.
-            let mut dense = |b: DenseBox, grid: &mut Grid, partials: &mut [Grid]| -> bool {
-                pool.install(|| {
-                    rayon::iter::once(grid)
-                        .chain(partials[..workers - 1].par_iter_mut())
-                        .zip(parts[..workers].par_iter_mut())
-                        .enumerate()
-                        .for_each(|(k, (part, out))| {
-                            let range = k * chunk..((k + 1) * chunk).min(n);
-                            *out = part.bin_dense_part(b, n, &p[range.clone()], &v[range]);
-                        });
-                });
-                parts[..workers].iter().all(Option::is_some)
-            };
-            let binned = match grid.dense_box_guess() {
-                Some(b) if dense(b, grid, partials) => true,
-                _ => match grid.dense_box_of(p, v) {
-                    Some(b) => dense(b, grid, partials),
-                    None => false,
-                },
-            };
-            if binned {
-                done.clear();
-                done.extend(parts[..workers].iter().flatten().copied());
-                if let Some(skipped) = grid.conclude_dense_parts(&partials[..workers - 1], done) {
-                    return skipped;
-                }
-            }
-            // A sparse scene: partial hash grids on the workers.
             pool.install(|| {
                 partials[..workers]
                     .par_iter_mut()
@@ -136,5 +129,58 @@ impl ParallelClassifier {
                     out_of_range: a.out_of_range + s.out_of_range,
                 })
         })
+    }
+
+    /// A compact scene on `workers` workers: each bins its chunk into a dense
+    /// index over one box, and the parts are added slot by slot (integer
+    /// sums: the same bits as one thread). The last frame's box first, then,
+    /// if a particle fell outside it, the particles' own box. The step's own
+    /// grid bins the first chunk, so it keeps its buffers. `None` (the grid
+    /// empty) when the scene is sparse.
+    fn dense_on_workers(
+        grid: &mut Grid,
+        (p, v): (&[aerate_core::Vec3], &[aerate_core::Vec3]),
+        workers: usize,
+        (pool, partials, parts, done): (
+            &rayon::ThreadPool,
+            &mut [Grid],
+            &mut [Option<DensePart>],
+            &mut Vec<DensePart>,
+        ),
+    ) -> Option<Skipped> {
+        let n = p.len();
+        let chunk = n.div_ceil(workers);
+        // The calling thread bins the first chunk into the step's grid
+        // itself, so that grid's memory stays in this core's cache for the
+        // stages after; the pool's threads take the others.
+        let mut bin = |b: DenseBox, grid: &mut Grid| -> bool {
+            let (first, others) = parts[..workers]
+                .split_first_mut()
+                .expect("2 workers or more");
+            pool.in_place_scope(|s| {
+                for (k, (part, out)) in partials[..workers - 1].iter_mut().zip(others).enumerate() {
+                    let range = (k + 1) * chunk..((k + 2) * chunk).min(n);
+                    s.spawn(move |_| {
+                        *out = part.bin_dense_part(b, n, &p[range.clone()], &v[range]);
+                    });
+                }
+                *first = grid.bin_dense_part(b, n, &p[..chunk.min(n)], &v[..chunk.min(n)]);
+            });
+            parts[..workers].iter().all(Option::is_some)
+        };
+        let binned = match grid.dense_box_guess() {
+            Some(b) if bin(b, grid) => true,
+            _ => match grid.dense_box_of(p, v) {
+                Some(b) => bin(b, grid),
+                None => false,
+            },
+        };
+        if !binned {
+            grid.clear();
+            return None;
+        }
+        done.clear();
+        done.extend(parts[..workers].iter().flatten().copied());
+        grid.conclude_dense_parts(&partials[..workers - 1], done)
     }
 }

@@ -60,7 +60,11 @@ fn a_sparse_scene_bins_on_the_workers_and_gives_the_same_bubbles() {
 fn same_on_any_threads(frames: &[aerate_tests::scenes::Water], params: &Params, dense: bool) {
     let run = |threads: usize| {
         let mut sim = BubbleSim::new(params.clone()).unwrap();
-        let mut par = ParallelClassifier::new(&sim, threads).unwrap();
+        // Workers from 4,096 particles each, so these 60k-particle frames
+        // bin on all of them (the default starts at 65,536).
+        let mut par = ParallelClassifier::new(&sim, threads)
+            .unwrap()
+            .with_dense_min_chunk(4096);
         assert_eq!(par.threads(), threads);
         let mut out = Vec::new();
         for w in frames {
