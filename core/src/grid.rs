@@ -627,7 +627,7 @@ impl Grid {
         others: &[Grid],
         parts: &[DensePart],
     ) -> Option<Skipped> {
-        if !self.dense_on || others.iter().any(|w| w.same_dense_box(self) != Some(true)) {
+        if !self.dense_on || others.iter().any(|w| !w.same_dense_box(self)) {
             self.clear();
             return None;
         }
@@ -666,12 +666,12 @@ impl Grid {
     }
 
     /// Whether this grid's dense index spans the same box as `other`'s.
-    fn same_dense_box(&self, other: &Grid) -> Option<bool> {
-        (self.dense_on && other.dense_on).then(|| {
-            self.dense_lo == other.dense_lo
-                && self.dense_dim == other.dense_dim
-                && self.dense.len() == other.dense.len()
-        })
+    fn same_dense_box(&self, other: &Grid) -> bool {
+        self.dense_on
+            && other.dense_on
+            && self.dense_lo == other.dense_lo
+            && self.dense_dim == other.dense_dim
+            && self.dense.len() == other.dense.len()
     }
 
     /// After the dense binning: decides whether the dense path stands, and

@@ -87,14 +87,20 @@ pub(crate) fn set_icomp(v: &mut IVec3, axis: usize, value: i32) {
 mod tests {
     use super::*;
 
-    #[test]
-    fn floor_matches_libm() {
-        let mut s = 0x1234_5678_9abc_def1u64;
-        for _ in 0..200_000 {
+    /// 200k pseudo-random values in (-1e6, 1e6), each with the generator
+    /// state it came from (to pick a scale).
+    fn samples(mut s: u64) -> impl Iterator<Item = (f64, u64)> {
+        (0..200_000).map(move |_| {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
-            let x = (s >> 11) as f64 / (1u64 << 53) as f64 * 2e6 - 1e6;
+            ((s >> 11) as f64 / (1u64 << 53) as f64 * 2e6 - 1e6, s)
+        })
+    }
+
+    #[test]
+    fn floor_matches_libm() {
+        for (x, s) in samples(0x1234_5678_9abc_def1) {
             let y = x * 0.5f64.powi((s % 40) as i32);
             assert_eq!(floor_f64(y), libm::floor(y), "{y}");
         }
@@ -115,12 +121,7 @@ mod tests {
 
     #[test]
     fn round_even_and_integer_floor_match_libm() {
-        let mut s = 0x0fed_cba9_8765_4321u64;
-        for _ in 0..200_000 {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let x = (s >> 11) as f64 / (1u64 << 53) as f64 * 2e6 - 1e6;
+        for (x, s) in samples(0x0fed_cba9_8765_4321) {
             let y = x * 2f64.powi((s % 80) as i32 - 40);
             if y.abs() <= (1u64 << 51) as f64 {
                 assert_eq!(round_even_f64(y), libm::rint(y) as i64, "{y}");
