@@ -1,6 +1,7 @@
 //! Stage 3: culling. Bubbles out of bounds, isolated from the water, or at the
 //! surface (by chance, more likely the larger they are) are removed.
 
+use crate::air::Air;
 use crate::bubbles::Bubbles;
 use crate::grid::Grid;
 use crate::math::exp_f32;
@@ -88,8 +89,10 @@ pub(crate) fn escaped(
     true
 }
 
-/// Decides the fate of one bubble against this frame's water.
+/// Decides the fate of one bubble against this frame's water (and, with
+/// [`crate::Emission::Trapped`], its enclosed air).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn fate(
     grid: &Grid,
     nb: &Neighbourhood,
@@ -98,6 +101,7 @@ pub(crate) fn fate(
     dt: f32,
     b: (crate::math::Vec3, f32, u64),
     foam: Option<f32>,
+    air: Option<&Air>,
 ) -> Fate {
     let (position, radius, id) = b;
     if grid.container().is_some_and(|bx| !bx.contains(position)) {
@@ -110,6 +114,11 @@ pub(crate) fn fate(
     // A foam point ages out, or dies isolated like a bubble; it never bursts.
     if foam.is_some_and(|age| age >= params.foam_lifetime) {
         return Fate::Expired;
+    }
+    // In a pocket of enclosed air the bubble is part of that air: it is
+    // neither isolated, nor escaped, nor at the open surface.
+    if !in_water && air.is_some_and(|a| a.is_enclosed(key)) {
+        return Fate::Keep;
     }
     if !in_water {
         let block = nb.block().len() as u32;
@@ -145,13 +154,14 @@ pub(crate) fn cull(
     params: &Params,
     frame: u64,
     dt: f32,
+    air: Option<&Air>,
 ) -> CullCounts {
     let mut counts = CullCounts::default();
     let mut i = 0;
     while i < bubbles.len() {
         let b = (bubbles.positions()[i], bubbles.radii()[i], bubbles.ids()[i]);
         let foam = bubbles.foams()[i].then(|| bubbles.ages()[i]);
-        match fate(grid, nb, params, frame, dt, b, foam) {
+        match fate(grid, nb, params, frame, dt, b, foam, air) {
             Fate::Keep => {
                 i += 1;
                 continue;

@@ -1,6 +1,10 @@
-//! Stage 4: emission. An empty voxel (no water, no bubble) under enough water
-//! traps air: a bubble appears at its centre. Sites that the culling rule
-//! would call isolated, or whose centre is outside the container, are skipped.
+//! Stage 4: emission. By default ([`crate::Emission::Trapped`]) the voxels
+//! whose air was cut off from the open air at this frame (found by
+//! `crate::air`) become bubbles holding their volume: [`emit_trapped`]. The
+//! paper's rule ([`crate::Emission::Paper`]): an empty voxel (no water, no
+//! bubble) under enough water traps air and a bubble appears at its centre;
+//! sites that the culling rule would call isolated, or whose centre is
+//! outside the container, are skipped ([`find_sites`], [`emit`]).
 
 use alloc::vec::Vec;
 
@@ -8,7 +12,7 @@ use crate::bubbles::{Bubble, Bubbles};
 use crate::grid::{CellKey, Grid};
 use crate::neighbourhood::Neighbourhood;
 use crate::params::Params;
-use crate::rng::emission_units;
+use crate::rng::{TrappedStream, emission_units};
 
 /// Result of one emission pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -110,6 +114,162 @@ pub(crate) fn emit(
         });
         *next_id += 1;
         counts.emitted += 1;
+    }
+    counts
+}
+
+/// Most bubbles one voxel's trapped air becomes (a bound on the draws when
+/// `radius_min` is tiny).
+pub const MAX_BUBBLES_PER_VOXEL: u32 = 1024;
+
+/// `1 / phi`, the golden ratio's inverse: the step between the quantiles
+/// of the radii that split one voxel's air.
+const GOLDEN: f32 = 0.618_034;
+
+/// [`Emission::Trapped`](crate::Emission::Trapped): the sites' air becomes
+/// bubbles. The sites are taken in order, each adding its volume (the
+/// voxel's part inside the container's box, plus its `border_air`, the air
+/// of the partly wet voxels beside it) to the air left; at each, the
+/// bubbles that the air left can hold are emitted there, radii
+/// [`Params::radius_at`] the quantiles `frac(q0 + k / phi)` (`q0` the first
+/// draw of the first site's [`TrappedStream`], `k = 0, 1, ...` over the
+/// frame); what a site cannot hold carries to the next. The last site's
+/// rest becomes one bubble of that volume (dropped if its radius would be
+/// below `radius_min`), so the bubbles hold the frame's trapped air to
+/// within one `radius_min` bubble. Each bubble is placed uniformly
+/// where its sphere fits in that part (in its middle on an axis where it
+/// does not). Ids in site order, then draw order.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn emit_trapped(
+    bubbles: &mut Bubbles,
+    grid: &Grid,
+    nb: &Neighbourhood,
+    params: &Params,
+    frame: u64,
+    next_id: &mut u64,
+    sites: &[CellKey],
+    border_air: &[f32],
+) -> EmitCounts {
+    use crate::math::cbrt_f32;
+    const K: f32 = 4.0 / 3.0 * core::f32::consts::PI;
+    let mut counts = EmitCounts::default();
+    let h = params.cell_size;
+    let flat = params.flat_axis();
+    let mapping = grid.mapping();
+    let Some(&first) = sites.first() else {
+        return counts;
+    };
+    // Quantiles `frac(q0 + k / phi)` over the frame's sites in order: each
+    // uniform, together evenly spread, so that the count a volume of air
+    // makes hardly varies with where the voxels fall.
+    let mut q = TrappedStream::new(params.seed, frame, first).unit();
+    let mut left = 0.0f32;
+    for (i, &site) in sites.iter().enumerate() {
+        let velocity = grid.surroundings(site, nb.block()).mean_velocity;
+        let centre = mapping.centre(site);
+        // The voxel's part inside the container holds the air.
+        let (mut lo, mut hi) = (centre - 0.5 * h, centre + 0.5 * h);
+        if let Some(c) = grid.container() {
+            for axis in 0..3 {
+                if Some(axis) != flat {
+                    lo[axis] = lo[axis].max(c.aabb.min[axis]);
+                    hi[axis] = hi[axis].min(c.aabb.max[axis]).max(lo[axis]);
+                }
+            }
+        }
+        let mut volume = 1.0f32;
+        for axis in 0..3 {
+            volume *= if Some(axis) == flat {
+                h
+            } else {
+                hi[axis] - lo[axis]
+            };
+        }
+        let mut rng = TrappedStream::new(params.seed, frame, site);
+        // The first draw is the quantile phase (the first site's is used).
+        let _ = rng.unit();
+        left += volume + border_air.get(i).copied().unwrap_or(0.0);
+        let last_site = i + 1 == sites.len();
+        for _ in 0..MAX_BUBBLES_PER_VOXEL {
+            let mut radius = params.radius_at(q);
+            let mut v_bubble = K * radius * radius * radius;
+            if v_bubble > left {
+                // Carried to the next site; the last site's rest makes one
+                // bubble of its own volume, if that is not below radius_min.
+                if !last_site || cbrt_f32(left / K) < params.radius_min {
+                    break;
+                }
+                radius = cbrt_f32(left / K);
+                v_bubble = left;
+            }
+            q += GOLDEN;
+            if q >= 1.0 {
+                q -= 1.0;
+            }
+            // A sphere wider than the voxel's part inside the container is
+            // made to fit it (down to radius_min); the air it leaves stays.
+            let fit = (0..3)
+                .filter(|&a| Some(a) != flat)
+                .map(|a| 0.5 * (hi[a] - lo[a]))
+                .fold(f32::INFINITY, f32::min);
+            if radius > fit {
+                radius = fit.max(params.radius_min);
+                v_bubble = K * radius * radius * radius;
+            }
+            left -= v_bubble;
+            let w = [rng.unit(), rng.unit(), rng.unit()];
+            let mut position = centre;
+            for axis in 0..3 {
+                if Some(axis) == flat {
+                    continue;
+                }
+                let room = hi[axis] - lo[axis] - 2.0 * radius;
+                position[axis] = if room > 0.0 {
+                    lo[axis] + radius + w[axis] * room
+                } else {
+                    0.5 * (lo[axis] + hi[axis])
+                };
+            }
+            if mapping.cell_of(position) != Some(site) {
+                position = centre;
+            }
+            if let Some(c) = grid.container() {
+                // A cylinder's wall cuts the voxel: the sphere (or, if it
+                // would leave its voxel, the centre) inside.
+                let q = if params.contact {
+                    c.clamp_sphere(position, radius, flat)
+                } else {
+                    position
+                };
+                position = if mapping.cell_of(q) == Some(site) {
+                    q
+                } else {
+                    c.clamp(position)
+                };
+                // The centre of a voxel that is not wall is inside.
+                if mapping.cell_of(position) != Some(site) {
+                    position = centre;
+                }
+            }
+            if bubbles.len() >= params.max_bubbles {
+                counts.capped += 1;
+            } else {
+                bubbles.push(Bubble {
+                    position,
+                    velocity,
+                    radius,
+                    age: 0.0,
+                    id: *next_id,
+                    foam: false,
+                });
+                *next_id += 1;
+                counts.emitted += 1;
+            }
+            if left <= 0.0 {
+                break;
+            }
+        }
     }
     counts
 }

@@ -72,6 +72,7 @@
 extern crate alloc;
 
 mod advect;
+mod air;
 mod bubbles;
 mod cull;
 mod emit;
@@ -90,7 +91,8 @@ pub use bubbles::{Bubble, Bubbles};
 pub use grid::{MAX_PARTS, PartJob, Split};
 pub use math::{IVec3, Vec3};
 pub use params::{
-    Aabb, Dimension, Motion, ParamError, Params, Purity, RadiusDistribution, Shape, UpAxis,
+    Aabb, Dimension, Emission, Motion, ParamError, Params, Purity, RadiusDistribution, Shape,
+    UpAxis,
 };
 pub use spacing::estimate_spacing;
 pub use step::{BubbleSim, FrameError, RestoreError, StepError, StepStats, WaterFrame};

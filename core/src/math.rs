@@ -85,6 +85,27 @@ pub fn cbrt_f32(x: f32) -> f32 {
     libm::cbrtf(x)
 }
 
+/// The standard normal quantile: the `z` with `P(Z <= z) = q`, for `q`
+/// clamped to `[1e-7, 1 - 1e-7]`. Newton's method on `erf` (libm), from
+/// 0: on each side of 0 the normal CDF is concave toward the root, so the
+/// iteration converges from the first step on; 40 steps reach f64
+/// precision for every clamped `q`.
+#[must_use]
+pub fn normal_quantile(q: f64) -> f64 {
+    let q = q.clamp(1e-7, 1.0 - 1e-7);
+    let mut z = 0.0f64;
+    for _ in 0..40 {
+        let cdf = 0.5 * (1.0 + libm::erf(z * core::f64::consts::FRAC_1_SQRT_2));
+        let pdf = libm::exp(-0.5 * z * z) * 0.398_942_280_401_432_7;
+        let step = (cdf - q) / pdf;
+        z -= step;
+        if step.abs() < 1e-12 {
+            break;
+        }
+    }
+    z
+}
+
 /// `sqrt` for `f64`, from libm.
 #[inline]
 #[must_use]

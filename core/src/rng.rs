@@ -13,6 +13,8 @@ use crate::grid::CellKey;
 
 /// Stream tag of the emission radius draw.
 const EMIT: u64 = 0x656d_6974_0000_0001;
+/// Stream tag of the draws of a voxel's trapped air.
+const TRAPPED: u64 = 0x7472_6170_0000_0003;
 /// Stream tag of the burst draw.
 const BURST: u64 = 0x6275_7273_7400_0002;
 
@@ -66,6 +68,30 @@ pub fn emission_units(seed: u64, frame: u64, key: CellKey) -> [f32; 2] {
     let u = (rng.next_u64() >> 40) as f32 * scale;
     let v = (rng.next_u64() >> 40) as f32 * scale;
     [u, v]
+}
+
+/// The stream that turns the air trapped in voxel `key` at `frame` into
+/// bubbles (see [`crate::Emission::Trapped`]): first the quantile of the
+/// first radius, then per bubble three uniforms for its place in the voxel
+/// (x, y, z).
+#[derive(Clone, Debug)]
+pub struct TrappedStream(Xoshiro256PlusPlus);
+
+impl TrappedStream {
+    /// The stream of voxel `key` at `frame`.
+    #[must_use]
+    pub fn new(seed: u64, frame: u64, key: CellKey) -> Self {
+        let [a, b] = key_bits(key);
+        Self(Xoshiro256PlusPlus::seed_from_u64(stream_seed(&[
+            TRAPPED, seed, frame, a, b,
+        ])))
+    }
+
+    /// The next uniform in `[0, 1)` (24 random bits).
+    #[inline]
+    pub fn unit(&mut self) -> f32 {
+        (self.0.next_u64() >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+    }
 }
 
 /// Uniform number in `[0, 1)` that decides whether bubble `id` bursts at `frame`.

@@ -10,13 +10,13 @@ use crate::io;
 use crate::run::RunError;
 
 /// The header of a stats CSV (`--stats`, and the demo's `stats.csv`).
-pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,foamed,foam_expired,alive,water_particles,skipped,step_ms\n";
+pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,foamed,foam_expired,alive,water_particles,skipped,enclosed_cells,trapped_cells,step_ms\n";
 
 /// One row of a stats CSV, matching [`STATS_HEADER`].
 #[must_use]
 pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
     format!(
-        "{frame},{time},{},{},{},{},{},{},{},{},{},{},{ms:.3}\n",
+        "{frame},{time},{},{},{},{},{},{},{},{},{},{},{},{},{ms:.3}\n",
         s.emitted,
         s.culled_out_of_bounds,
         s.culled_isolated,
@@ -26,7 +26,9 @@ pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
         s.foam_expired,
         s.alive,
         s.water_particles,
-        s.skipped_non_finite + s.skipped_out_of_range
+        s.skipped_non_finite + s.skipped_out_of_range,
+        s.enclosed_cells,
+        s.trapped_cells,
     )
 }
 

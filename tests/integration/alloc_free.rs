@@ -57,8 +57,11 @@ fn steps_after_warm_up_do_not_allocate() {
     let frames: Vec<_> = (0..4)
         .map(|i| splash_of(aerate_tests::seeds::SEED_1 + i, 20_000, 0.04))
         .collect();
+    // The paper's emission (it emits in every frame of this splash); the
+    // trapped-air path has its own test below.
     let params = Params {
         bounds: Some(Aabb::new(Vec3::splat(-0.1), Vec3::new(1.6, 2.0, 1.6))),
+        emission: aerate_core::Emission::Paper,
         ..Params::from_spacing(0.04).unwrap()
     };
     let mut sim = BubbleSim::new(params).unwrap();

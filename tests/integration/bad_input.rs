@@ -40,7 +40,10 @@ fn bad_particles_are_counted_and_change_nothing() {
         dirty.positions.insert(i * 11, p);
         dirty.velocities.insert(i * 11, v);
     }
-    let params = Params::from_spacing(0.04).unwrap();
+    let params = Params {
+        emission: aerate_core::Emission::Paper,
+        ..Params::from_spacing(0.04).unwrap()
+    };
     let mut a = BubbleSim::new(params.clone()).unwrap();
     let mut b = BubbleSim::new(params).unwrap();
     for _ in 0..3 {

@@ -19,6 +19,10 @@ fn worst_overlap(contact: bool, shape: Shape) -> (f32, usize) {
         bounds: Some(Aabb::new(b.min - pad, b.max + pad)),
         shape,
         contact,
+        // The paper's emission puts bubbles at voxel centres by the floor,
+        // the case contact exists for; trapped air is placed inside the
+        // container by construction (checked by the invariants).
+        emission: aerate_core::Emission::Paper,
         ..Params::from_spacing(spacing).unwrap()
     };
     let mut sim = BubbleSim::new(params.clone()).unwrap();

@@ -74,6 +74,11 @@ proptest! {
             resumed
                 .restore(sim.frame(), sim.next_id(), sim.bubbles().iter())
                 .unwrap();
+            // Trapped air compares each frame with the one before it.
+            if f > 0 {
+                let prev = &c.frames[f - 1];
+                resumed.prime(&WaterFrame::try_new(&prev.positions, &prev.velocities).unwrap());
+            }
             let frame = WaterFrame::try_new(&w.positions, &w.velocities).unwrap();
             let a = sim.step(&frame, c.dt).unwrap();
             let b = resumed.step(&frame, c.dt).unwrap();
@@ -94,7 +99,11 @@ fn seed_changes_the_outcome() {
     // The determinism tests would pass for an engine that ignores its seed.
     use aerate_core::Params;
     let w = aerate_tests::scenes::splash_of(aerate_tests::seeds::SEED_2, 8000, 0.04);
-    let mut p = Params::from_spacing(0.04).unwrap();
+    // The paper's emission: this splash traps little air.
+    let mut p = Params {
+        emission: aerate_core::Emission::Paper,
+        ..Params::from_spacing(0.04).unwrap()
+    };
     let c1 = Case {
         params: p.clone(),
         frames: vec![w.clone(); 4],

@@ -27,6 +27,7 @@ fn run(offset: f32) -> (Vec<Vec<IVec3>>, Vec<Vec<Vec3>>) {
     let params = Params {
         cell_size: 0.25,
         buoyancy: 0.0,
+        emission: aerate_core::Emission::Paper,
         bounds: Some(Aabb::new(
             Vec3::new(offset, 0.0, -1.0),
             Vec3::new(offset + 2.0, 2.0, 1.0),

@@ -19,6 +19,7 @@ fn legacy(p: Params) -> Params {
     Params {
         contact: false,
         escape: false,
+        emission: aerate_core::Emission::Paper,
         ..p
     }
 }

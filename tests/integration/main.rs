@@ -18,3 +18,4 @@ mod properties;
 mod real_data;
 mod regressions;
 mod store;
+mod trapped;

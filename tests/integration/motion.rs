@@ -68,6 +68,7 @@ fn pool() -> (Params, Vec<Vec3>, Vec<Vec3>) {
         radius_max: 2e-3,
         bounds: Some(Aabb::new(Vec3::ZERO, Vec3::new(0.1, 0.6, 0.1))),
         max_bubbles: 1,
+        emission: aerate_core::Emission::Paper,
         ..Params::default()
     };
     (p, x, v)

@@ -18,6 +18,9 @@ fn compare(c: &Case) {
     params.merge = false;
     params.interpolate_velocity = false;
     params.foam = false;
+    // The reference follows the paper's emission; trapped air has its own
+    // tests (trapped.rs) and the invariants (properties.rs).
+    params.emission = aerate_core::Emission::Paper;
     let c = &Case {
         params,
         frames: c.frames.clone(),

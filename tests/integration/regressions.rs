@@ -13,6 +13,7 @@ fn fuzz_emit_far_voxel_centre_rounded_into_another_voxel() {
     let params = Params {
         cell_size: 1.159_375,
         up: UpAxis::Z,
+        emission: aerate_core::Emission::Paper,
         ..Params::default().for_dimension(Dimension::Two)
     };
     let mut params = params;

@@ -6,7 +6,7 @@ use std::collections::{HashMap, HashSet};
 
 use aerate_core::spec::CellMapping;
 use aerate_core::spec::{quantize_velocity, velocity_quantum};
-use aerate_core::{BubbleSim, Dimension, IVec3, Params, Shape, StepStats, Vec3};
+use aerate_core::{BubbleSim, Dimension, Emission, IVec3, Params, Shape, StepStats, Vec3};
 
 /// Water voxels of a frame: the voxels of particles that are finite, in the
 /// key range, and whose velocity is in the accepted range.
@@ -114,8 +114,12 @@ pub fn sphere_overlap(p: &Params, x: Vec3, r: f32) -> f32 {
 /// Checks, after a step on this water:
 /// 1. no bubble was emitted in a water voxel, or in a voxel that already held
 ///    a bubble (emitted bubbles are the last `stats.emitted` of the store);
-/// 2. every emitted bubble has at least the threshold of water voxels above;
-/// 3. no bubble is outside the container, none is isolated;
+///    with `Emission::Trapped`, every emitted bubble is in enclosed air
+///    ([`enclosed_cells`], recomputed here), any number to a voxel;
+/// 2. (the paper's emission) every emitted bubble has at least the
+///    threshold of water voxels above;
+/// 3. no bubble is outside the container, none is isolated (bubbles in
+///    enclosed air aside);
 /// 4. with `Params::contact`, no bubble's sphere enters the floor or walls
 ///    (a new bubble may stay at its voxel's centre when its sphere cannot
 ///    clear them without leaving the voxel);
@@ -152,12 +156,25 @@ pub fn check_step(
         *old.entry(k).or_default() += 1;
     }
     let mut new_cells = HashSet::new();
+    let trapped = p.emission == Emission::Trapped;
+    let enclosed = if trapped && !stats.air_skipped {
+        enclosed_cells(p, &covered_cells(p, positions, velocities, 1.0))
+    } else {
+        HashSet::new()
+    };
     for &pos in &bubbles.positions()[new_from..] {
         let k = mapping
             .cell_of(pos)
             .ok_or("new bubble outside the key range")?;
         if water.contains(&k) {
             return Err(format!("bubble emitted in water voxel {k}"));
+        }
+        if trapped {
+            // Trapped air: only in enclosed air, any number to a voxel.
+            if !enclosed.contains(&k) {
+                return Err(format!("bubble emitted in {k}, not enclosed air"));
+            }
+            continue;
         }
         if old.contains_key(&k) || !new_cells.insert(k) {
             return Err(format!("bubble emitted in occupied voxel {k}"));
@@ -203,6 +220,10 @@ pub fn check_step(
                 ));
             }
         }
+        // In enclosed air a bubble is neither isolated nor escaped.
+        if enclosed.contains(&k) {
+            continue;
+        }
         let reach = b.radius + 0.5 * p.cell_size;
         if p.escape && reach < p.cell_size && !water.contains(&k) {
             let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
@@ -242,4 +263,143 @@ pub fn check_step(
         }
     }
     Ok(())
+}
+
+/// The voxels that particles' spheres cover ([`Params::particle_radius`],
+/// at most half a voxel, scaled by `slack`): each particle's voxel and its
+/// neighbours whose box lies within the radius.
+#[must_use]
+pub fn covered_cells(
+    p: &Params,
+    positions: &[Vec3],
+    velocities: &[Vec3],
+    slack: f64,
+) -> HashSet<IVec3> {
+    let mapping = CellMapping::new(p);
+    let h = f64::from(p.cell_size);
+    let r = (f64::from(p.particle_radius)).min(0.5 * h) * slack;
+    let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
+    let (block, _) = shapes(p);
+    let mut out = HashSet::new();
+    for (x, v) in positions.iter().zip(velocities) {
+        if !v.is_finite() {
+            continue;
+        }
+        let Some(k) = mapping.cell_of(*x) else {
+            continue;
+        };
+        for o in &block {
+            let n = k + *o;
+            let c = mapping.centre(n);
+            let d2: f64 = (0..3)
+                .filter(|&a| Some(a) != flat)
+                .map(|a| {
+                    ((f64::from(x[a]) - f64::from(c[a])).abs() - 0.5 * h)
+                        .max(0.0)
+                        .powi(2)
+                })
+                .sum();
+            if *o == IVec3::ZERO || d2 < r * r {
+                out.insert(n);
+            }
+        }
+    }
+    out
+}
+
+/// The dry voxels that no path through the faces of dry voxels joins to
+/// the open air: a flood from the faces of the covered voxels' key box
+/// grown by two. Voxels whose centre lies beyond the container's floor or
+/// walls are wall; those above its top are air.
+#[must_use]
+pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
+    let mapping = CellMapping::new(p);
+    let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
+    let up = p.up.index();
+    let Some(first) = covered.iter().next() else {
+        return HashSet::new();
+    };
+    let (mut lo, mut hi) = (*first, *first);
+    for k in covered {
+        lo = lo.min(*k);
+        hi = hi.max(*k);
+    }
+    for a in 0..3 {
+        if Some(a) != flat {
+            lo[a] -= 2;
+            hi[a] += 2;
+        }
+    }
+    // The test stays within the container grown by one voxel (above its
+    // top too: beyond its walls the world is not looked at), the floor
+    // included, the sky above it not.
+    if let Some(b) = p.bounds {
+        let half = Vec3::splat(0.5 * p.cell_size);
+        let (wlo, whi) = (
+            mapping.cell_of(b.min + half).unwrap_or(lo),
+            mapping.cell_of(b.max - half).unwrap_or(hi),
+        );
+        for a in 0..3 {
+            if Some(a) == flat {
+                continue;
+            }
+            lo[a] = lo[a].max(wlo[a] - 1);
+            if a != up {
+                hi[a] = hi[a].min(whi[a] + 1);
+            }
+            hi[a] = hi[a].max(lo[a]);
+        }
+    }
+    let wall = |k: IVec3| -> bool {
+        let Some(b) = p.bounds else { return false };
+        let c = mapping.centre(k);
+        if c[up] > b.max[up] {
+            return false;
+        }
+        // A centre on the floor or a low wall is wall; on a high wall, inside
+        // (the engine's keys: voxels from `cell_of(min + h/2)` to
+        // `cell_of(max - h/2)`).
+        let outside = (0..3).any(|a| Some(a) != flat && (c[a] <= b.min[a] || c[a] > b.max[a]));
+        outside || !in_cylinder(p, c, 0.0)
+    };
+    let inside = |k: IVec3| (0..3).all(|a| k[a] >= lo[a] && k[a] <= hi[a]);
+    let mut open = HashSet::new();
+    let mut stack = Vec::new();
+    for x in lo.x..=hi.x {
+        for y in lo.y..=hi.y {
+            for z in lo.z..=hi.z {
+                let k = IVec3::new(x, y, z);
+                let face = (0..3).any(|a| Some(a) != flat && (k[a] == lo[a] || k[a] == hi[a]));
+                if face && !covered.contains(&k) && !wall(k) && open.insert(k) {
+                    stack.push(k);
+                }
+            }
+        }
+    }
+    while let Some(k) = stack.pop() {
+        for a in 0..3 {
+            if Some(a) == flat {
+                continue;
+            }
+            for s in [-1, 1] {
+                let mut n = k;
+                n[a] += s;
+                if inside(n) && !covered.contains(&n) && !wall(n) && open.insert(n) {
+                    stack.push(n);
+                }
+            }
+        }
+    }
+    let mut enclosed = HashSet::new();
+    for x in lo.x..=hi.x {
+        for y in lo.y..=hi.y {
+            for z in lo.z..=hi.z {
+                let k = IVec3::new(x, y, z);
+                if !covered.contains(&k) && !wall(k) && !open.contains(&k) {
+                    enclosed.insert(k);
+                }
+            }
+        }
+    }
+    enclosed
 }

@@ -181,3 +181,192 @@ pub fn random_cloud(seed: u64, n: u32, cell: f32, fill: f32, speed: f32) -> Wate
     }
     w
 }
+
+/// How a still pool is sampled: the ways solvers place their particles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sampling {
+    /// A regular lattice (an SPH start, SPlisHSPlasH's fluid blocks).
+    Lattice,
+    /// 8 particles per FLIP cell of twice the spacing, each uniform in its
+    /// octant (a FLIP solver's seeding).
+    Flip,
+    /// A settled position-based pool: hexagonal close packing of spacing
+    /// `spacing`, each particle nudged by up to 15% of it.
+    Settled,
+}
+
+/// A still pool of `size` (m) resting on y = 0 at `spacing`, sampled as
+/// `sampling` does, at rest.
+#[must_use]
+pub fn sampled_pool(seed: u64, size: Vec3, spacing: f32, sampling: Sampling) -> Water {
+    let mut rng = SplitMix::new(seed ^ 0x5a3b_1e00);
+    let mut w = Water::default();
+    match sampling {
+        Sampling::Lattice => {
+            let n = (size / spacing).floor().as_ivec3();
+            for i in 0..n.x {
+                for j in 0..n.y {
+                    for k in 0..n.z {
+                        let p = (Vec3::new(i as f32, j as f32, k as f32) + 0.5) * spacing;
+                        w.push(p, Vec3::ZERO);
+                    }
+                }
+            }
+        }
+        Sampling::Flip => {
+            let dx = 2.0 * spacing;
+            let n = (size / dx).floor().as_ivec3();
+            for i in 0..n.x {
+                for j in 0..n.y {
+                    for k in 0..n.z {
+                        for o in 0..8 {
+                            let oct =
+                                Vec3::new((o & 1) as f32, ((o >> 1) & 1) as f32, (o >> 2) as f32);
+                            let u = Vec3::new(rng.unit(), rng.unit(), rng.unit());
+                            let p =
+                                (Vec3::new(i as f32, j as f32, k as f32) * 2.0 + oct + u) * spacing;
+                            w.push(p, Vec3::ZERO);
+                        }
+                    }
+                }
+            }
+        }
+        Sampling::Settled => {
+            // Hexagonal close packing: rows at spacing, layers offset.
+            let (dy, dz) = (
+                spacing * (2.0f32 / 3.0).sqrt(),
+                spacing * 3.0f32.sqrt() / 2.0,
+            );
+            let (nx, ny, nz) = (
+                (size.x / spacing) as i32,
+                (size.y / dy) as i32,
+                (size.z / dz) as i32,
+            );
+            for j in 0..ny {
+                for k in 0..nz {
+                    for i in 0..nx {
+                        let shift_x = if (k + j) % 2 == 0 { 0.0 } else { 0.5 };
+                        let shift_z = if j % 2 == 0 { 0.0 } else { 1.0 / 3.0 };
+                        let p = Vec3::new(
+                            (i as f32 + 0.5 + shift_x) * spacing,
+                            (j as f32 + 0.5) * dy,
+                            (k as f32 + 0.5 + shift_z) * dz,
+                        );
+                        let nudge = (Vec3::new(rng.unit(), rng.unit(), rng.unit()) - 0.5) * 0.3;
+                        w.push(p + nudge * spacing, Vec3::ZERO);
+                    }
+                }
+            }
+        }
+    }
+    w
+}
+
+/// An air cavity in a pool: a sphere of air (m) that a vertical chimney
+/// joins to the open air above the pool until `close` (s), closed after,
+/// and filled with water from `collapse` (s) on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cavity {
+    /// The sphere's centre at time 0 (m).
+    pub centre: Vec3,
+    /// Its radius (m).
+    pub radius: f32,
+    /// The chimney's radius (m).
+    pub chimney: f32,
+    /// When the chimney closes (s).
+    pub close: f32,
+    /// When water fills the cavity (s).
+    pub collapse: f32,
+}
+
+impl Cavity {
+    /// True when `p` is air at time `t` in a pool whose surface is at
+    /// height `top` (m), the cavity carried by `drift` (m/s).
+    #[must_use]
+    pub fn is_air(&self, p: Vec3, t: f32, top: f32, drift: Vec3) -> bool {
+        if t >= self.collapse {
+            return false;
+        }
+        let c = self.centre + drift * t;
+        if (p - c).length() < self.radius {
+            return true;
+        }
+        let (dx, dz) = (p.x - c.x, p.z - c.z);
+        t < self.close
+            && p.y > c.y
+            && p.y < top + 1.0
+            && dx * dx + dz * dz < self.chimney * self.chimney
+    }
+}
+
+/// A pool `size` (m) on y = 0, sampled on a jittered lattice of `spacing`,
+/// moving at `drift` (m/s; the particles move with it and wrap around in x
+/// and z, so the pool stays in place), with `cavities`, at time `t` (s).
+#[must_use]
+pub fn cavity_pool(size: Vec3, spacing: f32, drift: Vec3, cavities: &[Cavity], t: f32) -> Water {
+    let mut rng = SplitMix::new(0xca71_7e00);
+    let n = (size / spacing).floor().as_ivec3();
+    let mut w = Water::default();
+    for i in 0..n.x {
+        for j in 0..n.y {
+            for k in 0..n.z {
+                let jitter = (Vec3::new(rng.unit(), rng.unit(), rng.unit()) - 0.5) * 0.2;
+                let mut p = (Vec3::new(i as f32, j as f32, k as f32) + 0.5 + jitter) * spacing;
+                p += drift * t;
+                p.x = p.x.rem_euclid(size.x);
+                p.z = p.z.rem_euclid(size.z);
+                if cavities.iter().any(|c| c.is_air(p, t, size.y, drift)) {
+                    continue;
+                }
+                w.push(p, drift);
+            }
+        }
+    }
+    w
+}
+
+/// A drop of water (a ball of radius `r`, m, on a lattice of `spacing`)
+/// centred at `centre`, falling at `speed` (m/s), over a still pool of
+/// depth `depth` on y = 0 and footprint `side` x `side` (m).
+#[must_use]
+pub fn drop_over_pool(
+    centre: Vec3,
+    r: f32,
+    speed: f32,
+    side: f32,
+    depth: f32,
+    spacing: f32,
+) -> Water {
+    let mut w = sampled_pool(7, Vec3::new(side, depth, side), spacing, Sampling::Lattice);
+    let n = (r / spacing).ceil() as i32;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let d = Vec3::new(i as f32, j as f32, k as f32) * spacing;
+                if d.length() <= r {
+                    w.push(centre + d, Vec3::new(0.0, -speed, 0.0));
+                }
+            }
+        }
+    }
+    w
+}
+
+/// Water on a lattice of `spacing` filling the boxes `boxes` (m, min and
+/// max corners), at rest.
+#[must_use]
+pub fn boxes(boxes: &[(Vec3, Vec3)], spacing: f32) -> Water {
+    let mut w = Water::default();
+    for &(lo, hi) in boxes {
+        let n = ((hi - lo) / spacing).floor().as_ivec3();
+        for i in 0..n.x {
+            for j in 0..n.y {
+                for k in 0..n.z {
+                    let p = lo + (Vec3::new(i as f32, j as f32, k as f32) + 0.5) * spacing;
+                    w.push(p, Vec3::ZERO);
+                }
+            }
+        }
+    }
+    w
+}

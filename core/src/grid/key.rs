@@ -62,6 +62,23 @@ impl CellMapping {
         Some(key)
     }
 
+    /// The voxel holding `p` (as [`CellMapping::cell_of`]) and `p`'s
+    /// fractions in `[0, 1)` across it (0 on a flattened 2D axis).
+    #[inline]
+    #[must_use]
+    pub(crate) fn cell_and_fraction(&self, p: Vec3) -> Option<(CellKey, [f64; 3])> {
+        let key = self.cell_of(p)?;
+        let mut f = [0.0; 3];
+        for (axis, fa) in f.iter_mut().enumerate() {
+            if Some(axis) == self.flat_axis {
+                continue;
+            }
+            let t = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell;
+            *fa = (t - f64::from(icomp(key, axis))).clamp(0.0, 1.0);
+        }
+        Some((key, f))
+    }
+
     /// For trilinear interpolation between voxel centres: the voxel whose
     /// centre is the lowest corner of the interpolation cell around `p`, and
     /// `p`'s fractions in `[0, 1)` across it (0 on a flattened 2D axis).

@@ -190,6 +190,21 @@ impl Grid {
         self.water_cells
     }
 
+    /// The key box of the water voxels (lowest and highest key on each
+    /// axis), or `None` without water.
+    #[must_use]
+    pub(crate) fn water_key_box(&self) -> Option<(CellKey, CellKey)> {
+        if let Some(b) = self.water_box {
+            return Some(b);
+        }
+        let keys = self.water_keys();
+        let first = *keys.first()?;
+        Some(
+            keys.iter()
+                .fold((first, first), |(lo, hi), &k| (lo.min(k), hi.max(k))),
+        )
+    }
+
     /// Keys of the voxels holding water: in slot order (x fastest, then y,
     /// then z) when the dense binning ran, else in first-seen order.
     #[must_use]

@@ -135,3 +135,26 @@ pub enum Purity {
     /// Pure water: small bubbles rise faster.
     Clean,
 }
+
+/// Where bubbles are born.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Emission {
+    /// Air cut off from the open air (the default). A voxel is water when a
+    /// particle's sphere of [`Params::particle_radius`](crate::Params::particle_radius)
+    /// overlaps it; the dry voxels that no path of dry voxels (through
+    /// faces, not through the container's floor and walls) joins to the
+    /// open air around the water are enclosed. A voxel that was open air at
+    /// the previous frame and is enclosed now has trapped its air: that
+    /// volume (one voxel) becomes bubbles, radii drawn by
+    /// [`Params::radius_distribution`] until the volume is used up, at random
+    /// places in the voxel. Each closing pocket emits once, so the air
+    /// emitted does not depend on the frame rate; bubbles inside enclosed
+    /// air are not culled as isolated, escaped or burst (they are in a
+    /// pocket, not in the open air).
+    #[default]
+    Trapped,
+    /// The paper's rule: every empty voxel (no water, no bubble) with at
+    /// least [`Params::emit_water_above_min`](crate::Params::emit_water_above_min)
+    /// water voxels in the layer above it spawns one bubble, at every step.
+    Paper,
+}

@@ -10,7 +10,7 @@ mod tests;
 mod validate;
 
 pub use crate::geometry::{Aabb, Container};
-pub use enums::{Dimension, Motion, Purity, RadiusDistribution, Shape, UpAxis};
+pub use enums::{Dimension, Emission, Motion, Purity, RadiusDistribution, Shape, UpAxis};
 pub(crate) use validate::DT_MAX;
 pub use validate::ParamError;
 use validate::err;
@@ -124,6 +124,19 @@ pub struct Params {
     /// measured, so the test applies while that reach is under one voxel
     /// (bigger merged bubbles keep the isolation rule alone).
     pub escape: bool,
+    /// Where bubbles are born. Default [`Emission::Trapped`] (air cut off
+    /// from the open air, its volume kept); [`Emission::Paper`] is the
+    /// paper's rule.
+    pub emission: Emission,
+    /// Radius of the sphere a water particle covers (m), for
+    /// [`Emission::Trapped`]: a voxel any such sphere overlaps is water, so
+    /// gaps between particles, lattice holes and the thin slices of water
+    /// along a floor are not air. Default 0.025 m (a quarter of the default
+    /// cell); [`Params::from_spacing`] uses half the spacing (the spheres
+    /// then touch). 0 counts particle centres only; half of `cell_size` or
+    /// more acts as half of it (a sphere covers its voxel's neighbours, no
+    /// further).
+    pub particle_radius: f32,
     /// Largest number of live bubbles; emission stops there. Default unlimited.
     pub max_bubbles: usize,
     /// Seed of every random decision. Default 0.
@@ -159,6 +172,8 @@ impl Default for Params {
             walls_are_water: true,
             contact: true,
             escape: true,
+            emission: Emission::Trapped,
+            particle_radius: 0.025,
             max_bubbles: usize::MAX,
             seed: 0,
         }
@@ -167,8 +182,9 @@ impl Default for Params {
 
 impl Params {
     /// Parameters scaled to a water particle spacing (m): the cell size is
-    /// twice the spacing and new radii lie in `[spacing / 4, spacing]`.
-    /// Everything else is the default.
+    /// twice the spacing, new radii lie in `[spacing / 4, spacing]` and a
+    /// particle covers a sphere of half the spacing. Everything else is the
+    /// default.
     ///
     /// # Errors
     /// When `spacing` is not finite and positive.
@@ -180,6 +196,7 @@ impl Params {
             cell_size: 2.0 * spacing,
             radius_min: 0.25 * spacing,
             radius_max: spacing,
+            particle_radius: 0.5 * spacing,
             ..Self::default()
         };
         p.validate()?;
@@ -197,6 +214,23 @@ impl Params {
                 // Box-Muller; 1 - u is in (0, 1], so the log is finite.
                 let z = crate::math::sqrt_f32(-2.0 * crate::math::ln_f32(1.0 - u))
                     * crate::math::cos_f32(core::f32::consts::TAU * v);
+                (median * crate::math::exp_f32(sigma * z)).clamp(lo, hi)
+            }
+        }
+    }
+
+    /// The radius whose quantile in [`Params::radius_distribution`] is `q`
+    /// (in `[0, 1]`): `radius_min + q (radius_max - radius_min)` for the
+    /// uniform law, `median exp(sigma z(q))` clamped to the range for the
+    /// log-normal (`z` the standard normal quantile). Trapped air is split
+    /// with evenly spread quantiles, so its bubble count varies little.
+    #[must_use]
+    pub fn radius_at(&self, q: f32) -> f32 {
+        let (lo, hi) = (self.radius_min, self.radius_max);
+        match self.radius_distribution {
+            RadiusDistribution::Uniform => lo + q.clamp(0.0, 1.0) * (hi - lo),
+            RadiusDistribution::LogNormal { median, sigma } => {
+                let z = crate::math::normal_quantile(f64::from(q)) as f32;
                 (median * crate::math::exp_f32(sigma * z)).clamp(lo, hi)
             }
         }

@@ -75,6 +75,14 @@ impl Params {
         if !(LENGTH_MIN..=LENGTH_MAX).contains(&h) {
             return Err(err("cell_size", f64::from(h), "must be in [1e-9, 1e9] m"));
         }
+        let pr = self.particle_radius;
+        if !(0.0..=LENGTH_MAX).contains(&pr) {
+            return Err(err(
+                "particle_radius",
+                f64::from(pr),
+                "must be in [0, 1e9] m",
+            ));
+        }
         if !self.grid_origin.is_finite() {
             return Err(err(
                 "grid_origin",

@@ -50,6 +50,17 @@ pub struct StepStats {
     pub water_particles: u64,
     /// Voxels holding water.
     pub water_cells: u64,
+    /// With [`Emission::Trapped`](crate::Emission::Trapped): voxels of air
+    /// enclosed by water (and the container) at this frame.
+    pub enclosed_cells: u64,
+    /// With [`Emission::Trapped`](crate::Emission::Trapped): enclosed voxels
+    /// that were open air at the previous frame, whose air became bubbles.
+    pub trapped_cells: u64,
+    /// With [`Emission::Trapped`](crate::Emission::Trapped): the water's
+    /// voxel box was too sparse for the trapped-air test (over 64 voxels a
+    /// water voxel and 4M), so nothing was trapped. Give the scene a
+    /// container (`Params::bounds`) to bound the test.
+    pub air_skipped: bool,
     /// Water particles skipped: NaN or infinite position or velocity.
     pub skipped_non_finite: u64,
     /// Water particles skipped: position outside the grid's key range, or a

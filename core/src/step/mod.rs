@@ -17,12 +17,13 @@ use crate::rise::RiseTable;
 use alloc::vec::Vec;
 
 use crate::advect::{advance, set_velocities};
+use crate::air::Air;
 use crate::bubbles::{Bubble, Bubbles};
 use crate::cull::{CullCounts, cull};
-use crate::emit::{EmitCounts, emit, find_sites};
+use crate::emit::{EmitCounts, emit, emit_trapped, find_sites};
 use crate::grid::{CellKey, Grid, PartJob, Skipped, Split, classify_in_parts};
 use crate::neighbourhood::Neighbourhood;
-use crate::params::{DT_MAX, ParamError, Params};
+use crate::params::{DT_MAX, Emission, ParamError, Params};
 
 /// The bubble engine: parameters, the sparse grid, the bubbles, and scratch
 /// space reused from frame to frame.
@@ -41,6 +42,9 @@ pub struct BubbleSim {
     rise: RiseTable,
     merge: MergeScratch,
     sort: SortScratch,
+    /// The trapped-air state ([`Emission::Trapped`]): this frame's and the
+    /// previous frame's.
+    air: Air,
 }
 
 impl BubbleSim {
@@ -53,6 +57,7 @@ impl BubbleSim {
         let params_purity = params.purity;
         Ok(Self {
             grid: Grid::new(&params),
+            air: Air::new(&params),
             workers: Vec::new(),
             nb: Neighbourhood::new(&params),
             params,
@@ -161,6 +166,7 @@ impl BubbleSim {
         }
         let frame = self.frame;
         let skipped = classify(&mut self.grid, water);
+        self.air_stage(water);
         advance(&mut self.bubbles, &self.params, dt);
         self.sort_stage();
         let merged = self.merge_stage();
@@ -181,6 +187,9 @@ impl BubbleSim {
             alive: self.bubbles.len() as u64,
             water_particles: water.len() as u64,
             water_cells: self.grid.water_cell_count() as u64,
+            enclosed_cells: self.air.enclosed_count(),
+            trapped_cells: self.trapped() as u64,
+            air_skipped: self.trapped_air() && self.air.skipped(),
             skipped_non_finite: skipped.non_finite,
             skipped_out_of_range: skipped.out_of_range,
         })
@@ -214,8 +223,32 @@ impl BubbleSim {
         )
     }
 
+    /// True with [`Emission::Trapped`].
+    fn trapped_air(&self) -> bool {
+        self.params.emission == Emission::Trapped
+    }
+
+    /// Voxels whose air was trapped at this frame.
+    fn trapped(&self) -> usize {
+        if self.trapped_air() {
+            self.air.sites().len()
+        } else {
+            0
+        }
+    }
+
+    /// With [`Emission::Trapped`]: this frame's open, enclosed and newly
+    /// trapped air.
+    fn air_stage(&mut self, water: &WaterFrame<'_>) {
+        if self.trapped_air() {
+            self.air
+                .classify(&self.grid, water.positions(), water.velocities());
+        }
+    }
+
     /// Culls against the current grid, with this frame's burst streams.
     fn cull_stage(&mut self, dt: f32) -> CullCounts {
+        let air = self.trapped_air().then_some(&self.air);
         cull(
             &mut self.bubbles,
             &self.grid,
@@ -223,11 +256,24 @@ impl BubbleSim {
             &self.params,
             self.frame,
             dt,
+            air,
         )
     }
 
     /// Records bubble occupancy, finds the sites and emits.
     fn emit_stage(&mut self) -> EmitCounts {
+        if self.trapped_air() {
+            return emit_trapped(
+                &mut self.bubbles,
+                &self.grid,
+                &self.nb,
+                &self.params,
+                self.frame,
+                &mut self.next_id,
+                self.air.sites(),
+                self.air.border_air(),
+            );
+        }
         self.grid.set_bubbles(self.bubbles.positions());
         find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
         emit(
@@ -292,8 +338,20 @@ impl BubbleSim {
         self.bubbles.clear();
         self.grid.clear();
         self.sites.clear();
+        self.air.clear();
         self.frame = 0;
         self.next_id = 0;
+    }
+
+    /// Shows the engine the water of the frame before the next one to be
+    /// stepped, without stepping: what [`Emission::Trapped`] compares the
+    /// next frame's enclosed air with. A run resumed after frame `n` calls
+    /// this with frame `n`'s water, after [`BubbleSim::restore`], and then
+    /// steps on exactly as the uninterrupted run did. The bubbles and the
+    /// frame number are unchanged.
+    pub fn prime(&mut self, water: &WaterFrame<'_>) {
+        let _ = self.grid.classify(water.positions(), water.velocities());
+        self.air_stage(water);
     }
 
     /// Replaces the state with a saved one (for resuming a run): the frame

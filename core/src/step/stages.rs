@@ -12,6 +12,12 @@ impl BubbleSim {
         self.grid.classify(water.positions(), water.velocities());
     }
 
+    /// Stage 1b alone ([`crate::Emission::Trapped`]): the open, enclosed
+    /// and trapped air of `water`, which must be what the grid holds.
+    pub fn bench_air(&mut self, water: &WaterFrame<'_>) {
+        self.air_stage(water);
+    }
+
     /// Stage 2 alone: moves and ages the bubbles over `dt`.
     pub fn bench_advance(&mut self, dt: f32) {
         advance(&mut self.bubbles, &self.params, dt);

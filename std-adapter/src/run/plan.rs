@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::thread;
 
 use aerate_core::{
-    Aabb, Dimension, Motion, Params, Purity, RadiusDistribution, Shape, UpAxis, Vec3,
+    Aabb, Dimension, Emission, Motion, Params, Purity, RadiusDistribution, Shape, UpAxis, Vec3,
     estimate_spacing,
 };
 
@@ -13,8 +13,8 @@ use super::{READERS, RunError, read_water};
 use crate::io::{self, Format};
 use crate::sequence::{FrameFile, FrameRange, Pattern, Sequence, evenly_spaced};
 use crate::settings::{
-    MotionChoice, PurityChoice, RadiiChoice, Settings, SettingsError, ShapeChoice, UpChoice,
-    parse_vec3,
+    EmissionChoice, MotionChoice, PurityChoice, RadiiChoice, Settings, SettingsError, ShapeChoice,
+    UpChoice, parse_vec3,
 };
 use crate::water::Water;
 
@@ -257,6 +257,10 @@ fn set_choices(s: &Settings, params: &mut Params) {
         MotionChoice::Physical => Motion::Physical,
         MotionChoice::Paper => Motion::Paper,
     };
+    params.emission = match s.emission.unwrap_or(EmissionChoice::Trapped) {
+        EmissionChoice::Trapped => Emission::Trapped,
+        EmissionChoice::Paper => Emission::Paper,
+    };
     params.purity = match s.purity.unwrap_or(PurityChoice::Contaminated) {
         PurityChoice::Contaminated => Purity::Contaminated,
         PurityChoice::Clean => Purity::Clean,
@@ -280,6 +284,10 @@ fn set_lengths(
             params.radius_min = params.cell_size / 8.0;
             params.radius_max = params.cell_size / 2.0;
         }
+        params.particle_radius = spacing.map_or(params.cell_size / 4.0, |sp| 0.5 * sp);
+    }
+    if let Some(r) = s.particle_radius {
+        params.particle_radius = r * scale;
     }
     if let Some(o) = &s.grid_origin {
         let o = parse_vec3("--grid-origin", o).map_err(RunError::Setting)?;
@@ -412,6 +420,11 @@ pub fn settings_of(params: &Params) -> Settings {
             Shape::Box => ShapeChoice::Box,
             Shape::Cylinder => ShapeChoice::Cylinder,
         }),
+        emission: Some(match p.emission {
+            Emission::Trapped => EmissionChoice::Trapped,
+            Emission::Paper => EmissionChoice::Paper,
+        }),
+        particle_radius: Some(p.particle_radius),
         motion: Some(match p.motion {
             Motion::Physical => MotionChoice::Physical,
             Motion::Paper => MotionChoice::Paper,

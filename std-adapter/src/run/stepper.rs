@@ -99,7 +99,14 @@ impl Stepper<'_> {
         self.totals += &s;
         self.inputs.push(hash);
         if s.water_cells > 0 {
-            let share = s.emitted as f64 / s.water_cells as f64;
+            // Voxels that emitted: trapped air's sites, or the paper's
+            // one bubble a voxel.
+            let born = if s.trapped_cells > 0 {
+                s.trapped_cells
+            } else {
+                s.emitted
+            };
+            let share = born as f64 / s.water_cells as f64;
             if self.most_births.is_none_or(|(_, m)| share > m) {
                 self.most_births = Some((f.frame, share));
             }

@@ -80,6 +80,13 @@ choices! {
         /// The paper's: the water's velocity plus buoyancy times radius.
         Paper = "paper",
     }
+    /// `--emission`: where bubbles are born.
+    EmissionChoice {
+        /// Air cut off from the open air by water, its volume kept.
+        Trapped = "trapped",
+        /// The paper's: empty voxels under enough water, every frame.
+        Paper = "paper",
+    }
     /// `--purity`: the water's purity, for physical motion.
     PurityChoice {
         /// Tap or sea water.

@@ -10,7 +10,9 @@ mod choices;
 use std::path::{Path, PathBuf};
 
 use choices::choice;
-pub use choices::{Choice, MotionChoice, PurityChoice, RadiiChoice, ShapeChoice, UpChoice};
+pub use choices::{
+    Choice, EmissionChoice, MotionChoice, PurityChoice, RadiiChoice, ShapeChoice, UpChoice,
+};
 
 /// One row of `aerate config`: a key, an example value and its meaning.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -287,6 +289,17 @@ settings! {
     /// paper's rule, under which they hover by walls and overhangs).
     #[arg(long)]
     escape: Option<bool> = opt_flag, "true", "bubbles with no water within radius + half a voxel leave (false: the paper's rule)";
+    /// Where bubbles are born: `trapped` (air that water cuts off from
+    /// the open air, once, as bubbles holding its volume) or `paper` (every
+    /// empty voxel under enough water, every frame: the paper's rule)
+    /// (default trapped).
+    #[arg(long)]
+    emission: Option<EmissionChoice> = choice, "\"trapped\"", "where bubbles are born: \"trapped\" (air cut off by water, its volume kept) or \"paper\" (empty voxels under water, every frame)";
+    /// Radius of the sphere each water particle covers, file units: voxels
+    /// it overlaps are water, for `--emission trapped` (default: half the
+    /// particle spacing; 0 counts particle centres only).
+    #[arg(long, allow_negative_numbers = true)]
+    particle_radius: Option<f32> = number, "0.02", "sphere each water particle covers, file units (default: spacing / 2)";
     /// Largest number of live bubbles (default unlimited).
     #[arg(long, allow_negative_numbers = true)]
     max_bubbles: Option<usize> = whole, "1000000", "largest number of live bubbles (default unlimited)";

@@ -239,6 +239,8 @@ fn the_papers_rules_are_a_flag_away() {
     };
     let ours = count(&[]);
     let paper = count(&[
+        "--emission",
+        "paper",
         "--walls-are-water",
         "false",
         "--burst-in-surface-water",

@@ -1,0 +1,502 @@
+//! Trapped air, for [`Emission::Trapped`](crate::Emission::Trapped): which
+//! dry voxels are cut off from the open air, and which of them were open
+//! air at the previous frame (their air was trapped now).
+//!
+//! Each frame works in a dense box of one byte a voxel: the water's key box
+//! grown by two voxels (one for the particles' spheres, one of open air all
+//! round), clipped to the container grown by one voxel on its sides and
+//! below (that layer is wall; beyond the walls, even above the top, the
+//! world is not looked at). A voxel is wall when its centre lies beyond the
+//! floor or a wall. In order:
+//!
+//! 1. *water*: every voxel that a particle's sphere of
+//!    [`Params::particle_radius`] overlaps;
+//! 2. *open*: a flood fill through the faces of dry voxels (not through
+//!    walls) from the box's outer faces. Voxels above the container's top
+//!    are open air, never wall;
+//! 3. *enclosed*: the dry voxels that are neither open nor wall, grouped
+//!    into pockets through faces. A pocket none of whose voxels was enclosed
+//!    at the previous frame (every pocket, at the first frame) has just
+//!    closed: all its voxels are this frame's trapping sites. A pocket that
+//!    overlaps an enclosed voxel of the previous frame is the same pocket,
+//!    carried or reshaped by the water: it traps nothing new.
+//!
+//! Face connectivity for the air and sphere coverage for the water go
+//! together: air cannot leak through a diagonal gap between two water
+//! voxels, so a pocket is enclosed exactly when a bubble could not leave it
+//! without passing through water.
+
+use alloc::vec::Vec;
+
+use crate::grid::{CellKey, CellMapping, Grid};
+use crate::math::{IVec3, Vec3, icomp, set_icomp};
+use crate::params::{Container, Params};
+
+const WATER: u8 = 1;
+const OPEN: u8 = 2;
+const ENCLOSED: u8 = 4;
+/// A water voxel whose air has been given to a site.
+const CLAIMED: u8 = 8;
+/// An enclosed voxel already grouped into its pocket.
+const SEEN: u8 = 16;
+
+/// Fewest voxels the air box may hold, whatever the water; beyond this and
+/// [`AIR_CELLS_PER_WATER`] slots per water voxel a frame is too sparse for
+/// the test (see [`Air::skipped`]).
+const AIR_MIN_LIMIT: i64 = 1 << 22;
+/// Largest air-box voxels per water voxel (one byte each, two boxes).
+const AIR_CELLS_PER_WATER: i64 = 64;
+
+/// One frame's box of voxel states.
+#[derive(Clone, Debug, Default)]
+struct AirBox {
+    lo: IVec3,
+    dim: [i64; 3],
+    state: Vec<u8>,
+    on: bool,
+}
+
+impl AirBox {
+    #[inline]
+    fn slot(&self, key: CellKey) -> Option<usize> {
+        if !self.on {
+            return None;
+        }
+        let (x, y, z) = (
+            i64::from(key.x) - i64::from(self.lo.x),
+            i64::from(key.y) - i64::from(self.lo.y),
+            i64::from(key.z) - i64::from(self.lo.z),
+        );
+        let [nx, ny, nz] = self.dim;
+        if x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz {
+            return None;
+        }
+        Some(((z * ny + y) * nx + x) as usize)
+    }
+
+    #[inline]
+    fn key(&self, slot: usize) -> CellKey {
+        let [nx, ny, _] = self.dim;
+        let s = slot as i64;
+        let (x, y, z) = (s % nx, (s / nx) % ny, s / (nx * ny));
+        self.lo + IVec3::new(x as i32, y as i32, z as i32)
+    }
+}
+
+/// The trapped-air state: this frame's box and the previous one, and
+/// scratch reused from frame to frame.
+#[derive(Clone, Debug)]
+pub(crate) struct Air {
+    cur: AirBox,
+    prev: AirBox,
+    stack: Vec<usize>,
+    /// The enclosed voxels' slots.
+    component: Vec<usize>,
+    sites: Vec<CellKey>,
+    /// Per site, the air (m^3) of the water voxels beside it that it claimed.
+    border: Vec<f32>,
+    /// Volume (m^3) one particle stands for: the spacing cubed.
+    particle_volume: f32,
+    voxel_volume: f32,
+    mapping: CellMapping,
+    /// The sphere's radius in voxels.
+    radius: f64,
+    flat: Option<usize>,
+    up: usize,
+    /// Key range of the voxels whose centre is inside the container's box.
+    inside: Option<(CellKey, CellKey)>,
+    container: Option<Container>,
+    skipped: bool,
+    enclosed: u64,
+}
+
+impl Air {
+    /// An empty state for `params` (which must be valid).
+    pub(crate) fn new(params: &Params) -> Self {
+        let mapping = CellMapping::new(params);
+        // Voxels whose centre lies inside the container: one mostly beyond
+        // a wall has too little room inside for the particles to tell air
+        // from water (a thin slice along the floor), so it is wall.
+        let half = Vec3::splat(0.5 * params.cell_size);
+        let inside = params.bounds.map(|b| {
+            (
+                mapping
+                    .cell_of(b.min + half)
+                    .unwrap_or(IVec3::splat(i32::MIN / 2)),
+                mapping
+                    .cell_of(b.max - half)
+                    .unwrap_or(IVec3::splat(i32::MAX / 2)),
+            )
+        });
+        Self {
+            cur: AirBox::default(),
+            prev: AirBox::default(),
+            stack: Vec::new(),
+            component: Vec::new(),
+            sites: Vec::new(),
+            border: Vec::new(),
+            particle_volume: {
+                let s = 2.0 * params.particle_radius;
+                s * s * s
+            },
+            voxel_volume: params.cell_size * params.cell_size * params.cell_size,
+            mapping,
+            radius: (f64::from(params.particle_radius) / f64::from(params.cell_size)).min(0.5),
+            flat: params.flat_axis(),
+            up: params.up.index(),
+            inside,
+            container: params.container(),
+            skipped: false,
+            enclosed: 0,
+        }
+    }
+
+    /// Forgets both frames (a run starting over).
+    pub(crate) fn clear(&mut self) {
+        self.cur.on = false;
+        self.prev.on = false;
+        self.sites.clear();
+        self.skipped = false;
+        self.enclosed = 0;
+    }
+
+    /// The voxels whose air was trapped at this frame, in ascending key
+    /// order (x, then y, then z).
+    pub(crate) fn sites(&self) -> &[CellKey] {
+        &self.sites
+    }
+
+    /// Per site (as [`Air::sites`]), the air (m^3) in the water voxels
+    /// beside it (through a face) that it claimed, in site order: a voxel's
+    /// volume less the water its particles stand for (the spacing cubed
+    /// each, the spacing being twice [`Params::particle_radius`]). The
+    /// pocket's air so counts the partly wet voxels around its dry core, and
+    /// its volume does not jump with where the voxel lattice falls.
+    pub(crate) fn border_air(&self) -> &[f32] {
+        &self.border
+    }
+
+    /// True when this frame's water was too sparse for the test (its box
+    /// beyond the limit): nothing was trapped, and nothing is enclosed.
+    pub(crate) fn skipped(&self) -> bool {
+        self.skipped
+    }
+
+    /// Voxels of enclosed air at this frame.
+    pub(crate) fn enclosed_count(&self) -> u64 {
+        self.enclosed
+    }
+
+    /// True when voxel `key` is enclosed air at this frame.
+    #[inline]
+    pub(crate) fn is_enclosed(&self, key: CellKey) -> bool {
+        self.cur
+            .slot(key)
+            .is_some_and(|s| self.cur.state[s] & ENCLOSED != 0)
+    }
+
+    /// True when `key` is beyond the container's floor or walls (voxels above
+    /// its top are open air, not wall).
+    #[inline]
+    fn is_wall(&self, key: CellKey) -> bool {
+        let Some((lo, hi)) = self.inside else {
+            return false;
+        };
+        if icomp(key, self.up) > icomp(hi, self.up) {
+            return false;
+        }
+        for axis in 0..3 {
+            if Some(axis) == self.flat {
+                continue;
+            }
+            let k = icomp(key, axis);
+            if k < icomp(lo, axis) || k > icomp(hi, axis) {
+                return true;
+            }
+        }
+        self.container
+            .as_ref()
+            .is_some_and(|c| c.cylinder.is_some() && !c.within_radius(self.mapping.centre(key)))
+    }
+
+    /// Classifies this frame: `grid` holds its water voxels, `positions` and
+    /// `velocities` its particles (those with a non-finite position or
+    /// velocity are skipped, as the grid skips them).
+    pub(crate) fn classify(&mut self, grid: &Grid, positions: &[Vec3], velocities: &[Vec3]) {
+        core::mem::swap(&mut self.cur, &mut self.prev);
+        self.sites.clear();
+        self.border.clear();
+        self.skipped = false;
+        self.enclosed = 0;
+        self.cur.on = false;
+        let Some((lo, hi)) = grid.water_key_box() else {
+            return;
+        };
+        if !self.reset_box(lo, hi, grid.water_cell_count()) {
+            self.skipped = true;
+            return;
+        }
+        self.mark_water(positions, velocities);
+        self.flood();
+        self.find_enclosed();
+        self.claim_borders(grid);
+    }
+
+    /// Gives each site, in order, the air of the water voxels beside it that
+    /// no earlier site claimed.
+    fn claim_borders(&mut self, grid: &Grid) {
+        for i in 0..self.sites.len() {
+            let site = self.sites[i];
+            let mut air = 0.0f32;
+            if self.particle_volume > 0.0 {
+                for axis in 0..3 {
+                    if Some(axis) == self.flat {
+                        continue;
+                    }
+                    for side in [-1, 1] {
+                        let mut k = site;
+                        set_icomp(&mut k, axis, icomp(site, axis) + side);
+                        let Some(s) = self.cur.slot(k) else { continue };
+                        if self.cur.state[s] != WATER {
+                            continue;
+                        }
+                        self.cur.state[s] = WATER | CLAIMED;
+                        let n = grid.get(k).map_or(0, |c| c.water);
+                        air += (self.voxel_volume - n as f32 * self.particle_volume).max(0.0);
+                    }
+                }
+            }
+            self.border.push(air);
+        }
+    }
+
+    /// Sizes this frame's box around the key box `lo..=hi` and empties it;
+    /// `false` when it would be beyond the limit.
+    fn reset_box(&mut self, lo: CellKey, hi: CellKey, water_cells: usize) -> bool {
+        let (mut blo, mut bhi) = (lo, hi);
+        for axis in 0..3 {
+            if Some(axis) == self.flat {
+                continue;
+            }
+            let (mut l, mut h) = (
+                i64::from(icomp(lo, axis)) - 2,
+                i64::from(icomp(hi, axis)) + 2,
+            );
+            if let Some((wlo, whi)) = self.inside {
+                l = l.max(i64::from(icomp(wlo, axis)) - 1);
+                if axis != self.up {
+                    h = h.min(i64::from(icomp(whi, axis)) + 1);
+                }
+                h = h.max(l);
+            }
+            set_icomp(&mut blo, axis, l as i32);
+            set_icomp(&mut bhi, axis, h as i32);
+        }
+        let mut dim = [1i64; 3];
+        for (axis, d) in dim.iter_mut().enumerate() {
+            *d = i64::from(icomp(bhi, axis)) - i64::from(icomp(blo, axis)) + 1;
+        }
+        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
+        let limit = AIR_MIN_LIMIT.max((water_cells as i64).saturating_mul(AIR_CELLS_PER_WATER));
+        if volume > limit {
+            return false;
+        }
+        let b = &mut self.cur;
+        b.lo = blo;
+        b.dim = dim;
+        b.state.clear();
+        b.state.resize(volume as usize, 0);
+        b.on = true;
+        true
+    }
+
+    /// Marks every voxel that a particle's sphere overlaps as water.
+    fn mark_water(&mut self, positions: &[Vec3], velocities: &[Vec3]) {
+        let r = self.radius;
+        let r2 = r * r;
+        let flat = self.flat;
+        for (p, v) in positions.iter().zip(velocities) {
+            if !v.is_finite() {
+                continue;
+            }
+            let Some((key, f)) = self.mapping.cell_and_fraction(*p) else {
+                continue;
+            };
+            // A particle beyond the box (past a wall) may still cover
+            // voxels inside it.
+            if let Some(slot) = self.cur.slot(key) {
+                self.cur.state[slot] = WATER;
+            }
+            // Which side of the voxel each axis is near, and how near.
+            let mut reach = [(0i32, 0.0f64); 3];
+            let mut any = false;
+            for axis in 0..3 {
+                if Some(axis) == flat {
+                    continue;
+                }
+                let t = f[axis];
+                if t < r {
+                    reach[axis] = (-1, t);
+                    any = true;
+                } else if 1.0 - t < r {
+                    reach[axis] = (1, 1.0 - t);
+                    any = true;
+                }
+            }
+            if !any {
+                continue;
+            }
+            // The neighbours across the near faces, edges and corners that
+            // the sphere reaches.
+            for mask in 1u32..8 {
+                let mut o = IVec3::ZERO;
+                let mut d2 = 0.0;
+                let mut ok = true;
+                for (axis, &(side, d)) in reach.iter().enumerate() {
+                    if mask & (1 << axis) == 0 {
+                        continue;
+                    }
+                    if side == 0 {
+                        ok = false;
+                        break;
+                    }
+                    set_icomp(&mut o, axis, side);
+                    d2 += d * d;
+                }
+                if ok
+                    && d2 < r2
+                    && let Some(s) = self.cur.slot(key + o)
+                {
+                    self.cur.state[s] = WATER;
+                }
+            }
+        }
+    }
+
+    /// Floods the open air from the box's outer faces.
+    fn flood(&mut self) {
+        let [nx, ny, _] = self.cur.dim;
+        self.stack.clear();
+        // Seeds: the dry, non-wall voxels on the outer faces (not those of
+        // a flattened 2D axis, which has one layer).
+        let dim = self.cur.dim;
+        let strides = [1i64, nx, nx * ny];
+        for axis in 0..3 {
+            if Some(axis) == self.flat {
+                continue;
+            }
+            let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+            for side in [0, dim[axis] - 1] {
+                for i in 0..dim[a] {
+                    for j in 0..dim[b] {
+                        let s = side * strides[axis] + i * strides[a] + j * strides[b];
+                        self.seed(s as usize);
+                    }
+                }
+            }
+        }
+        while let Some(s) = self.stack.pop() {
+            let key = self.cur.key(s);
+            #[allow(clippy::needless_range_loop)]
+            for axis in 0..3 {
+                if Some(axis) == self.flat {
+                    continue;
+                }
+                let k = i64::from(icomp(key - self.cur.lo, axis));
+                for side in [-1i64, 1] {
+                    let n = k + side;
+                    if n < 0 || n >= self.cur.dim[axis] {
+                        continue;
+                    }
+                    let t = (s as i64 + side * strides[axis]) as usize;
+                    if self.cur.state[t] != 0 {
+                        continue;
+                    }
+                    let mut nk = key;
+                    set_icomp(&mut nk, axis, icomp(key, axis) + side as i32);
+                    if self.is_wall(nk) {
+                        continue;
+                    }
+                    self.cur.state[t] = OPEN;
+                    self.stack.push(t);
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn seed(&mut self, slot: usize) {
+        if self.cur.state[slot] == 0 && !self.is_wall(self.cur.key(slot)) {
+            self.cur.state[slot] = OPEN;
+            self.stack.push(slot);
+        }
+    }
+
+    /// Marks the enclosed voxels, groups them into pockets (through faces)
+    /// and makes every voxel of each new pocket a site: a pocket none of
+    /// whose voxels was enclosed at the previous frame. A pocket carried by
+    /// the water overlaps itself from frame to frame and traps nothing new,
+    /// whatever the frame rate; one that just closed traps all its air.
+    fn find_enclosed(&mut self) {
+        self.component.clear();
+        for s in 0..self.cur.state.len() {
+            if self.cur.state[s] != 0 {
+                continue;
+            }
+            if self.is_wall(self.cur.key(s)) {
+                continue;
+            }
+            self.cur.state[s] = ENCLOSED;
+            self.component.push(s);
+            self.enclosed += 1;
+        }
+        let enclosed = core::mem::take(&mut self.component);
+        let [nx, ny, _] = self.cur.dim;
+        let strides = [1i64, nx, nx * ny];
+        for &start in &enclosed {
+            if self.cur.state[start] != ENCLOSED {
+                continue;
+            }
+            // One pocket: flood it, marking its voxels as seen.
+            self.stack.clear();
+            self.stack.push(start);
+            self.cur.state[start] = ENCLOSED | SEEN;
+            let first = self.sites.len();
+            let mut new = true;
+            while let Some(s) = self.stack.pop() {
+                let key = self.cur.key(s);
+                if self
+                    .prev
+                    .slot(key)
+                    .is_some_and(|p| self.prev.state[p] & ENCLOSED != 0)
+                {
+                    new = false;
+                }
+                self.sites.push(key);
+                #[allow(clippy::needless_range_loop)]
+                for axis in 0..3 {
+                    if Some(axis) == self.flat {
+                        continue;
+                    }
+                    let k = i64::from(icomp(key - self.cur.lo, axis));
+                    for side in [-1i64, 1] {
+                        let n = k + side;
+                        if n < 0 || n >= self.cur.dim[axis] {
+                            continue;
+                        }
+                        let t = (s as i64 + side * strides[axis]) as usize;
+                        if self.cur.state[t] == ENCLOSED {
+                            self.cur.state[t] = ENCLOSED | SEEN;
+                            self.stack.push(t);
+                        }
+                    }
+                }
+            }
+            if !new {
+                self.sites.truncate(first);
+            }
+        }
+        self.component = enclosed;
+        self.sites.sort_unstable_by_key(|k| (k.x, k.y, k.z));
+    }
+}

@@ -1,0 +1,187 @@
+//! Where bubbles are born (`Emission::Trapped`, the default): only where
+//! water cuts air off from the open air, once, holding that air's volume.
+//! Each scene is also run under the paper's rule (`Emission::Paper`), which
+//! these tests show failing.
+
+use aerate_core::{Aabb, BubbleSim, Emission, Params, Vec3, WaterFrame};
+use aerate_tests::scenes::{
+    Cavity, Sampling, Water, boxes, cavity_pool, drop_over_pool, sampled_pool,
+};
+
+const SPACING: f32 = 0.02;
+
+/// Runs `frames` with `emission`; returns per frame (emitted, volume of
+/// the bubbles emitted in m^3).
+fn births(params: &Params, emission: Emission, frames: &[Water], dt: f32) -> Vec<(u64, f64)> {
+    let mut sim = BubbleSim::new(Params {
+        emission,
+        ..params.clone()
+    })
+    .unwrap();
+    frames
+        .iter()
+        .map(|w| {
+            let s = sim
+                .step(
+                    &WaterFrame::try_new(&w.positions, &w.velocities).unwrap(),
+                    dt,
+                )
+                .unwrap();
+            let radii = sim.bubbles().radii();
+            let new = &radii[radii.len() - s.emitted as usize..];
+            let volume = new
+                .iter()
+                .map(|&r| 4.0 / 3.0 * std::f64::consts::PI * f64::from(r).powi(3))
+                .sum();
+            (s.emitted, volume)
+        })
+        .collect()
+}
+
+fn total(b: &[(u64, f64)]) -> (u64, f64) {
+    b.iter().fold((0, 0.0), |(n, v), &(a, b)| (n + a, v + b))
+}
+
+/// A container `size` on the floor at y = 0. The grid's voxels do not line
+/// up with it: the lowest layer of voxels reaches 5 mm over the floor, a
+/// thin slice under the lowest particles.
+fn params_in(size: Vec3) -> Params {
+    let p = Params::from_spacing(SPACING).unwrap();
+    Params {
+        bounds: Some(Aabb::new(Vec3::ZERO, size)),
+        grid_origin: Vec3::new(0.013, 0.005, 0.017),
+        ..p
+    }
+}
+
+#[test]
+fn still_pools_trap_no_air_however_they_are_sampled() {
+    let size = Vec3::new(0.6, 0.3, 0.4);
+    for sampling in [Sampling::Lattice, Sampling::Flip, Sampling::Settled] {
+        let w = sampled_pool(3, size, SPACING, sampling);
+        let frames = vec![w; 5];
+        // The default voxel (two spacings), and one of a spacing (what a
+        // spacing measured too small gives), where sampling holes abound.
+        let mut paper_births = 0;
+        for cell in [2.0 * SPACING, SPACING] {
+            let params = Params {
+                cell_size: cell,
+                ..params_in(Vec3::new(0.6, 0.5, 0.4))
+            };
+            let ours = total(&births(&params, Emission::Trapped, &frames, 1.0 / 24.0));
+            let paper = total(&births(&params, Emission::Paper, &frames, 1.0 / 24.0));
+            assert_eq!(
+                ours.0, 0,
+                "{sampling:?}, cell {cell}: births in still water"
+            );
+            eprintln!(
+                "{sampling:?}, cell {cell}: the paper's rule {} births",
+                paper.0
+            );
+            paper_births += paper.0;
+        }
+        if sampling != Sampling::Lattice {
+            assert!(
+                paper_births > 0,
+                "{sampling:?}: the paper's rule finds holes"
+            );
+        }
+    }
+}
+
+#[test]
+fn air_under_a_falling_drop_or_a_sheet_or_an_overhang_is_open() {
+    let params = params_in(Vec3::new(0.8, 0.8, 0.8));
+    // A drop falling toward the pool, frames at 24 fps, not touching it.
+    let drop: Vec<Water> = (0..6)
+        .map(|k| {
+            let y = 0.6 - 0.05 * k as f32;
+            drop_over_pool(Vec3::new(0.4, y, 0.4), 0.08, 1.2, 0.8, 0.2, SPACING)
+        })
+        .collect();
+    // A sheet over open air: a slab above the pool, open on all sides.
+    let sheet = boxes(
+        &[
+            (Vec3::ZERO, Vec3::new(0.8, 0.2, 0.8)),
+            (Vec3::new(0.1, 0.4, 0.1), Vec3::new(0.7, 0.46, 0.7)),
+        ],
+        SPACING,
+    );
+    // An overhang: a slab from one wall over an air gap, open on the far side.
+    let overhang = boxes(
+        &[
+            (Vec3::ZERO, Vec3::new(0.8, 0.2, 0.8)),
+            (Vec3::new(0.0, 0.4, 0.0), Vec3::new(0.5, 0.5, 0.8)),
+        ],
+        SPACING,
+    );
+    for (name, frames) in [
+        ("drop", drop),
+        ("sheet", vec![sheet; 4]),
+        ("overhang", vec![overhang; 4]),
+    ] {
+        let ours = total(&births(&params, Emission::Trapped, &frames, 1.0 / 24.0));
+        let paper = total(&births(&params, Emission::Paper, &frames, 1.0 / 24.0));
+        assert_eq!(ours.0, 0, "{name}: births in open air");
+        assert!(paper.0 > 0, "{name}: the paper's rule births under it");
+    }
+}
+
+fn cavity(close: f32) -> Cavity {
+    Cavity {
+        centre: Vec3::new(0.3, 0.2, 0.3),
+        radius: 0.14,
+        chimney: 0.05,
+        close,
+        collapse: 0.6,
+    }
+}
+
+fn cavity_run(fps: f32, drift: Vec3, c: Cavity) -> (u64, f64, Vec<u64>) {
+    let size = Vec3::new(0.6, 0.4, 0.6);
+    let params = params_in(Vec3::new(0.6, 0.6, 0.6));
+    let frames: Vec<Water> = (0..(fps as usize))
+        .map(|k| cavity_pool(size, SPACING, drift, &[c], k as f32 / fps))
+        .collect();
+    let b = births(&params, Emission::Trapped, &frames, 1.0 / fps);
+    let (n, v) = total(&b);
+    let at: Vec<u64> = b
+        .iter()
+        .enumerate()
+        .filter(|(_, x)| x.0 > 0)
+        .map(|(k, _)| k as u64)
+        .collect();
+    (n, v, at)
+}
+
+#[test]
+fn a_cavity_that_closes_traps_its_air_once_and_one_left_open_traps_none() {
+    let (n, v, at) = cavity_run(24.0, Vec3::ZERO, cavity(0.2));
+    // Births at one frame only: the first at or after 0.2 s.
+    assert_eq!(at, vec![5], "births at frames {at:?}");
+    let sphere = 4.0 / 3.0 * std::f64::consts::PI * 0.14f64.powi(3);
+    // The air the particles' spheres leave free: smaller than the sphere.
+    assert!(v > 0.3 * sphere && v < sphere, "{v} m^3 of {sphere}");
+    assert!(n > 50, "{n} bubbles");
+    let (open, ..) = cavity_run(24.0, Vec3::ZERO, cavity(10.0));
+    assert_eq!(open, 0, "a cavity open to the air traps nothing");
+}
+
+#[test]
+fn the_air_trapped_by_one_pocket_is_the_same_at_24_48_and_96_fps() {
+    let drift = Vec3::new(0.15, 0.0, 0.05);
+    let runs: Vec<_> = [24.0, 48.0, 96.0]
+        .iter()
+        .map(|&fps| cavity_run(fps, drift, cavity(0.21)))
+        .collect();
+    let (n0, v0, _) = runs[0];
+    for (fps, (n, v, at)) in [24, 48, 96].iter().zip(&runs) {
+        eprintln!("{fps} fps: {n} bubbles, {v:.3e} m^3, at frames {at:?}");
+        assert!(
+            (v / v0 - 1.0).abs() < 0.05,
+            "{fps} fps: volume {v} against {v0}"
+        );
+        let dn = (*n as f64 / n0 as f64 - 1.0).abs();
+        assert!(dn < 0.05, "{fps} fps: {n} bubbles against {n0}");
+    }
+}
