@@ -143,14 +143,15 @@ pub enum Emission {
     /// particle's sphere of [`Params::particle_radius`](crate::Params::particle_radius)
     /// overlaps it; the dry voxels that no path of dry voxels (through
     /// faces, not through the container's floor and walls) joins to the
-    /// open air around the water are enclosed. A voxel that was open air at
-    /// the previous frame and is enclosed now has trapped its air: that
-    /// volume (one voxel) becomes bubbles, radii drawn by
-    /// [`Params::radius_distribution`] until the volume is used up, at random
-    /// places in the voxel. Each closing pocket emits once, so the air
-    /// emitted does not depend on the frame rate; bubbles inside enclosed
-    /// air are not culled as isolated, escaped or burst (they are in a
-    /// pocket, not in the open air).
+    /// open air around the water are enclosed, grouped into pockets. A
+    /// pocket none of whose voxels was enclosed at the previous frame has
+    /// just closed: its air (its voxels and the air in the partly wet
+    /// voxels beside it) becomes bubbles, radii from
+    /// [`Params::radius_distribution`](crate::Params::radius_distribution)
+    /// until the volume is used up, at random places in its voxels. Each
+    /// pocket emits once, so the air emitted does not depend on the frame
+    /// rate; bubbles inside enclosed air are not culled as isolated,
+    /// escaped or burst (they are in a pocket, not in the open air).
     #[default]
     Trapped,
     /// The paper's rule: every empty voxel (no water, no bubble) with at
