@@ -32,6 +32,8 @@ fn frames(sparse: bool) -> Vec<(Vec<Vec3>, Vec<Vec3>)> {
 fn run(sparse: bool, split: Option<Split>) -> (Vec<StepStats>, Vec<[u32; 8]>) {
     let params = Params {
         bounds: Some(Aabb::new(Vec3::splat(-1.0), Vec3::splat(1100.0))),
+        // The paper's emission: this scene emits at every frame under it.
+        emission: crate::Emission::Paper,
         ..Params::from_spacing(0.05).unwrap()
     };
     let mut sim = BubbleSim::new(params).unwrap();
