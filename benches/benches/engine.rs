@@ -3,6 +3,8 @@
 //! - `step`: the full step on generated scenes (a still pool, a splash with
 //!   many air pockets, a curling sheet) from the original's 25k particles to
 //!   4M, and on the target case, 1M particles with 100k bubbles;
+//! - `emission`: trapped air (the default) against the paper's emission on
+//!   the 1M pool and splash and the 250k sheet, and the air stage alone;
 //! - `stages`: classify, advance, the store sort, cull, emit and velocities
 //!   alone, at 1M
 //!   particles and 100k bubbles;
@@ -16,8 +18,8 @@
 use std::hint::black_box;
 
 use aerate::parallel::ParallelClassifier;
-use aerate_benches::{SPACING, warmed, with_bubbles};
-use aerate_core::{Bubble, BubbleSim, Vec3, WaterFrame};
+use aerate_benches::{SPACING, warmed, warmed_with, with_bubbles};
+use aerate_core::{Bubble, BubbleSim, Emission, Vec3, WaterFrame};
 use aerate_tests::scenes::{Water, pool_of, sheet_of, splash_of};
 use aerate_tests::seeds::SEED_1;
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -63,6 +65,36 @@ fn step(c: &mut Criterion) {
     let sim = with_bubbles(&water, 100_000);
     group.throughput(Throughput::Elements(water.len() as u64));
     group.bench_function("pool+100k-bubbles/1000000", |b| bench_step(b, &sim, &water));
+    group.finish();
+}
+
+/// Trapped air (the default) against the paper's emission, side by side:
+/// what the coverage, the flood fill and the pockets cost.
+fn emission(c: &mut Criterion) {
+    let mut group = c.benchmark_group("emission");
+    group.sample_size(10);
+    let scenes = [
+        ("pool", pool_of(SEED_1, 1_000_000, SPACING)),
+        ("splash", splash_of(SEED_1, 1_000_000, SPACING)),
+        ("sheet", sheet_of(SEED_1, 250_000, SPACING)),
+    ];
+    for (name, water) in &scenes {
+        group.throughput(Throughput::Elements(water.len() as u64));
+        for (model, e) in [("trapped", Emission::Trapped), ("paper", Emission::Paper)] {
+            let sim = warmed_with(water, 10, e);
+            group.bench_function(
+                BenchmarkId::new(format!("{name}/{model}"), water.len()),
+                |b| bench_step(b, &sim, water),
+            );
+        }
+    }
+    // The air stage alone, on the 1M pool.
+    let water = &scenes[0].1;
+    let f = frame(water);
+    let mut sim = warmed_with(water, 10, Emission::Trapped);
+    group.bench_function("air-stage/pool/1000000", |b| {
+        b.iter(|| sim.bench_air(black_box(&f)));
+    });
     group.finish();
 }
 
@@ -199,5 +231,5 @@ fn real(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step, stages, grid, threads, layout, real);
+criterion_group!(benches, step, emission, stages, grid, threads, layout, real);
 criterion_main!(benches);

@@ -1,7 +1,7 @@
 //! Shared inputs of aerate's benchmarks (the scene generators live in
 //! `aerate-tests`, so tests and benches measure the same clouds).
 
-use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Emission, Params, Vec3, WaterFrame};
 use aerate_tests::scenes::Water;
 
 /// Particle spacing of every generated bench scene (m).
@@ -11,6 +11,12 @@ pub const SPACING: f32 = 0.04;
 /// so that its bubble population and buffers are warm.
 #[must_use]
 pub fn warmed(water: &Water, warm: usize) -> BubbleSim {
+    warmed_with(water, warm, Emission::default())
+}
+
+/// [`warmed`] with the given emission model.
+#[must_use]
+pub fn warmed_with(water: &Water, warm: usize, emission: Emission) -> BubbleSim {
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
     for p in &water.positions {
         lo = lo.min(*p);
@@ -18,6 +24,7 @@ pub fn warmed(water: &Water, warm: usize) -> BubbleSim {
     }
     let params = Params {
         bounds: Some(Aabb::new(lo - 0.1, hi + 0.1)),
+        emission,
         ..Params::from_spacing(SPACING).expect("valid spacing")
     };
     let mut sim = BubbleSim::new(params).expect("valid params");

@@ -47,6 +47,21 @@ const AIR_MIN_LIMIT: i64 = 1 << 22;
 /// Largest air-box voxels per water voxel (one byte each, two boxes).
 const AIR_CELLS_PER_WATER: i64 = 64;
 
+/// The 27 offsets of a block, bit `9 (x + 1) + 3 (y + 1) + (z + 1)`.
+const BLOCK: [[i64; 3]; 27] = {
+    let mut b = [[0i64; 3]; 27];
+    let mut i = 0;
+    while i < 27 {
+        b[i] = [
+            (i / 9) as i64 - 1,
+            ((i / 3) % 3) as i64 - 1,
+            (i % 3) as i64 - 1,
+        ];
+        i += 1;
+    }
+    b
+};
+
 /// One frame's box of voxel states.
 #[derive(Clone, Debug, Default)]
 struct AirBox {
@@ -92,6 +107,9 @@ pub(crate) struct Air {
     stack: Vec<usize>,
     /// The enclosed voxels' slots.
     component: Vec<usize>,
+    /// Per box voxel, the neighbours (bits of the 27-offset block) that its
+    /// particles' spheres reach.
+    faces: Vec<u32>,
     sites: Vec<CellKey>,
     /// Per site, the air (m^3) of the water voxels beside it that it claimed.
     border: Vec<f32>,
@@ -133,6 +151,7 @@ impl Air {
             prev: AirBox::default(),
             stack: Vec::new(),
             component: Vec::new(),
+            faces: Vec::new(),
             sites: Vec::new(),
             border: Vec::new(),
             particle_volume: {
@@ -236,7 +255,7 @@ impl Air {
             self.skipped = true;
             return;
         }
-        self.mark_water(positions, velocities);
+        self.mark_water(grid, positions, velocities);
         self.flood();
         self.find_enclosed();
         self.claim_borders(grid);
@@ -310,64 +329,120 @@ impl Air {
         true
     }
 
-    /// Marks every voxel that a particle's sphere overlaps as water.
-    fn mark_water(&mut self, positions: &[Vec3], velocities: &[Vec3]) {
-        let r = self.radius;
+    /// Marks the water: the grid's water voxels (exactly, from its keys),
+    /// and every neighbour voxel whose box a particle's sphere reaches (in
+    /// f32 coordinates relative to the box: a particle within an ulp of a
+    /// face may be put in the voxel beside by rounding; its own voxel is
+    /// marked from the grid's keys all the same). A radius of at most half a
+    /// voxel reaches only the neighbours toward the nearer face on each
+    /// axis: 7 tests a particle, no branch.
+    fn mark_water(&mut self, grid: &Grid, positions: &[Vec3], velocities: &[Vec3]) {
+        for &k in grid.water_keys() {
+            if let Some(s) = self.cur.slot(k) {
+                self.cur.state[s] = WATER;
+            }
+        }
+        let r = self.radius as f32;
+        if r <= 0.0 {
+            return;
+        }
         let r2 = r * r;
-        let flat = self.flat;
+        let h = self.mapping.cell_size_f64();
+        let [nx, ny, _] = self.cur.dim;
+        let strides = [1i64, nx, nx * ny];
+        let mut origin = [0.0f32; 3];
+        let mut inv = [0.0f32; 3];
+        for axis in 0..3 {
+            if Some(axis) == self.flat {
+                continue;
+            }
+            origin[axis] = self.mapping.corner(icomp(self.cur.lo, axis), axis) as f32;
+            inv[axis] = (1.0 / h) as f32;
+        }
+        let n = self.cur.dim;
+        let span = n.map(|d| d as f32 + 2.0);
+        let faces = &mut self.faces;
+        faces.clear();
+        faces.resize(self.cur.state.len(), 0);
+        let state = &mut self.cur.state;
         for (p, v) in positions.iter().zip(velocities) {
-            if !v.is_finite() {
+            if !(p.is_finite() && v.is_finite()) {
                 continue;
             }
-            let Some((key, f)) = self.mapping.cell_and_fraction(*p) else {
-                continue;
-            };
-            // A particle beyond the box (past a wall) may still cover
-            // voxels inside it.
-            if let Some(slot) = self.cur.slot(key) {
-                self.cur.state[slot] = WATER;
-            }
-            // Which side of the voxel each axis is near, and how near.
-            let mut reach = [(0i32, 0.0f64); 3];
-            let mut any = false;
+            // Voxel coordinates in the box; per axis the distance to the
+            // nearer face (in voxels) and its side.
+            let mut slot = 0i64;
+            let mut inside = true;
+            let mut at = [0i64; 3];
+            let mut d2 = [0.0f32; 3];
+            let mut side = [0i32; 3];
             for axis in 0..3 {
-                if Some(axis) == flat {
+                // Far outside the box only `inside = false` matters: clamped,
+                // so that the integer arithmetic cannot overflow.
+                let u = ((p[axis] - origin[axis]) * inv[axis]).clamp(-2.0, span[axis]);
+                let i = (u + 1.0) as i64 - 1;
+                let f = u - i as f32;
+                let g = 1.0 - f;
+                let d = f.min(g);
+                d2[axis] = d * d;
+                side[axis] = if g < f { 1 } else { -1 };
+                inside &= i >= 0 && i < n[axis];
+                slot += i * strides[axis];
+                at[axis] = i;
+            }
+            if let Some(a) = self.flat {
+                // One layer: nothing beside it (u is 0 there).
+                d2[a] = 4.0;
+                side[a] = 0;
+            }
+            // The neighbours (faces, edges, corner toward the nearer sides)
+            // whose box the sphere reaches, as bits of the 27-offset block
+            // (bit 9 (x + 1) + 3 (y + 1) + (z + 1)).
+            let (sx, sy, sz) = (9 * side[0], 3 * side[1], side[2]);
+            let [dx, dy, dz] = d2;
+            let reach = |d: f32, o: i32| u32::from(d < r2) << (13 + o);
+            let bits = reach(dx, sx)
+                | reach(dy, sy)
+                | reach(dz, sz)
+                | reach(dx + dy, sx + sy)
+                | reach(dx + dz, sx + sz)
+                | reach(dy + dz, sy + sz)
+                | reach(dx + dy + dz, sx + sy + sz);
+            if inside {
+                faces[slot as usize] |= bits;
+                continue;
+            }
+            // Up to a voxel beyond the box (past a clipped wall), a particle
+            // may still reach into it.
+            for (o, bit) in BLOCK.iter().zip(0..) {
+                if bits & (1 << bit) == 0 {
                     continue;
                 }
-                let t = f[axis];
-                if t < r {
-                    reach[axis] = (-1, t);
-                    any = true;
-                } else if 1.0 - t < r {
-                    reach[axis] = (1, 1.0 - t);
-                    any = true;
+                let c = [at[0] + o[0], at[1] + o[1], at[2] + o[2]];
+                if (0..3).all(|a| c[a] >= 0 && c[a] < n[a]) {
+                    let t = c[0] * strides[0] + c[1] * strides[1] + c[2] * strides[2];
+                    state[t as usize] = WATER;
                 }
             }
-            if !any {
+        }
+        // Each voxel's particles cover the neighbours their spheres reach.
+        let deltas = BLOCK.map(|o| o[0] * strides[0] + o[1] * strides[1] + o[2] * strides[2]);
+        for (s, &bits) in faces.iter().enumerate() {
+            if bits == 0 {
                 continue;
             }
-            // The neighbours across the near faces, edges and corners that
-            // the sphere reaches.
-            for mask in 1u32..8 {
-                let mut o = IVec3::ZERO;
-                let mut d2 = 0.0;
-                let mut ok = true;
-                for (axis, &(side, d)) in reach.iter().enumerate() {
-                    if mask & (1 << axis) == 0 {
-                        continue;
-                    }
-                    if side == 0 {
-                        ok = false;
-                        break;
-                    }
-                    set_icomp(&mut o, axis, side);
-                    d2 += d * d;
-                }
-                if ok
-                    && d2 < r2
-                    && let Some(s) = self.cur.slot(key + o)
-                {
-                    self.cur.state[s] = WATER;
+            let c = [
+                s as i64 % n[0],
+                (s as i64 / n[0]) % n[1],
+                s as i64 / (n[0] * n[1]),
+            ];
+            let mut b = bits;
+            while b != 0 {
+                let bit = b.trailing_zeros() as usize;
+                b &= b - 1;
+                let o = BLOCK[bit];
+                if (0..3).all(|a| c[a] + o[a] >= 0 && c[a] + o[a] < n[a]) {
+                    state[(s as i64 + deltas[bit]) as usize] = WATER;
                 }
             }
         }

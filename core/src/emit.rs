@@ -166,8 +166,13 @@ pub(crate) fn emit_trapped(
     let mut q = TrappedStream::new(params.seed, frame, first).unit();
     let mut left = 0.0f32;
     for (i, &site) in sites.iter().enumerate() {
-        let velocity = grid.surroundings(site, nb.block()).mean_velocity;
         let centre = mapping.centre(site);
+        // In 2D the plane itself may lie outside the container: nothing
+        // there is inside (the cull would take it at once).
+        if grid.container().is_some_and(|c| !c.contains(centre)) {
+            continue;
+        }
+        let velocity = grid.surroundings(site, nb.block()).mean_velocity;
         // The voxel's part inside the container holds the air.
         let (mut lo, mut hi) = (centre - 0.5 * h, centre + 0.5 * h);
         if let Some(c) = grid.container() {
@@ -250,6 +255,10 @@ pub(crate) fn emit_trapped(
                 // The centre of a voxel that is not wall is inside.
                 if mapping.cell_of(position) != Some(site) {
                     position = centre;
+                }
+                // 2D bubbles stay in the plane.
+                if let Some(a) = flat {
+                    position[a] = centre[a];
                 }
             }
             if bubbles.len() >= params.max_bubbles {

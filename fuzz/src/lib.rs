@@ -1,6 +1,6 @@
 //! Structured inputs of the engine fuzz targets.
 
-use aerate_core::{Aabb, BubbleSim, Dimension, Params, UpAxis, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Dimension, Emission, Params, UpAxis, Vec3, WaterFrame};
 use arbitrary::Arbitrary;
 
 /// Engine knobs, mapped into their valid ranges (mostly) or taken raw.
@@ -19,6 +19,10 @@ pub struct Knobs {
     /// When set, use these raw floats for cell size and radii instead: the
     /// engine must reject nonsense with an error, not a panic.
     pub raw: Option<(f32, f32, f32)>,
+    /// The paper's emission instead of trapped air.
+    pub paper: bool,
+    /// Particle radius in 255ths of a voxel (trapped air's coverage).
+    pub particle_radius: u8,
 }
 
 impl Knobs {
@@ -57,6 +61,12 @@ impl Knobs {
             buoyancy: f32::from(self.buoyancy),
             max_bubbles: usize::from(self.max_bubbles),
             seed: self.seed,
+            emission: if self.paper {
+                Emission::Paper
+            } else {
+                Emission::Trapped
+            },
+            particle_radius: f32::from(self.particle_radius) / 255.0 * cell,
             ..Params::default()
         };
         if let Some((c, a, b)) = self.raw {

@@ -43,7 +43,6 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "issue 13, open: in some multi-frame random cases a trapped bubble lands in a voxel the reference does not call enclosed; single frames agree (enclosed counts match over 9,600 configurations)"]
     fn trapped_air_invariants_hold(c in case()) {
         run_case(&c, |sim, stats, w| {
             if let Err(e) = check_step(sim, stats, &w.positions, &w.velocities) {

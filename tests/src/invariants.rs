@@ -158,7 +158,7 @@ pub fn check_step(
     let mut new_cells = HashSet::new();
     let trapped = p.emission == Emission::Trapped;
     let enclosed = if trapped && !stats.air_skipped {
-        enclosed_cells(p, &covered_cells(p, positions, velocities, 1.0))
+        enclosed_cells(p, &covered_cells(p, positions, velocities))
     } else {
         HashSet::new()
     };
@@ -266,18 +266,13 @@ pub fn check_step(
 }
 
 /// The voxels that particles' spheres cover ([`Params::particle_radius`],
-/// at most half a voxel, scaled by `slack`): each particle's voxel and its
-/// neighbours whose box lies within the radius.
+/// at most half a voxel): each particle's voxel and its neighbours whose box
+/// lies within the radius.
 #[must_use]
-pub fn covered_cells(
-    p: &Params,
-    positions: &[Vec3],
-    velocities: &[Vec3],
-    slack: f64,
-) -> HashSet<IVec3> {
+pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> HashSet<IVec3> {
     let mapping = CellMapping::new(p);
     let h = f64::from(p.cell_size);
-    let r = (f64::from(p.particle_radius)).min(0.5 * h) * slack;
+    let r = (f64::from(p.particle_radius)).min(0.5 * h);
     let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
     let (block, _) = shapes(p);
     let mut out = HashSet::new();
@@ -288,6 +283,7 @@ pub fn covered_cells(
         let Some(k) = mapping.cell_of(*x) else {
             continue;
         };
+        out.insert(k);
         for o in &block {
             let n = k + *o;
             let c = mapping.centre(n);
@@ -299,7 +295,7 @@ pub fn covered_cells(
                         .powi(2)
                 })
                 .sum();
-            if *o == IVec3::ZERO || d2 < r * r {
+            if d2 < r * r {
                 out.insert(n);
             }
         }
@@ -330,15 +326,24 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
             hi[a] += 2;
         }
     }
+    // Wall: beyond the keys from `cell_of(min + h/2)` to `cell_of(max -
+    // h/2)` (the voxels whose centre is inside, ties as f32 rounds them) on
+    // the sides and below; above the top, sky.
+    let half = Vec3::splat(0.5 * p.cell_size);
+    let range = p.bounds.map(|b| {
+        (
+            mapping
+                .cell_of(b.min + half)
+                .unwrap_or(IVec3::splat(i32::MIN / 2)),
+            mapping
+                .cell_of(b.max - half)
+                .unwrap_or(IVec3::splat(i32::MAX / 2)),
+        )
+    });
     // The test stays within the container grown by one voxel (above its
     // top too: beyond its walls the world is not looked at), the floor
     // included, the sky above it not.
-    if let Some(b) = p.bounds {
-        let half = Vec3::splat(0.5 * p.cell_size);
-        let (wlo, whi) = (
-            mapping.cell_of(b.min + half).unwrap_or(lo),
-            mapping.cell_of(b.max - half).unwrap_or(hi),
-        );
+    if let Some((wlo, whi)) = range {
         for a in 0..3 {
             if Some(a) == flat {
                 continue;
@@ -351,16 +356,14 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
         }
     }
     let wall = |k: IVec3| -> bool {
-        let Some(b) = p.bounds else { return false };
-        let c = mapping.centre(k);
-        if c[up] > b.max[up] {
+        let Some((wlo, whi)) = range else {
+            return false;
+        };
+        if k[up] > whi[up] {
             return false;
         }
-        // A centre on the floor or a low wall is wall; on a high wall, inside
-        // (the engine's keys: voxels from `cell_of(min + h/2)` to
-        // `cell_of(max - h/2)`).
-        let outside = (0..3).any(|a| Some(a) != flat && (c[a] <= b.min[a] || c[a] > b.max[a]));
-        outside || !in_cylinder(p, c, 0.0)
+        let outside = (0..3).any(|a| Some(a) != flat && (k[a] < wlo[a] || k[a] > whi[a]));
+        outside || !in_cylinder(p, mapping.centre(k), 0.0)
     };
     let inside = |k: IVec3| (0..3).all(|a| k[a] >= lo[a] && k[a] <= hi[a]);
     let mut open = HashSet::new();

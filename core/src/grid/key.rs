@@ -62,21 +62,18 @@ impl CellMapping {
         Some(key)
     }
 
-    /// The voxel holding `p` (as [`CellMapping::cell_of`]) and `p`'s
-    /// fractions in `[0, 1)` across it (0 on a flattened 2D axis).
+    /// The voxel edge (m), as f64.
     #[inline]
     #[must_use]
-    pub(crate) fn cell_and_fraction(&self, p: Vec3) -> Option<(CellKey, [f64; 3])> {
-        let key = self.cell_of(p)?;
-        let mut f = [0.0; 3];
-        for (axis, fa) in f.iter_mut().enumerate() {
-            if Some(axis) == self.flat_axis {
-                continue;
-            }
-            let t = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell;
-            *fa = (t - f64::from(icomp(key, axis))).clamp(0.0, 1.0);
-        }
-        Some((key, f))
+    pub(crate) fn cell_size_f64(&self) -> f64 {
+        self.cell_size
+    }
+
+    /// The low face of voxel layer `k` on `axis` (m), as f64.
+    #[inline]
+    #[must_use]
+    pub(crate) fn corner(&self, k: i32, axis: usize) -> f64 {
+        self.origin[axis] + f64::from(k) * self.cell_size
     }
 
     /// For trilinear interpolation between voxel centres: the voxel whose

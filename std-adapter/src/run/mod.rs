@@ -13,7 +13,7 @@ use std::sync::mpsc::sync_channel;
 use std::thread;
 use std::time::Instant;
 
-use aerate_core::BubbleSim;
+use aerate_core::{BubbleSim, WaterFrame};
 
 mod checkpoint;
 mod error;
@@ -29,7 +29,7 @@ pub use report::Totals;
 
 pub(crate) use readers::READERS;
 
-use plan::plan;
+use plan::{Plan, plan};
 use readers::{Readers, with_neighbours};
 use stepper::Stepper;
 use writer::{Job, writer};
@@ -70,6 +70,32 @@ pub(crate) fn read_water(f: &FrameFile, scale: f32) -> Result<(Water, u64), RunE
     Ok((water_of(&cloud, scale), hash))
 }
 
+/// After a resume: shows the engine the water of the last frame done, which
+/// trapped air compares the next frame with (see `BubbleSim::prime`), so
+/// the resumed run goes on exactly as the uninterrupted one.
+fn prime(plan: &Plan, sim: &mut BubbleSim, last: i64) -> Result<(), RunError> {
+    if plan.params.emission != aerate_core::Emission::Trapped {
+        return Ok(());
+    }
+    let Some(f) = plan.frames.iter().find(|f| f.frame == last) else {
+        return Ok(());
+    };
+    let (mut water, _) = read_water(f, plan.scale)?;
+    if water.velocities.is_empty() {
+        // The air test reads positions alone (derived velocities are finite
+        // wherever positions are).
+        water.velocities = vec![aerate_core::Vec3::ZERO; water.positions.len()];
+    }
+    let frame = WaterFrame::try_new(&water.positions, &water.velocities).map_err(|source| {
+        RunError::Frame {
+            frame: f.frame,
+            source,
+        }
+    })?;
+    sim.prime(&frame);
+    Ok(())
+}
+
 /// Runs `aerate run`; returns the totals.
 ///
 /// # Errors
@@ -90,6 +116,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     })?;
     let (totals, last_done, inputs) = if args.resume {
         let (totals, last, inputs) = checkpoint::resume(&plan, &mut sim)?;
+        prime(&plan, &mut sim, last)?;
         (totals, Some(last), inputs)
     } else {
         (Totals::default(), None, Vec::new())

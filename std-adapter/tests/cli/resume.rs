@@ -140,3 +140,85 @@ fn two_outputs_in_one_folder_keep_two_checkpoints() {
         .count();
     assert_eq!(hidden, 2);
 }
+
+/// A pool with a cavity (a ball of air) whose chimney to the surface is open
+/// at frames 1 and 2 and closed from frame 3: its air is trapped at frame 3
+/// and stays enclosed after.
+fn cavity_cache(dir: &Path) -> String {
+    use aerate::io::{Format, PointCloud};
+    let s = 0.02f32;
+    for f in 1..=8 {
+        let mut c = PointCloud::default();
+        for i in 0..30 {
+            for j in 0..20 {
+                for k in 0..30 {
+                    let p = [i as f32 + 0.5, j as f32 + 0.5, k as f32 + 0.5].map(|x| x * s);
+                    let (dx, dy, dz) = (p[0] - 0.3, p[1] - 0.2, p[2] - 0.3);
+                    let ball = dx * dx + dy * dy + dz * dz < 0.1 * 0.1;
+                    let chimney = f <= 2 && dy > 0.0 && dx * dx + dz * dz < 0.05 * 0.05;
+                    if !(ball || chimney) {
+                        c.positions.push(p);
+                    }
+                }
+            }
+        }
+        let n = c.positions.len();
+        c.push_float("v", 3, vec![0.0; 3 * n]);
+        io::write(&dir.join(format!("w_{f:04}.csv")), Format::Csv, &c).unwrap();
+    }
+    format!("{}/w_####.csv", dir.display())
+}
+
+#[test]
+fn a_resumed_run_does_not_trap_a_pocket_again() {
+    let input_dir = tmp("cavity-input");
+    let input = cavity_cache(&input_dir);
+    let args = |dir: &Path| {
+        vec![
+            "run".to_owned(),
+            "-q".into(),
+            "-i".into(),
+            input.clone(),
+            "-o".into(),
+            format!("{}/b_####.bgeo", dir.display()),
+            "--bounds".into(),
+            "0,0,0,0.6,0.6,0.6".into(),
+            "--stats".into(),
+            format!("{}/stats.csv", dir.display()),
+        ]
+    };
+    let clean = tmp("cavity-clean");
+    run_ok(&args(&clean).iter().map(String::as_str).collect::<Vec<_>>());
+    // Births at frame 3 alone: the pocket stays closed after.
+    let stats = std::fs::read_to_string(clean.join("stats.csv")).unwrap();
+    let emitted: Vec<u64> = stats
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert!(emitted[2] > 0, "{emitted:?}");
+    assert_eq!(emitted.iter().sum::<u64>(), emitted[2], "{emitted:?}");
+    // Stopped by a damaged frame 6, then resumed with it mended.
+    let cut = tmp("cavity-cut");
+    let six = input_dir.join("w_0006.csv");
+    let good = std::fs::read(&six).unwrap();
+    std::fs::write(&six, b"x,y,z\n1,2\n").unwrap();
+    let out = bin().args(args(&cut)).output().unwrap();
+    assert!(!out.status.success());
+    assert_eq!(
+        files(&cut).iter().filter(|f| f.ends_with(".bgeo")).count(),
+        5
+    );
+    std::fs::write(&six, good).unwrap();
+    let mut resume = args(&cut);
+    resume.push("--resume".into());
+    run_ok(&resume.iter().map(String::as_str).collect::<Vec<_>>());
+    for f in 1..=8 {
+        let name = format!("b_{f:04}.bgeo");
+        assert_eq!(
+            std::fs::read(clean.join(&name)).unwrap(),
+            std::fs::read(cut.join(&name)).unwrap(),
+            "{name} differs after the resume"
+        );
+    }
+}
