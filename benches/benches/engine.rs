@@ -90,11 +90,18 @@ fn emission(c: &mut Criterion) {
     }
     // The air stage alone, on the 1M pool.
     let water = &scenes[0].1;
-    let f = frame(water);
     let mut sim = warmed_with(water, 10, Emission::Trapped);
     group.bench_function("air-stage/pool/1000000", |b| {
-        b.iter(|| sim.bench_air(black_box(&f)));
+        b.iter(|| sim.bench_air());
     });
+    // Binning alone, with the reach bits (trapped) and without (paper).
+    let f = frame(water);
+    for (model, e) in [("trapped", Emission::Trapped), ("paper", Emission::Paper)] {
+        let mut sim = warmed_with(water, 1, e);
+        group.bench_function(format!("classify/{model}/pool/1000000"), |b| {
+            b.iter(|| sim.bench_classify(black_box(&f)));
+        });
+    }
     group.finish();
 }
 

@@ -107,9 +107,6 @@ pub(crate) struct Air {
     stack: Vec<usize>,
     /// The enclosed voxels' slots.
     component: Vec<usize>,
-    /// Per box voxel, the neighbours (bits of the 27-offset block) that its
-    /// particles' spheres reach.
-    faces: Vec<u32>,
     sites: Vec<CellKey>,
     /// Per site, the air (m^3) of the water voxels beside it that it claimed.
     border: Vec<f32>,
@@ -117,8 +114,6 @@ pub(crate) struct Air {
     particle_volume: f32,
     voxel_volume: f32,
     mapping: CellMapping,
-    /// The sphere's radius in voxels.
-    radius: f64,
     flat: Option<usize>,
     up: usize,
     /// Key range of the voxels whose centre is inside the container's box.
@@ -151,7 +146,6 @@ impl Air {
             prev: AirBox::default(),
             stack: Vec::new(),
             component: Vec::new(),
-            faces: Vec::new(),
             sites: Vec::new(),
             border: Vec::new(),
             particle_volume: {
@@ -160,7 +154,6 @@ impl Air {
             },
             voxel_volume: params.cell_size * params.cell_size * params.cell_size,
             mapping,
-            radius: (f64::from(params.particle_radius) / f64::from(params.cell_size)).min(0.5),
             flat: params.flat_axis(),
             up: params.up.index(),
             inside,
@@ -241,7 +234,7 @@ impl Air {
     /// Classifies this frame: `grid` holds its water voxels, `positions` and
     /// `velocities` its particles (those with a non-finite position or
     /// velocity are skipped, as the grid skips them).
-    pub(crate) fn classify(&mut self, grid: &Grid, positions: &[Vec3], velocities: &[Vec3]) {
+    pub(crate) fn classify(&mut self, grid: &Grid) {
         core::mem::swap(&mut self.cur, &mut self.prev);
         self.sites.clear();
         self.border.clear();
@@ -255,7 +248,7 @@ impl Air {
             self.skipped = true;
             return;
         }
-        self.mark_water(grid, positions, velocities);
+        self.mark_water(grid);
         self.flood();
         self.find_enclosed();
         self.claim_borders(grid);
@@ -329,120 +322,46 @@ impl Air {
         true
     }
 
-    /// Marks the water: the grid's water voxels (exactly, from its keys),
-    /// and every neighbour voxel whose box a particle's sphere reaches (in
-    /// f32 coordinates relative to the box: a particle within an ulp of a
-    /// face may be put in the voxel beside by rounding; its own voxel is
-    /// marked from the grid's keys all the same). A radius of at most half a
-    /// voxel reaches only the neighbours toward the nearer face on each
-    /// axis: 7 tests a particle, no branch.
-    fn mark_water(&mut self, grid: &Grid, positions: &[Vec3], velocities: &[Vec3]) {
-        for &k in grid.water_keys() {
-            if let Some(s) = self.cur.slot(k) {
-                self.cur.state[s] = WATER;
-            }
-        }
-        let r = self.radius as f32;
-        if r <= 0.0 {
-            return;
-        }
-        let r2 = r * r;
-        let h = self.mapping.cell_size_f64();
+    /// Marks the water: the grid's water voxels, and the neighbours that
+    /// their particles' spheres reach (the grid's reach bits, computed as it
+    /// binned the particles).
+    fn mark_water(&mut self, grid: &Grid) {
         let [nx, ny, _] = self.cur.dim;
-        let strides = [1i64, nx, nx * ny];
-        let mut origin = [0.0f32; 3];
-        let mut inv = [0.0f32; 3];
-        for axis in 0..3 {
-            if Some(axis) == self.flat {
-                continue;
-            }
-            origin[axis] = self.mapping.corner(icomp(self.cur.lo, axis), axis) as f32;
-            inv[axis] = (1.0 / h) as f32;
-        }
         let n = self.cur.dim;
-        let span = n.map(|d| d as f32 + 2.0);
-        let faces = &mut self.faces;
-        faces.clear();
-        faces.resize(self.cur.state.len(), 0);
-        let state = &mut self.cur.state;
-        for (p, v) in positions.iter().zip(velocities) {
-            if !(p.is_finite() && v.is_finite()) {
-                continue;
-            }
-            // Voxel coordinates in the box; per axis the distance to the
-            // nearer face (in voxels) and its side.
-            let mut slot = 0i64;
-            let mut inside = true;
-            let mut at = [0i64; 3];
-            let mut d2 = [0.0f32; 3];
-            let mut side = [0i32; 3];
-            for axis in 0..3 {
-                // Far outside the box only `inside = false` matters: clamped,
-                // so that the integer arithmetic cannot overflow.
-                let u = ((p[axis] - origin[axis]) * inv[axis]).clamp(-2.0, span[axis]);
-                let i = (u + 1.0) as i64 - 1;
-                let f = u - i as f32;
-                let g = 1.0 - f;
-                let d = f.min(g);
-                d2[axis] = d * d;
-                side[axis] = if g < f { 1 } else { -1 };
-                inside &= i >= 0 && i < n[axis];
-                slot += i * strides[axis];
-                at[axis] = i;
-            }
-            if let Some(a) = self.flat {
-                // One layer: nothing beside it (u is 0 there).
-                d2[a] = 4.0;
-                side[a] = 0;
-            }
-            // The neighbours (faces, edges, corner toward the nearer sides)
-            // whose box the sphere reaches, as bits of the 27-offset block
-            // (bit 9 (x + 1) + 3 (y + 1) + (z + 1)).
-            let (sx, sy, sz) = (9 * side[0], 3 * side[1], side[2]);
-            let [dx, dy, dz] = d2;
-            let reach = |d: f32, o: i32| u32::from(d < r2) << (13 + o);
-            let bits = reach(dx, sx)
-                | reach(dy, sy)
-                | reach(dz, sz)
-                | reach(dx + dy, sx + sy)
-                | reach(dx + dz, sx + sz)
-                | reach(dy + dz, sy + sz)
-                | reach(dx + dy + dz, sx + sy + sz);
-            if inside {
-                faces[slot as usize] |= bits;
-                continue;
-            }
-            // Up to a voxel beyond the box (past a clipped wall), a particle
-            // may still reach into it.
-            for (o, bit) in BLOCK.iter().zip(0..) {
-                if bits & (1 << bit) == 0 {
-                    continue;
-                }
-                let c = [at[0] + o[0], at[1] + o[1], at[2] + o[2]];
-                if (0..3).all(|a| c[a] >= 0 && c[a] < n[a]) {
-                    let t = c[0] * strides[0] + c[1] * strides[1] + c[2] * strides[2];
-                    state[t as usize] = WATER;
-                }
-            }
-        }
-        // Each voxel's particles cover the neighbours their spheres reach.
+        let strides = [1i64, nx, nx * ny];
         let deltas = BLOCK.map(|o| o[0] * strides[0] + o[1] * strides[1] + o[2] * strides[2]);
-        for (s, &bits) in faces.iter().enumerate() {
+        let lo = self.cur.lo;
+        let state = &mut self.cur.state;
+        let reach = grid.water_reach();
+        for (i, &k) in grid.water_keys().iter().enumerate() {
+            let c = [
+                i64::from(k.x) - i64::from(lo.x),
+                i64::from(k.y) - i64::from(lo.y),
+                i64::from(k.z) - i64::from(lo.z),
+            ];
+            let in_box = (0..3).all(|a| c[a] >= 0 && c[a] < n[a]);
+            let slot = c[0] * strides[0] + c[1] * strides[1] + c[2] * strides[2];
+            if in_box {
+                state[slot as usize] = WATER;
+            }
+            let mut bits = reach.get(i).copied().unwrap_or(0);
             if bits == 0 {
                 continue;
             }
-            let c = [
-                s as i64 % n[0],
-                (s as i64 / n[0]) % n[1],
-                s as i64 / (n[0] * n[1]),
-            ];
-            let mut b = bits;
-            while b != 0 {
-                let bit = b.trailing_zeros() as usize;
-                b &= b - 1;
+            // Away from the box's faces every neighbour is in it.
+            let interior = (0..3).all(|a| c[a] >= 1 && c[a] + 1 < n[a]);
+            while bits != 0 {
+                let bit = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if interior {
+                    state[(slot + deltas[bit]) as usize] = WATER;
+                    continue;
+                }
                 let o = BLOCK[bit];
-                if (0..3).all(|a| c[a] + o[a] >= 0 && c[a] + o[a] < n[a]) {
-                    state[(s as i64 + deltas[bit]) as usize] = WATER;
+                let t = [c[0] + o[0], c[1] + o[1], c[2] + o[2]];
+                if (0..3).all(|a| t[a] >= 0 && t[a] < n[a]) {
+                    state[(t[0] * strides[0] + t[1] * strides[1] + t[2] * strides[2]) as usize] =
+                        WATER;
                 }
             }
         }

@@ -266,8 +266,8 @@ pub fn check_step(
 }
 
 /// The voxels that particles' spheres cover ([`Params::particle_radius`],
-/// at most half a voxel): each particle's voxel and its neighbours whose box
-/// lies within the radius.
+/// at most half a voxel): each binned particle's voxel and its neighbours
+/// whose box lies within the radius.
 #[must_use]
 pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> HashSet<IVec3> {
     let mapping = CellMapping::new(p);
@@ -275,9 +275,11 @@ pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> Has
     let r = (f64::from(p.particle_radius)).min(0.5 * h);
     let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
     let (block, _) = shapes(p);
+    let inv_q = 1.0 / velocity_quantum(p.cell_size);
     let mut out = HashSet::new();
     for (x, v) in positions.iter().zip(velocities) {
-        if !v.is_finite() {
+        // The particles the grid bins (as `water_cells`).
+        if !v.is_finite() || quantize_velocity(*v, inv_q).is_none() {
             continue;
         }
         let Some(k) = mapping.cell_of(*x) else {

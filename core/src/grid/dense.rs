@@ -4,7 +4,7 @@
 
 use super::key::{CellKey, KEY_MAX, KEY_MIN};
 use super::parts::DensePart;
-use super::quantize::{Acc, Skipped, quantize_velocity};
+use super::quantize::{Acc, Skipped, quantize_velocity, reach_bits};
 use super::{Cell, Grid};
 use crate::math::{IVec3, Vec3, icomp, set_icomp};
 
@@ -320,7 +320,7 @@ impl Grid {
         // The slot of a position, or `None` outside the box (or not finite).
         // Inside the box, keys are in the key range, where `floor_i64` is
         // exact: the same keys as `CellMapping::cell_of`.
-        let slot_of = |p: Vec3| -> Option<usize> {
+        let slot_of = |p: Vec3| -> Option<(usize, [f32; 3])> {
             let t = [
                 (f64::from(p.x) - origin[0]) * inv[0],
                 (f64::from(p.y) - origin[1]) * inv[1],
@@ -336,12 +336,15 @@ impl Grid {
                 return None;
             }
             let mut slot = 0i64;
+            let mut f = [0.0f32; 3];
             for axis in 0..3 {
                 let k = crate::math::floor_i64(t[axis]);
                 slot += (k - low[axis]) * stride[axis];
+                f[axis] = (t[axis] - k as f64) as f32;
             }
-            Some(slot as usize)
+            Some((slot as usize, f))
         };
+        let (r2, flat) = (self.reach_r2, mapping.flat_axis);
         let inv_q = self.inv_quantum;
         let mut out = DensePart {
             skipped: Skipped::default(),
@@ -352,7 +355,7 @@ impl Grid {
             // Both tests refuse NaN and infinities: tell the cases apart only
             // when one fails (counted as `Grid::accumulate` counts them).
             let (q, slot) = (quantize_velocity(v, inv_q), slot_of(p));
-            let (Some(q), Some(slot)) = (q, slot) else {
+            let (Some(q), Some((slot, f))) = (q, slot) else {
                 if !(p.is_finite() && v.is_finite()) {
                     out.skipped.non_finite += 1;
                 } else if q.is_none() || mapping.cell_of(p).is_none() {
@@ -373,6 +376,9 @@ impl Grid {
             acc.sum[0] += q[0];
             acc.sum[1] += q[1];
             acc.sum[2] += q[2];
+            if r2 > 0.0 {
+                acc.reach |= reach_bits(f, r2, flat);
+            }
             out.binned += 1;
         }
         Some(out)
@@ -407,6 +413,7 @@ impl Grid {
         let lo = self.dense_lo;
         self.cells.clear();
         self.keys.clear();
+        self.reach.clear();
         for (row, entries) in self.dense.chunks_exact_mut(nx).enumerate() {
             let row = row as i64;
             let (y, z) = ((row % ny) as i32, (row / ny) as i32);
@@ -417,6 +424,7 @@ impl Grid {
                 let a = self.accs[*entry as usize];
                 *entry = self.cells.len() as u32;
                 self.cells.push(a.mean(quantum));
+                self.reach.push(a.reach);
                 self.keys.push(lo + IVec3::new(x as i32, y, z));
             }
         }

@@ -3,7 +3,7 @@
 
 use super::Grid;
 use super::key::CellKey;
-use super::quantize::{Acc, Skipped, quantize_velocity};
+use super::quantize::{Acc, Skipped, quantize_velocity, reach_bits};
 use crate::math::Vec3;
 
 impl Grid {
@@ -43,6 +43,10 @@ impl Grid {
             for (s, qa) in acc.sum.iter_mut().zip(q) {
                 *s += qa;
             }
+            if self.reach_r2 > 0.0 {
+                let f = self.mapping.fraction(p, key);
+                acc.reach |= reach_bits(f, self.reach_r2, self.mapping.flat_axis);
+            }
         }
         skipped
     }
@@ -57,6 +61,7 @@ impl Grid {
             let i = self.index_or_insert(*key) as usize;
             let acc = &mut self.accs[i];
             acc.water += o.water;
+            acc.reach |= o.reach;
             for (s, os) in acc.sum.iter_mut().zip(o.sum) {
                 *s += os;
             }
@@ -75,6 +80,8 @@ impl Grid {
         let quantum = self.quantum;
         self.cells.clear();
         self.cells.extend(self.accs.iter().map(|a| a.mean(quantum)));
+        self.reach.clear();
+        self.reach.extend(self.accs.iter().map(|a| a.reach));
     }
 
     pub(super) fn index_or_insert(&mut self, key: CellKey) -> u32 {

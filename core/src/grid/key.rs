@@ -62,18 +62,20 @@ impl CellMapping {
         Some(key)
     }
 
-    /// The voxel edge (m), as f64.
+    /// `p`'s fractions in `[0, 1)` across voxel `key` (which must be
+    /// `cell_of(p)`), as f32 (0 on a flattened 2D axis).
     #[inline]
     #[must_use]
-    pub(crate) fn cell_size_f64(&self) -> f64 {
-        self.cell_size
-    }
-
-    /// The low face of voxel layer `k` on `axis` (m), as f64.
-    #[inline]
-    #[must_use]
-    pub(crate) fn corner(&self, k: i32, axis: usize) -> f64 {
-        self.origin[axis] + f64::from(k) * self.cell_size
+    pub(crate) fn fraction(&self, p: Vec3, key: CellKey) -> [f32; 3] {
+        let mut f = [0.0f32; 3];
+        for (axis, fa) in f.iter_mut().enumerate() {
+            if Some(axis) == self.flat_axis {
+                continue;
+            }
+            let t = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell;
+            *fa = (t - f64::from(icomp(key, axis))) as f32;
+        }
+        f
     }
 
     /// For trilinear interpolation between voxel centres: the voxel whose

@@ -63,6 +63,12 @@ pub struct Grid {
     /// hold only what they need.
     accs: Vec<Acc>,
     water_cells: usize,
+    /// Per water voxel (as `keys`), the neighbours its particles' spheres
+    /// reach (bits of the 27-offset block), for trapped air.
+    reach: Vec<u32>,
+    /// The squared sphere radius in voxels for those bits (0: not computed,
+    /// with the paper's emission or a zero `particle_radius`).
+    reach_r2: f32,
     /// Voxels holding a bubble that the dense index does not cover (all of
     /// them on the hash path), sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
@@ -114,6 +120,13 @@ impl Grid {
             cells: Vec::new(),
             accs: Vec::new(),
             water_cells: 0,
+            reach: Vec::new(),
+            reach_r2: if params.emission == crate::params::Emission::Trapped {
+                let r = (params.particle_radius / params.cell_size).min(0.5);
+                r * r
+            } else {
+                0.0
+            },
             bubble_keys: Vec::new(),
             bubble_bits: false,
             inside: Self::inside_range(params),
@@ -164,6 +177,7 @@ impl Grid {
         self.keys.clear();
         self.cells.clear();
         self.accs.clear();
+        self.reach.clear();
         self.water_cells = 0;
         self.bubble_keys.clear();
     }
@@ -203,6 +217,15 @@ impl Grid {
             keys.iter()
                 .fold((first, first), |(lo, hi), &k| (lo.min(k), hi.max(k))),
         )
+    }
+
+    /// Per water voxel (in [`Grid::water_keys`]' order), the neighbours that
+    /// its particles' spheres of `Params::particle_radius` reach, as bits of
+    /// the 27-offset block (bit `9 (x + 1) + 3 (y + 1) + (z + 1)`); empty
+    /// unless the emission is trapped air.
+    #[must_use]
+    pub(crate) fn water_reach(&self) -> &[u32] {
+        &self.reach
     }
 
     /// Keys of the voxels holding water: in slot order (x fastest, then y,

@@ -97,6 +97,7 @@ impl Grid {
                 } else {
                     let acc = &mut self.accs[*mine as usize];
                     acc.water += add.water;
+                    acc.reach |= add.reach;
                     for (s, a) in acc.sum.iter_mut().zip(add.sum) {
                         *s += a;
                     }

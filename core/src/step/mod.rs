@@ -166,7 +166,7 @@ impl BubbleSim {
         }
         let frame = self.frame;
         let skipped = classify(&mut self.grid, water);
-        self.air_stage(water);
+        self.air_stage();
         advance(&mut self.bubbles, &self.params, dt);
         self.sort_stage();
         let merged = self.merge_stage();
@@ -239,10 +239,9 @@ impl BubbleSim {
 
     /// With [`Emission::Trapped`]: this frame's open, enclosed and newly
     /// trapped air.
-    fn air_stage(&mut self, water: &WaterFrame<'_>) {
+    fn air_stage(&mut self) {
         if self.trapped_air() {
-            self.air
-                .classify(&self.grid, water.positions(), water.velocities());
+            self.air.classify(&self.grid);
         }
     }
 
@@ -351,7 +350,7 @@ impl BubbleSim {
     /// frame number are unchanged.
     pub fn prime(&mut self, water: &WaterFrame<'_>) {
         let _ = self.grid.classify(water.positions(), water.velocities());
-        self.air_stage(water);
+        self.air_stage();
     }
 
     /// Replaces the state with a saved one (for resuming a run): the frame

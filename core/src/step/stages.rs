@@ -13,9 +13,9 @@ impl BubbleSim {
     }
 
     /// Stage 1b alone ([`crate::Emission::Trapped`]): the open, enclosed
-    /// and trapped air of `water`, which must be what the grid holds.
-    pub fn bench_air(&mut self, water: &WaterFrame<'_>) {
-        self.air_stage(water);
+    /// and trapped air of the water the grid holds.
+    pub fn bench_air(&mut self) {
+        self.air_stage();
     }
 
     /// Stage 2 alone: moves and ages the bubbles over `dt`.
