@@ -273,7 +273,7 @@ impl Grid {
     ///
     /// One function on purpose: its loop is the hottest of a step (10 ns a
     /// particle), and the box set-up above it feeds the loop's constants.
-    pub(super) fn bin_dense(
+    pub(super) fn bin_dense<const REACH: bool>(
         &mut self,
         lo: CellKey,
         hi: CellKey,
@@ -340,7 +340,9 @@ impl Grid {
             for axis in 0..3 {
                 let k = crate::math::floor_i64(t[axis]);
                 slot += (k - low[axis]) * stride[axis];
-                f[axis] = (t[axis] - k as f64) as f32;
+                if REACH {
+                    f[axis] = (t[axis] - k as f64) as f32;
+                }
             }
             Some((slot as usize, f))
         };
@@ -376,7 +378,7 @@ impl Grid {
             acc.sum[0] += q[0];
             acc.sum[1] += q[1];
             acc.sum[2] += q[2];
-            if r2 > 0.0 {
+            if REACH {
                 acc.reach |= reach_bits(f, r2, flat);
             }
             out.binned += 1;

@@ -63,7 +63,13 @@ impl Grid {
         velocities: &[Vec3],
     ) -> Option<DensePart> {
         self.clear();
-        let part = self.bin_dense(b.lo, b.hi, b.margin, total, positions, velocities);
+        // The reach bits (trapped air) in a loop of their own, so that the
+        // paper's emission bins as fast as it did.
+        let part = if self.reach_r2 > 0.0 {
+            self.bin_dense::<true>(b.lo, b.hi, b.margin, total, positions, velocities)
+        } else {
+            self.bin_dense::<false>(b.lo, b.hi, b.margin, total, positions, velocities)
+        };
         if part.is_none() {
             self.clear();
         }
