@@ -48,10 +48,16 @@ pub fn burst_probability(params: &Params, radius: f32, dt: f32) -> f32 {
     1.0 - exp_f32(-params.burst_rate * scale * dt)
 }
 
+/// Most voxel layers around a bubble's own that [`escaped`] looks through:
+/// a bubble whose reach is more than this many voxels stays.
+pub(crate) const ESCAPE_LAYERS: i32 = 4;
+
 /// True when a bubble at `x` of radius `r`, in the dry voxel `key`, has no
 /// water voxel within `r` plus half a voxel (walls do not count: a bubble
-/// beside a wall in air has escaped). Only the block around `key` is looked
-/// at, so the answer is `false` (stay) when the reach is a voxel or more.
+/// beside a wall in air has escaped). The voxels within that reach are
+/// looked at: the block around `key` while the reach is under a voxel, up to
+/// [`ESCAPE_LAYERS`] layers for bigger (merged) bubbles and foam points; a
+/// bubble with a longer reach stays.
 #[inline]
 pub(crate) fn escaped(
     grid: &Grid,
@@ -64,14 +70,10 @@ pub(crate) fn escaped(
     let h = params.cell_size;
     let half = 0.5 * h;
     let reach = r + half;
-    if reach.partial_cmp(&h) != Some(core::cmp::Ordering::Less) {
-        return false;
-    }
     let flat = params.flat_axis();
-    for &o in nb.block() {
-        let k = key + o;
+    let near = |k: crate::grid::CellKey| {
         if !grid.is_water(k) {
-            continue;
+            return false;
         }
         let c = grid.mapping().centre(k);
         let mut d2 = 0.0f32;
@@ -82,8 +84,34 @@ pub(crate) fn escaped(
             let gap = ((x[axis] - c[axis]).abs() - half).max(0.0);
             d2 += gap * gap;
         }
-        if d2 <= reach * reach {
-            return false;
+        d2 <= reach * reach
+    };
+    if reach < h {
+        return !nb.block().iter().any(|&o| near(key + o));
+    }
+    // Any voxel within the reach lies within `floor(reach / h) + 1` layers.
+    let layers = reach / h;
+    if layers.partial_cmp(&(ESCAPE_LAYERS as f32)) != Some(core::cmp::Ordering::Less) {
+        return false;
+    }
+    let m = layers as i32 + 1;
+    let span = |axis: usize| if Some(axis) == flat { 0 } else { m };
+    let (mx, my, mz) = (span(0), span(1), span(2));
+    for dx in -mx..=mx {
+        for dy in -my..=my {
+            for dz in -mz..=mz {
+                // Keys at the ends of the range have no neighbours there.
+                let (Some(x), Some(y), Some(z)) = (
+                    key.x.checked_add(dx),
+                    key.y.checked_add(dy),
+                    key.z.checked_add(dz),
+                ) else {
+                    continue;
+                };
+                if near(crate::math::IVec3::new(x, y, z)) {
+                    return false;
+                }
+            }
         }
     }
     true

@@ -8,6 +8,11 @@ use aerate_core::{Aabb, Bubble, BubbleSim, Params, Vec3, WaterFrame};
 /// foam point) restored at `at`; returns whether it is still there after
 /// one step.
 fn survives(escape: bool, at: Vec3, foam: bool) -> bool {
+    survives_with(escape, at, foam, 0.02)
+}
+
+/// [`survives`] for a bubble of radius `radius` (m).
+fn survives_with(escape: bool, at: Vec3, foam: bool, radius: f32) -> bool {
     let params = Params {
         bounds: Some(Aabb::new(Vec3::ZERO, Vec3::ONE)),
         escape,
@@ -27,7 +32,7 @@ fn survives(escape: bool, at: Vec3, foam: bool) -> bool {
     let bubble = Bubble {
         position: at,
         velocity: Vec3::ZERO,
-        radius: 0.02,
+        radius,
         age: 0.5,
         id: 7,
         foam,
@@ -53,4 +58,28 @@ fn a_bubble_touching_the_water_stays() {
     // Beside the pool's face (x = 0.6 m): within half a voxel of its water.
     let beside = Vec3::new(0.57, 0.2, 0.75);
     assert!(survives(true, beside, false));
+}
+
+#[test]
+fn big_bubbles_and_foam_escape_too() {
+    // A radius of 0.06 m: its reach (radius + half a voxel) is more than a
+    // voxel, so the block around it is not enough to tell.
+    let corner = Vec3::new(0.05, 0.95, 0.05);
+    for foam in [false, true] {
+        assert!(
+            !survives_with(true, corner, foam, 0.06),
+            "foam {foam}: hovers in the corner"
+        );
+        assert!(
+            survives_with(false, corner, foam, 0.06),
+            "foam {foam}: the paper's rule keeps it"
+        );
+    }
+    // Just over the pool (water within its reach), it stays.
+    assert!(survives_with(
+        true,
+        Vec3::new(0.75, 0.45, 0.75),
+        false,
+        0.06
+    ));
 }

@@ -121,8 +121,8 @@ pub struct Params {
     /// isolated ones). `false` is the paper's rule, under which only
     /// bubbles with most of their block dry leave, and bubbles under an
     /// overhang or beside a wall hover in air. Voxel boxes are what is
-    /// measured, so the test applies while that reach is under one voxel
-    /// (bigger merged bubbles keep the isolation rule alone).
+    /// measured, up to 4 voxels around the bubble's own (a bubble whose
+    /// reach is longer keeps the isolation rule alone).
     pub escape: bool,
     /// Where bubbles are born. Default [`Emission::Trapped`] (air cut off
     /// from the open air, its volume kept); [`Emission::Paper`] is the
