@@ -86,6 +86,13 @@ pub(super) fn chosen(plan: &Plan, start: usize, threads: usize) {
         p.radius_max * u,
         p.up,
     );
+    match p.emission {
+        aerate_core::Emission::Trapped => eprintln!(
+            "  emission: trapped air (particle radius {})",
+            p.particle_radius.min(0.5 * p.cell_size) * u
+        ),
+        aerate_core::Emission::Paper => eprintln!("  emission: the paper's rule"),
+    }
     match &p.bounds {
         Some(b) => eprintln!(
             "  container ({}, {}, {}) to ({}, {}, {})",
