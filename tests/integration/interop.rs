@@ -100,3 +100,41 @@ fn vtk_and_ply_outputs_read_back_in_independent_readers() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_empty_bubble_frame_reads_in_vtk_without_an_error() {
+    if !python_has_peers() {
+        eprintln!("note: python3 lacks vtk; interop test skipped (CI runs it)");
+        return;
+    }
+    // A frame with no bubbles, with every attribute a bubble frame has.
+    let mut cloud = aerate::io::PointCloud::default();
+    cloud.push_float("v", 3, Vec::new());
+    cloud.push_float("pscale", 1, Vec::new());
+    cloud.push_float("age", 1, Vec::new());
+    let dir = std::env::temp_dir().join(format!("aerate-interop-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, f) in [
+        ("b.vtk", Format::Vtk { binary: true }),
+        ("a.vtk", Format::Vtk { binary: false }),
+    ] {
+        let path = dir.join(name);
+        io::write(&path, f, &cloud).unwrap();
+        assert_eq!(io::read(&path).unwrap().1.len(), 0, "{name}: our reader");
+        let script = format!(
+            "import vtk\nr = vtk.vtkPolyDataReader()\nr.SetFileName({:?})\nr.Update()\nprint(r.GetOutput().GetNumberOfPoints())",
+            path.to_string_lossy()
+        );
+        let out = Command::new("python3")
+            .args(["-c", &script])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success() && !err.contains("ERR"),
+            "{name}: {err}"
+        );
+        assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "0", "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -529,9 +529,12 @@ pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> 
         count: n,
         format: "VTK legacy",
     })?;
-    out.extend_from_slice(format!("VERTICES {n} {}\n", 2 * n).as_bytes());
-    let cells: Vec<i32> = (0..n32).flat_map(|i| [1, i]).collect();
-    ints(&mut out, &cells, 2);
+    // An empty frame has no cells: VTK's reader refuses `VERTICES 0 0`.
+    if n > 0 {
+        out.extend_from_slice(format!("VERTICES {n} {}\n", 2 * n).as_bytes());
+        let cells: Vec<i32> = (0..n32).flat_map(|i| [1, i]).collect();
+        ints(&mut out, &cells, 2);
+    }
     if cloud.attributes.is_empty() {
         return Ok(out);
     }
