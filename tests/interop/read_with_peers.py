@@ -16,8 +16,8 @@ def vtk_arrays(path):
 
     reader = vtk.vtkPolyDataReader()
     reader.SetFileName(path)
-    reader.ReadAllScalarsOn()
-    reader.ReadAllVectorsOn()
+    # The defaults, as ParaView or a script would leave them: every array
+    # aerate writes must be there without ReadAllScalarsOn().
     reader.Update()
     if reader.GetErrorCode() != 0:
         raise SystemExit(f"{path}: VTK reader error {reader.GetErrorCode()}")

@@ -546,29 +546,39 @@ pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> 
                 "has a name VTK cannot hold",
             ));
         }
+    }
+    // The first 3-component float attribute (the velocity) is the VECTORS
+    // set; every other array goes in one FIELD block, which VTK's reader
+    // (and ParaView's) loads whole by default, while it keeps only the first
+    // SCALARS set unless told otherwise.
+    let vectors = cloud
+        .attributes
+        .iter()
+        .position(|a| a.components == 3 && matches!(a.values, Values::Float(_)));
+    if let Some(i) = vectors {
+        let a = &cloud.attributes[i];
+        if let Values::Float(v) = &a.values {
+            out.extend_from_slice(format!("VECTORS {} float\n", a.name).as_bytes());
+            floats(&mut out, &mut v.iter().copied(), 3);
+        }
+    }
+    let fields = cloud.attributes.len() - usize::from(vectors.is_some());
+    if fields > 0 {
+        out.extend_from_slice(format!("FIELD FieldData {fields}\n").as_bytes());
+    }
+    for (i, a) in cloud.attributes.iter().enumerate() {
+        if Some(i) == vectors {
+            continue;
+        }
         match &a.values {
             Values::Float(v) => {
-                if a.components == 3 {
-                    out.extend_from_slice(format!("VECTORS {} float\n", a.name).as_bytes());
-                } else {
-                    out.extend_from_slice(
-                        format!(
-                            "SCALARS {} float {}\nLOOKUP_TABLE default\n",
-                            a.name, a.components
-                        )
-                        .as_bytes(),
-                    );
-                }
+                out.extend_from_slice(
+                    format!("{} {} {n} float\n", a.name, a.components).as_bytes(),
+                );
                 floats(&mut out, &mut v.iter().copied(), a.components);
             }
             Values::Int(v) => {
-                out.extend_from_slice(
-                    format!(
-                        "SCALARS {} int {}\nLOOKUP_TABLE default\n",
-                        a.name, a.components
-                    )
-                    .as_bytes(),
-                );
+                out.extend_from_slice(format!("{} {} {n} int\n", a.name, a.components).as_bytes());
                 let v32: Vec<i32> = v
                     .iter()
                     .map(|&x| i32::try_from(x).map_err(|_| EncodeError::int_too_wide(&a.name, x)))
