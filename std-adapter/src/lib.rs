@@ -23,6 +23,7 @@ pub mod cli;
 pub mod commands;
 #[cfg(feature = "cli")]
 mod demo;
+pub mod gravity;
 pub mod io;
 pub mod parallel;
 #[cfg(feature = "cli")]

@@ -342,6 +342,7 @@ mod tests {
             fingerprint: 1,
             spacing: None,
             spacing_frame: 1,
+            gravity: None,
         }
     }
 

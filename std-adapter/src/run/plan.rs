@@ -37,6 +37,9 @@ pub(super) struct Plan {
     pub(super) spacing: Option<f32>,
     /// The frame the spacing was measured on.
     pub(super) spacing_frame: i64,
+    /// The free fall seen between the sequence's first two frames, and
+    /// their numbers.
+    pub(super) gravity: Option<(crate::gravity::Gravity, i64, i64)>,
 }
 
 fn bounds_of<'a>(waters: impl Iterator<Item = &'a Water>) -> Option<Aabb> {
@@ -110,6 +113,10 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     if auto_bounds {
         params.bounds = padded_bounds(&samples, spacing, &params);
     }
+    let gravity = detect_gravity(&input, scale, fps);
+    if let Some((g, ..)) = &gravity {
+        gravity_warnings(g, s.up.is_some(), params.up, fps);
+    }
     params.validate().map_err(RunError::Params)?;
     let threads = s.threads.unwrap_or(0);
     let dir = out
@@ -145,7 +152,60 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         fingerprint: fp,
         spacing,
         spacing_frame: sampled_from,
+        gravity,
     })
+}
+
+/// The free fall between the whole sequence's first two frames (read in
+/// full: a few milliseconds), if they have velocities. A frame that cannot
+/// be read says nothing here: the run stops at it and names it.
+fn detect_gravity(
+    input: &str,
+    scale: f32,
+    fps: f32,
+) -> Option<(crate::gravity::Gravity, i64, i64)> {
+    let whole = Sequence::find(input, FrameRange::default()).ok()?;
+    let [a, b, ..] = whole.frames.as_slice() else {
+        return None;
+    };
+    let (wa, _) = super::read_water(a, scale).ok()?;
+    let (wb, _) = super::read_water(b, scale).ok()?;
+    let dt = (b.frame - a.frame) as f32 / fps;
+    crate::gravity::detect(&wa, &wb, dt).map(|g| (g, a.frame, b.frame))
+}
+
+/// Says (even with `--quiet`) when the cache's fall disagrees with the up
+/// axis, or looks like another frame rate. A flag given is never changed.
+fn gravity_warnings(g: &crate::gravity::Gravity, up_given: bool, up: UpAxis, fps: f32) {
+    let name = ["X", "Y", "Z"][g.axis];
+    let detected_up = match (g.axis, g.down_is_negative) {
+        (1, true) => Some(UpAxis::Y),
+        (2, true) => Some(UpAxis::Z),
+        _ => None,
+    };
+    if detected_up != Some(up) {
+        let sign = if g.down_is_negative { "-" } else { "+" };
+        let given = if up_given { "given" } else { "the default" };
+        eprintln!(
+            "warning: the water falls along {sign}{name} ({:.1} m/s^2 between the first two frames), but the up axis is {up:?} ({given})",
+            g.magnitude
+        );
+        if let Some(d) = detected_up {
+            eprintln!("  hint: --up {}", format!("{d:?}").to_lowercase());
+        } else {
+            eprintln!(
+                "  hint: aerate's up axis is +Y or +Z; turn the cache so that one of them is up"
+            );
+        }
+    }
+    let plausible = g.plausible_fps(fps);
+    if !(0.6..=1.6).contains(&(plausible / fps)) {
+        eprintln!(
+            "warning: falling water accelerates at {:.1} m/s^2 at {fps} fps; at {:.0} fps it would be 9.81",
+            g.magnitude, plausible
+        );
+        eprintln!("  hint: give the cache's frame rate with --fps (or its units with --scale)");
+    }
 }
 
 /// An output that would replace an input frame is refused (a typo in `-o`

@@ -86,6 +86,15 @@ pub(super) fn chosen(plan: &Plan, start: usize, threads: usize) {
         p.radius_max * u,
         p.up,
     );
+    if let Some((g, a, b)) = &plan.gravity {
+        let sign = if g.down_is_negative { "-" } else { "+" };
+        eprintln!(
+            "  gravity seen: water falls along {sign}{} at {:.1} m/s^2 (frames {a} and {b}; {:.0} fps would make it 9.81)",
+            ["X", "Y", "Z"][g.axis],
+            g.magnitude,
+            g.plausible_fps(plan.fps)
+        );
+    }
     match p.emission {
         aerate_core::Emission::Trapped => eprintln!(
             "  emission: trapped air (particle radius {})",
@@ -148,13 +157,23 @@ pub(super) fn warnings(plan: &Plan, t: &Totals, most_births: Option<(i64, f64)>)
     let u = 1.0 / plan.scale;
     let cell = plan.params.cell_size * u;
     if t.frames > 0 && t.emitted == 0 {
-        eprintln!(
-            "warning: no bubble was born in {} frames: no voxel of {cell} traps air under this water",
-            t.frames
-        );
-        eprintln!(
-            "  hint: a cell size near twice the particle spacing (`aerate inspect` measures it) finds the air pockets; or lower --emit-water-above-min"
-        );
+        if plan.params.emission == aerate_core::Emission::Trapped {
+            eprintln!(
+                "warning: no bubble was born in {} frames: no pocket of air closed under this water (voxels of {cell})",
+                t.frames
+            );
+            eprintln!(
+                "  hint: water that never folds over air traps none; a cell near twice the particle spacing (`aerate inspect` measures it) sees the pockets; `--emission paper` emits under any water"
+            );
+        } else {
+            eprintln!(
+                "warning: no bubble was born in {} frames: no voxel of {cell} traps air under this water",
+                t.frames
+            );
+            eprintln!(
+                "  hint: a cell size near twice the particle spacing (`aerate inspect` measures it) finds the air pockets; or lower --emit-water-above-min"
+            );
+        }
     }
     if let Some((frame, share)) = most_births
         && share > 0.25

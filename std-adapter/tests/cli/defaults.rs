@@ -135,3 +135,82 @@ fn derive_velocity_says_when_it_keeps_the_files_velocities() {
     assert!(out.status.success(), "{e}");
     assert!(e.contains("--derive-velocity keeps them"), "{e}");
 }
+
+/// A pour written by code: a pool at rest and a column of water falling
+/// along -`up` (`up` 1: y, 2: z) from frame 1, sampled at `fps`.
+fn pour_cache(dir: &std::path::Path, up: usize, fps: f32) -> String {
+    for f in 1..=4 {
+        let t = f as f32 / fps;
+        let mut c = PointCloud::default();
+        let mut v = Vec::new();
+        for i in 0..20 {
+            for j in 0..20 {
+                for k in 0..4 {
+                    let mut p = [i as f32 * 0.04, j as f32 * 0.04, 0.0];
+                    p[up] = k as f32 * 0.04;
+                    p[3 - up] = j as f32 * 0.04;
+                    c.positions.push(p);
+                    v.extend([0.0f32; 3]);
+                }
+            }
+        }
+        for n in 0..300 {
+            let mut p = [0.4, 0.4, 0.4];
+            p[up] = 1.0 + n as f32 * 0.01 - 0.5 * 9.81 * t * t;
+            c.positions.push(p);
+            let mut vel = [0.0f32; 3];
+            vel[up] = -9.81 * t;
+            v.extend(vel);
+        }
+        c.push_float("v", 3, v);
+        io::write(&dir.join(format!("w_{f:04}.csv")), Format::Csv, &c).unwrap();
+    }
+    format!("{}/w_####.csv", dir.display())
+}
+
+#[test]
+fn the_up_axis_and_the_frame_rate_are_checked_against_the_fall() {
+    let run = |input: &str, extra: &[&str]| {
+        let dir = tmp("gravity-out");
+        let o = format!("{}/b_####.bgeo", dir.display());
+        let mut args = vec!["run", "-i", input, "-o", &o];
+        args.extend_from_slice(extra);
+        let out = bin().args(&args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    for fps in [24.0f32, 48.0] {
+        let f = format!("{fps}");
+        let y = pour_cache(&tmp(&format!("pour-y-{fps}")), 1, fps);
+        let z = pour_cache(&tmp(&format!("pour-z-{fps}")), 2, fps);
+        // The right flags: said, no warning.
+        let ok = run(&y, &["--fps", &f]);
+        assert!(ok.contains("water falls along -Y at 9.8"), "{ok}");
+        assert!(
+            !ok.contains("the up axis is") && !ok.contains("it would be 9.81"),
+            "{ok}"
+        );
+        let ok = run(&z, &["--fps", &f, "--up", "z"]);
+        assert!(ok.contains("water falls along -Z"), "{ok}");
+        assert!(
+            !ok.contains("the up axis is") && !ok.contains("it would be 9.81"),
+            "{ok}"
+        );
+        // A Z-up cache with the default up axis: warned, never overridden.
+        let wrong = run(&z, &["--fps", &f]);
+        assert!(
+            wrong.contains("but the up axis is Y (the default)"),
+            "{wrong}"
+        );
+        assert!(wrong.contains("--up z"), "{wrong}");
+        assert!(wrong.contains("up Y"), "{wrong}");
+    }
+    // A 48 fps cache read at 24 fps falls at half of g.
+    let y48 = pour_cache(&tmp("pour-y-48-again"), 1, 48.0);
+    let slow = run(&y48, &["--fps", "24"]);
+    assert!(slow.contains("at 48 fps it would be 9.81"), "{slow}");
+}
