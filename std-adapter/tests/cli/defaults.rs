@@ -214,3 +214,23 @@ fn the_up_axis_and_the_frame_rate_are_checked_against_the_fall() {
     let slow = run(&y48, &["--fps", "24"]);
     assert!(slow.contains("at 48 fps it would be 9.81"), "{slow}");
 }
+
+#[test]
+fn the_dam_break_of_sph_a_falls_along_minus_y() {
+    let Some(dir) = shared() else { return };
+    let input = format!("{}/ParticleData_Fluid_{{}}.bgeo", dir.display());
+    let out = tmp("gravity-sph-a");
+    let o = format!("{}/b_####.bgeo", out.display());
+    let run = bin()
+        .args(["run", "-i", &input, "-o", &o, "--frames", "1-3"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{e}");
+    // At 24 fps (the default) the column falls at 9.4 m/s^2: 25 fps, the
+    // rate the cache was written at (its README), would make it 9.81. Close
+    // enough for no warning; Y is up.
+    assert!(e.contains("water falls along -Y at 9."), "{e}");
+    assert!(e.contains("25 fps would make it 9.81"), "{e}");
+    assert!(!e.contains("the up axis is"), "{e}");
+}
