@@ -89,6 +89,35 @@ impl AirBox {
         Some(((z * ny + y) * nx + x) as usize)
     }
 
+    /// The face neighbours inside the box of the voxel at `slot` (whose key
+    /// is `key`), with their keys; a flattened 2D axis has none. Up to 6,
+    /// the unused ones `None`.
+    #[inline]
+    fn face_neighbours(
+        &self,
+        slot: usize,
+        key: CellKey,
+        flat: Option<usize>,
+    ) -> [Option<(usize, CellKey)>; 6] {
+        let strides = [1i64, self.dim[0], self.dim[0] * self.dim[1]];
+        let mut out = [None; 6];
+        for axis in 0..3 {
+            if Some(axis) == flat {
+                continue;
+            }
+            let k = i64::from(icomp(key, axis)) - i64::from(icomp(self.lo, axis));
+            for (j, side) in [-1i64, 1].into_iter().enumerate() {
+                if k + side < 0 || k + side >= self.dim[axis] {
+                    continue;
+                }
+                let mut nk = key;
+                set_icomp(&mut nk, axis, icomp(key, axis) + side as i32);
+                out[2 * axis + j] = Some(((slot as i64 + side * strides[axis]) as usize, nk));
+            }
+        }
+        out
+    }
+
     #[inline]
     fn key(&self, slot: usize) -> CellKey {
         let [nx, ny, _] = self.dim;
@@ -391,26 +420,13 @@ impl Air {
         }
         while let Some(s) = self.stack.pop() {
             let key = self.cur.key(s);
-            #[allow(clippy::needless_range_loop)]
-            for axis in 0..3 {
-                if Some(axis) == self.flat {
-                    continue;
-                }
-                let k = i64::from(icomp(key - self.cur.lo, axis));
-                for side in [-1i64, 1] {
-                    let n = k + side;
-                    if n < 0 || n >= self.cur.dim[axis] {
-                        continue;
-                    }
-                    let t = (s as i64 + side * strides[axis]) as usize;
-                    if self.cur.state[t] != 0 {
-                        continue;
-                    }
-                    let mut nk = key;
-                    set_icomp(&mut nk, axis, icomp(key, axis) + side as i32);
-                    if self.is_wall(nk) {
-                        continue;
-                    }
+            for (t, nk) in self
+                .cur
+                .face_neighbours(s, key, self.flat)
+                .into_iter()
+                .flatten()
+            {
+                if self.cur.state[t] == 0 && !self.is_wall(nk) {
                     self.cur.state[t] = OPEN;
                     self.stack.push(t);
                 }
@@ -445,8 +461,6 @@ impl Air {
             self.enclosed += 1;
         }
         let enclosed = core::mem::take(&mut self.component);
-        let [nx, ny, _] = self.cur.dim;
-        let strides = [1i64, nx, nx * ny];
         for &start in &enclosed {
             if self.cur.state[start] != ENCLOSED {
                 continue;
@@ -467,22 +481,15 @@ impl Air {
                     new = false;
                 }
                 self.sites.push(key);
-                #[allow(clippy::needless_range_loop)]
-                for axis in 0..3 {
-                    if Some(axis) == self.flat {
-                        continue;
-                    }
-                    let k = i64::from(icomp(key - self.cur.lo, axis));
-                    for side in [-1i64, 1] {
-                        let n = k + side;
-                        if n < 0 || n >= self.cur.dim[axis] {
-                            continue;
-                        }
-                        let t = (s as i64 + side * strides[axis]) as usize;
-                        if self.cur.state[t] == ENCLOSED {
-                            self.cur.state[t] = ENCLOSED | SEEN;
-                            self.stack.push(t);
-                        }
+                for (t, _) in self
+                    .cur
+                    .face_neighbours(s, key, self.flat)
+                    .into_iter()
+                    .flatten()
+                {
+                    if self.cur.state[t] == ENCLOSED {
+                        self.cur.state[t] = ENCLOSED | SEEN;
+                        self.stack.push(t);
                     }
                 }
             }

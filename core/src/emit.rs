@@ -104,18 +104,31 @@ pub(crate) fn emit(
         if params.escape && crate::cull::escaped(grid, nb, params, site, position, radius) {
             continue;
         }
-        bubbles.push(Bubble {
-            position,
-            velocity,
-            radius,
-            age: 0.0,
-            id: *next_id,
-            foam: false,
-        });
-        *next_id += 1;
-        counts.emitted += 1;
+        push_new(bubbles, next_id, &mut counts, position, velocity, radius);
     }
     counts
+}
+
+/// Appends a new bubble with the next id, and counts it.
+#[inline]
+fn push_new(
+    bubbles: &mut Bubbles,
+    next_id: &mut u64,
+    counts: &mut EmitCounts,
+    position: crate::math::Vec3,
+    velocity: crate::math::Vec3,
+    radius: f32,
+) {
+    bubbles.push(Bubble {
+        position,
+        velocity,
+        radius,
+        age: 0.0,
+        id: *next_id,
+        foam: false,
+    });
+    *next_id += 1;
+    counts.emitted += 1;
 }
 
 /// Most bubbles one voxel's trapped air becomes (a bound on the draws when
@@ -264,16 +277,7 @@ pub(crate) fn emit_trapped(
             if bubbles.len() >= params.max_bubbles {
                 counts.capped += 1;
             } else {
-                bubbles.push(Bubble {
-                    position,
-                    velocity,
-                    radius,
-                    age: 0.0,
-                    id: *next_id,
-                    foam: false,
-                });
-                *next_id += 1;
-                counts.emitted += 1;
+                push_new(bubbles, next_id, &mut counts, position, velocity, radius);
             }
             if left <= 0.0 {
                 break;
