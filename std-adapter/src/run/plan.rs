@@ -91,8 +91,8 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     // holes along walls as air, until water is classified by coverage.)
     let auto_bounds = s.bounds.as_deref().unwrap_or("auto") == "auto";
     let need_spacing = s.cell_size.is_none() || s.radius_min.is_none() || s.radius_max.is_none();
+    let whole = Sequence::find(&input, FrameRange::default()).map_err(RunError::Sequence)?;
     let samples = if auto_bounds || need_spacing {
-        let whole = Sequence::find(&input, FrameRange::default()).map_err(RunError::Sequence)?;
         // Only the first frame when only the spacing is wanted.
         let count = if auto_bounds { SAMPLE_FRAMES } else { 1 };
         sample_frames(&whole, count, scale)?
@@ -113,7 +113,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     if auto_bounds {
         params.bounds = padded_bounds(&samples, spacing, &params);
     }
-    let gravity = detect_gravity(&input, scale, fps);
+    let gravity = detect_gravity(&whole, samples.first(), scale, fps);
     if let Some((g, ..)) = &gravity {
         gravity_warnings(g, s.up.is_some(), params.up, fps);
     }
@@ -156,22 +156,30 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     })
 }
 
-/// The free fall between the whole sequence's first two frames (read in
-/// full: a few milliseconds), if they have velocities. A frame that cannot
-/// be read says nothing here: the run stops at it and names it.
+/// The free fall between the whole sequence's first two frames, if they
+/// have velocities (`first`, the first sampled frame, is reused when it is
+/// the sequence's first). A frame that cannot be read says nothing here:
+/// the run stops at it and names it.
 fn detect_gravity(
-    input: &str,
+    whole: &Sequence,
+    first: Option<&(i64, Water)>,
     scale: f32,
     fps: f32,
 ) -> Option<(crate::gravity::Gravity, i64, i64)> {
-    let whole = Sequence::find(input, FrameRange::default()).ok()?;
     let [a, b, ..] = whole.frames.as_slice() else {
         return None;
     };
-    let (wa, _) = super::read_water(a, scale).ok()?;
+    let read;
+    let wa = match first {
+        Some((f, w)) if *f == a.frame => w,
+        _ => {
+            read = super::read_water(a, scale).ok()?.0;
+            &read
+        }
+    };
     let (wb, _) = super::read_water(b, scale).ok()?;
     let dt = (b.frame - a.frame) as f32 / fps;
-    crate::gravity::detect(&wa, &wb, dt).map(|g| (g, a.frame, b.frame))
+    crate::gravity::detect(wa, &wb, dt).map(|g| (g, a.frame, b.frame))
 }
 
 /// Says (even with `--quiet`) when the cache's fall disagrees with the up
