@@ -39,6 +39,8 @@ pub struct Knobs {
     /// with a cavity that closes; up to about 600 particles, falling a
     /// little each frame.
     pub scene: Option<(u8, u8, u64)>,
+    /// The grid's origin, in quarter voxels (-4 to 4 on each axis).
+    pub origin: (i8, i8, i8),
 }
 
 impl Knobs {
@@ -109,6 +111,11 @@ impl Knobs {
             },
             walls_are_water: self.models & 128 == 0,
             foam_lifetime: 0.1,
+            grid_origin: Vec3::new(
+                f32::from(self.origin.0 % 5),
+                f32::from(self.origin.1 % 5),
+                f32::from(self.origin.2 % 5),
+            ) * (0.25 * cell),
             rupture_thickness: 10f32
                 .powf(-9.0 + f32::from(self.rupture % 225) / 32.0)
                 .clamp(1e-9, 1e-2),

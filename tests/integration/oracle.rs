@@ -79,6 +79,57 @@ fn compare(c: &Case) {
     }
 }
 
+/// Trapped air against its reference: at every step, the engine's enclosed
+/// voxels are exactly `enclosed_cells(covered_cells(..))` of the frame (the
+/// coverage on the sub-voxel lattice, the flood from the box's faces, the
+/// container's walls), on a grid whose origin is moved by `shift` quarter
+/// voxels per axis.
+fn compare_air(c: &Case, shift: [i32; 3]) {
+    use aerate_tests::invariants::{covered_cells, enclosed_cells};
+    let mut params = c.params.clone();
+    params.emission = aerate_core::Emission::Trapped;
+    params.grid_origin = aerate_core::Vec3::new(shift[0] as f32, shift[1] as f32, shift[2] as f32)
+        * (0.25 * params.cell_size);
+    let mut sim = BubbleSim::new(params.clone()).unwrap();
+    for (f, w) in c.frames.iter().enumerate() {
+        let s = sim
+            .step(
+                &WaterFrame::try_new(&w.positions, &w.velocities).unwrap(),
+                c.dt,
+            )
+            .unwrap();
+        // The step's invariants too (births only in enclosed air, every
+        // bubble with water within its radius plus half a voxel...).
+        if let Err(e) = aerate_tests::invariants::check_step(&sim, &s, &w.positions, &w.velocities)
+        {
+            panic!("frame {f}, origin {}: {e}", params.grid_origin);
+        }
+        if s.air_skipped {
+            continue;
+        }
+        let reference = enclosed_cells(
+            &params,
+            &covered_cells(&params, &w.positions, &w.velocities),
+        );
+        let mut missing: Vec<_> = reference
+            .iter()
+            .filter(|k| !sim.is_enclosed_air(**k))
+            .collect();
+        missing.sort_by_key(|k| (k.z, k.y, k.x));
+        assert!(
+            missing.is_empty(),
+            "frame {f}, origin {}: enclosed in the reference, not in the engine: {missing:?}",
+            params.grid_origin
+        );
+        assert_eq!(
+            s.enclosed_cells,
+            reference.len() as u64,
+            "frame {f}, origin {}: the engine encloses voxels the reference does not",
+            params.grid_origin
+        );
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 
@@ -86,6 +137,31 @@ proptest! {
     fn sparse_engine_matches_dense_reference(c in case()) {
         compare(&c);
     }
+
+    #[test]
+    fn trapped_air_matches_its_dense_reference(c in case(), shift in prop::array::uniform3(-4i32..5)) {
+        compare_air(&c, shift);
+    }
+}
+
+#[test]
+fn trapped_air_reference_is_not_vacuous() {
+    // Over a fixed set of cases, the reference finds enclosed air (so the
+    // comparison above compares something).
+    use aerate_tests::invariants::{covered_cells, enclosed_cells};
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let mut enclosed = 0;
+    for _ in 0..64 {
+        let c = case().new_tree(&mut runner).unwrap().current();
+        let mut p = c.params.clone();
+        p.emission = aerate_core::Emission::Trapped;
+        for w in &c.frames {
+            enclosed += enclosed_cells(&p, &covered_cells(&p, &w.positions, &w.velocities)).len();
+        }
+    }
+    assert!(enclosed > 50, "enclosed {enclosed}");
 }
 
 #[test]

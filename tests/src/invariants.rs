@@ -267,13 +267,16 @@ pub fn check_step(
 
 /// The voxels that particles' spheres cover ([`Params::particle_radius`],
 /// at most half a voxel): each binned particle's voxel and its neighbours
-/// whose box lies within the radius.
+/// whose box lies within the radius of the particle snapped to the centre
+/// of its `1/32` of a voxel on each axis (the engine's sub-voxel lattice).
 #[must_use]
 pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> HashSet<IVec3> {
     let mapping = CellMapping::new(p);
-    let h = f64::from(p.cell_size);
-    let r = (f64::from(p.particle_radius)).min(0.5 * h);
+    // In voxels, as the engine's table: the radius rounded to f32 first.
+    let r = f64::from((p.particle_radius / p.cell_size).min(0.5));
     let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
+    let origin = [p.grid_origin.x, p.grid_origin.y, p.grid_origin.z].map(f64::from);
+    let inv = 1.0 / f64::from(p.cell_size);
     let (block, _) = shapes(p);
     let inv_q = 1.0 / velocity_quantum(p.cell_size);
     let mut out = HashSet::new();
@@ -286,19 +289,25 @@ pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> Has
             continue;
         };
         out.insert(k);
+        if r <= 0.0 {
+            continue;
+        }
+        // The snapped position's fractions across voxel `k`.
+        let f: [f64; 3] = std::array::from_fn(|a| {
+            let t = (f64::from(x[a]) - origin[a]) * inv;
+            ((t * 32.0).floor() - 32.0 * f64::from(k[a]) + 0.5) / 32.0
+        });
         for o in &block {
-            let n = k + *o;
-            let c = mapping.centre(n);
             let d2: f64 = (0..3)
                 .filter(|&a| Some(a) != flat)
-                .map(|a| {
-                    ((f64::from(x[a]) - f64::from(c[a])).abs() - 0.5 * h)
-                        .max(0.0)
-                        .powi(2)
+                .map(|a| match o[a] {
+                    -1 => f[a] * f[a],
+                    1 => (1.0 - f[a]) * (1.0 - f[a]),
+                    _ => 0.0,
                 })
                 .sum();
             if d2 < r * r {
-                out.insert(n);
+                out.insert(k + *o);
             }
         }
     }

@@ -4,7 +4,7 @@
 
 use super::key::{CellKey, KEY_MAX, KEY_MIN};
 use super::parts::DensePart;
-use super::quantize::{Acc, Skipped, quantize_velocity, reach_bits};
+use super::quantize::{Acc, SUB_BITS, Skipped, quantize_velocity};
 use super::{Cell, Grid};
 use crate::math::{IVec3, Vec3, icomp, set_icomp};
 
@@ -300,9 +300,14 @@ impl Grid {
         self.reset_dense(lo, dim, volume as usize);
 
         // Per axis: origin, inverse cell size and the box's low key, with a
-        // flattened 2D axis mapped to 0 (a zero inverse size).
+        // flattened 2D axis mapped to 0 (a zero inverse size). With the reach
+        // bits, positions are scaled by `2^SUB_BITS` more: `floor` of that
+        // is the voxel in its high bits and the sub-voxel in its low ones
+        // (scaling by a power of two is exact, so the voxels are the same).
+        let shift = if REACH { SUB_BITS } else { 0 };
+        let scale = f64::from(1u32 << shift);
         let mut origin = mapping.origin;
-        let mut inv = [mapping.inv_cell; 3];
+        let mut inv = [mapping.inv_cell * scale; 3];
         if let Some(a) = mapping.flat_axis {
             origin[a] = 0.0;
             inv[a] = 0.0;
@@ -310,17 +315,22 @@ impl Grid {
         let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
         // `floor(t)` is in `low..low + dim` exactly when `t` is in
         // `[low, low + dim)`: a float test, which NaN and infinities fail.
-        let t_lo = [low[0] as f64, low[1] as f64, low[2] as f64];
+        let t_lo = [
+            low[0] as f64 * scale,
+            low[1] as f64 * scale,
+            low[2] as f64 * scale,
+        ];
         let t_hi = [
-            (low[0] + dim[0]) as f64,
-            (low[1] + dim[1]) as f64,
-            (low[2] + dim[2]) as f64,
+            (low[0] + dim[0]) as f64 * scale,
+            (low[1] + dim[1]) as f64 * scale,
+            (low[2] + dim[2]) as f64 * scale,
         ];
         let stride = self.dense_stride;
-        // The slot of a position, or `None` outside the box (or not finite).
-        // Inside the box, keys are in the key range, where `floor_i64` is
-        // exact: the same keys as `CellMapping::cell_of`.
-        let slot_of = |p: Vec3| -> Option<(usize, [f32; 3])> {
+        let sub_mask = (1i64 << shift) - 1;
+        // The slot of a position and its sub-voxel, or `None` outside the
+        // box (or not finite). Inside the box, keys are in the key range,
+        // where `floor_i64` is exact: the same keys as `CellMapping::cell_of`.
+        let slot_of = |p: Vec3| -> Option<(usize, [u32; 3])> {
             let t = [
                 (f64::from(p.x) - origin[0]) * inv[0],
                 (f64::from(p.y) - origin[1]) * inv[1],
@@ -336,17 +346,15 @@ impl Grid {
                 return None;
             }
             let mut slot = 0i64;
-            let mut f = [0.0f32; 3];
+            let mut sub = [0u32; 3];
             for axis in 0..3 {
-                let k = crate::math::floor_i64(t[axis]);
-                slot += (k - low[axis]) * stride[axis];
-                if REACH {
-                    f[axis] = (t[axis] - k as f64) as f32;
-                }
+                let m = crate::math::floor_i64(t[axis]);
+                slot += ((m >> shift) - low[axis]) * stride[axis];
+                sub[axis] = (m & sub_mask) as u32;
             }
-            Some((slot as usize, f))
+            Some((slot as usize, sub))
         };
-        let (r2, flat) = (self.reach_r2, mapping.flat_axis);
+        let table = self.reach_table.as_ref();
         let inv_q = self.inv_quantum;
         let mut out = DensePart {
             skipped: Skipped::default(),
@@ -357,7 +365,7 @@ impl Grid {
             // Both tests refuse NaN and infinities: tell the cases apart only
             // when one fails (counted as `Grid::accumulate` counts them).
             let (q, slot) = (quantize_velocity(v, inv_q), slot_of(p));
-            let (Some(q), Some((slot, f))) = (q, slot) else {
+            let (Some(q), Some((slot, sub))) = (q, slot) else {
                 if !(p.is_finite() && v.is_finite()) {
                     out.skipped.non_finite += 1;
                 } else if q.is_none() || mapping.cell_of(p).is_none() {
@@ -378,8 +386,8 @@ impl Grid {
             acc.sum[0] += q[0];
             acc.sum[1] += q[1];
             acc.sum[2] += q[2];
-            if REACH {
-                acc.reach |= reach_bits(f, r2, flat);
+            if let (true, Some(table)) = (REACH, table) {
+                acc.reach |= table.bits(sub);
             }
             out.binned += 1;
         }

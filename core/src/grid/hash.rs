@@ -3,7 +3,7 @@
 
 use super::Grid;
 use super::key::CellKey;
-use super::quantize::{Acc, Skipped, quantize_velocity, reach_bits};
+use super::quantize::{Acc, Skipped, quantize_velocity};
 use crate::math::Vec3;
 
 impl Grid {
@@ -43,9 +43,8 @@ impl Grid {
             for (s, qa) in acc.sum.iter_mut().zip(q) {
                 *s += qa;
             }
-            if self.reach_r2 > 0.0 {
-                let f = self.mapping.fraction(p, key);
-                acc.reach |= reach_bits(f, self.reach_r2, self.mapping.flat_axis);
+            if let Some(table) = &self.reach_table {
+                acc.reach |= table.bits(self.mapping.sub_voxel(p));
             }
         }
         skipped

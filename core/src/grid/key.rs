@@ -2,6 +2,7 @@
 
 use hashbrown::HashMap;
 
+use super::quantize::SUB_BITS;
 use crate::math::{IVec3, Vec3, floor_f64, icomp, set_icomp};
 use crate::params::Params;
 
@@ -62,20 +63,23 @@ impl CellMapping {
         Some(key)
     }
 
-    /// `p`'s fractions in `[0, 1)` across voxel `key` (which must be
-    /// `cell_of(p)`), as f32 (0 on a flattened 2D axis).
+    /// `p`'s sub-voxel on each axis within its voxel (which must be in the
+    /// key range): the low [`SUB_BITS`] bits of `floor(32 t)`, `t` the
+    /// position in voxels (0 on a flattened 2D axis), as the dense binning
+    /// computes them.
     #[inline]
     #[must_use]
-    pub(crate) fn fraction(&self, p: Vec3, key: CellKey) -> [f32; 3] {
-        let mut f = [0.0f32; 3];
-        for (axis, fa) in f.iter_mut().enumerate() {
+    pub(crate) fn sub_voxel(&self, p: Vec3) -> [u32; 3] {
+        let mut sub = [0u32; 3];
+        let scale = f64::from(1u32 << SUB_BITS);
+        for (axis, s) in sub.iter_mut().enumerate() {
             if Some(axis) == self.flat_axis {
                 continue;
             }
-            let t = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell;
-            *fa = (t - f64::from(icomp(key, axis))) as f32;
+            let t = (f64::from(p[axis]) - self.origin[axis]) * (self.inv_cell * scale);
+            *s = (crate::math::floor_i64(t) & ((1 << SUB_BITS) - 1)) as u32;
         }
-        f
+        sub
     }
 
     /// For trilinear interpolation between voxel centres: the voxel whose

@@ -31,7 +31,7 @@ use alloc::vec::Vec;
 pub use key::{CellKey, CellMapping, FixedHashMap};
 pub(crate) use parts::classify_in_parts;
 pub use parts::{MAX_PARTS, PartJob, Split};
-use quantize::Acc;
+use quantize::{Acc, ReachTable};
 pub use quantize::{Skipped, quantize_velocity, velocity_quantum};
 
 use crate::math::{IVec3, Vec3};
@@ -66,9 +66,9 @@ pub struct Grid {
     /// Per water voxel (as `keys`), the neighbours its particles' spheres
     /// reach (bits of the 27-offset block), for trapped air.
     reach: Vec<u32>,
-    /// The squared sphere radius in voxels for those bits (0: not computed,
-    /// with the paper's emission or a zero `particle_radius`).
-    reach_r2: f32,
+    /// The table those bits come from (`None`: not computed, with the
+    /// paper's emission or a zero `particle_radius`).
+    reach_table: Option<ReachTable>,
     /// Voxels holding a bubble that the dense index does not cover (all of
     /// them on the hash path), sorted: a second structure, so that the map
     /// only ever holds water voxels and its size depends on the water alone.
@@ -121,11 +121,13 @@ impl Grid {
             accs: Vec::new(),
             water_cells: 0,
             reach: Vec::new(),
-            reach_r2: if params.emission == crate::params::Emission::Trapped {
-                let r = (params.particle_radius / params.cell_size).min(0.5);
-                r * r
+            reach_table: if params.emission == crate::params::Emission::Trapped {
+                ReachTable::new(
+                    params.particle_radius / params.cell_size,
+                    params.flat_axis(),
+                )
             } else {
-                0.0
+                None
             },
             bubble_keys: Vec::new(),
             bubble_bits: false,

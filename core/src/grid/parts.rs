@@ -65,7 +65,7 @@ impl Grid {
         self.clear();
         // The reach bits (trapped air) in a loop of their own, so that the
         // paper's emission bins as fast as it did.
-        let part = if self.reach_r2 > 0.0 {
+        let part = if self.reach_table.is_some() {
             self.bin_dense::<true>(b.lo, b.hi, b.margin, total, positions, velocities)
         } else {
             self.bin_dense::<false>(b.lo, b.hi, b.margin, total, positions, velocities)

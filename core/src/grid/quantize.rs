@@ -46,46 +46,85 @@ pub fn quantize_velocity(v: Vec3, inv_quantum: f64) -> Option<[i64; 3]> {
 pub(super) struct Acc {
     pub(super) sum: [i64; 3],
     pub(super) water: u32,
-    /// The neighbours (bits of the 27-offset block, see [`reach_bits`]) that
+    /// The neighbours (bits of the 27-offset block, see [`ReachTable`]) that
     /// the voxel's particles' spheres reach: trapped air's water. ORed, so
     /// any order and split gives the same bits. (It fills the padding.)
     pub(super) reach: u32,
 }
 
-/// The neighbours of its voxel that a particle's sphere of radius `r`
-/// (voxels, at most one half: `r2 = r * r`) reaches, as bits of the
-/// 27-offset block, bit `9 (x + 1) + 3 (y + 1) + (z + 1)`; `f` are the
-/// particle's fractions across its voxel, a flattened 2D axis ignored. A
-/// radius of at most half a voxel reaches only toward the nearer face on
-/// each axis: the three faces, three edges and the corner on those sides
-/// are tested, with no branch.
-#[inline]
-pub(crate) fn reach_bits(f: [f32; 3], r2: f32, flat: Option<usize>) -> u32 {
-    let mut d2 = [0.0f32; 3];
-    let mut high = 0usize;
-    for axis in 0..3 {
-        let (lo, hi) = (f[axis], 1.0 - f[axis]);
-        let d = lo.min(hi);
-        d2[axis] = d * d;
-        high |= usize::from(hi < lo) << axis;
-    }
-    if let Some(a) = flat {
-        d2[a] = 4.0;
-    }
-    let [dx, dy, dz] = d2;
-    // Which of the 7 neighbours toward the nearer sides are reached (faces
-    // x, y, z, edges xy, xz, yz, the corner), then where they are.
-    let near = usize::from(dx < r2)
-        | usize::from(dy < r2) << 1
-        | usize::from(dz < r2) << 2
-        | usize::from(dx + dy < r2) << 3
-        | usize::from(dx + dz < r2) << 4
-        | usize::from(dy + dz < r2) << 5
-        | usize::from(dx + dy + dz < r2) << 6;
-    REACH[high][near]
+/// Sub-voxel resolution of the coverage test: a particle's position snaps
+/// to the centre of its `1/32` of a voxel on each axis (an error of at most
+/// `sqrt(3)/64` of a voxel), so its reach is two table look-ups. The binning
+/// computes `floor(32 t)` in place of `floor(t)` (`t` the position in
+/// voxels; exact in f64), whose high bits are the voxel and low bits the
+/// sub-voxel.
+pub(crate) const SUB_BITS: u32 = 5;
+const SUBS: usize = 1 << SUB_BITS;
+
+/// The neighbours of its voxel that a particle's sphere reaches, by the
+/// particle's sub-voxel ([`SUB_BITS`] on each axis, so `32^3` entries of
+/// 2 B): the sides toward which the nearer faces lie (3 bits) and which of
+/// the 7 neighbours on those sides the sphere reaches (faces x, y, z, edges
+/// xy, xz, yz, the corner), which [`REACH`] turns into bits of the
+/// 27-offset block, bit `9 (x + 1) + 3 (y + 1) + (z + 1)`.
+#[derive(Clone, Debug)]
+pub(crate) struct ReachTable {
+    code: alloc::boxed::Box<[u16; SUBS * SUBS * SUBS]>,
 }
 
-/// [`reach_bits`]' table: for the sides (bit a set: the high side of axis
+impl ReachTable {
+    /// The table for a sphere of radius `r` voxels (at most one half: it
+    /// reaches only toward the nearer face on each axis), a flattened 2D axis
+    /// ignored. `None` for a radius of 0 (no reach).
+    pub(crate) fn new(r: f32, flat: Option<usize>) -> Option<Self> {
+        if r.is_nan() || r <= 0.0 {
+            return None;
+        }
+        let r = f64::from(r.min(0.5));
+        let r2 = r * r;
+        let mut code = alloc::boxed::Box::new([0u16; SUBS * SUBS * SUBS]);
+        for (index, entry) in code.iter_mut().enumerate() {
+            let mut d2 = [0.0f64; 3];
+            let mut high = 0u16;
+            for (axis, d2a) in d2.iter_mut().enumerate() {
+                let sub = (index >> (SUB_BITS as usize * (2 - axis))) & (SUBS - 1);
+                // The snapped position's fraction across the voxel, and its
+                // distance to the nearer face, in voxels.
+                let f = (sub as f64 + 0.5) / SUBS as f64;
+                let upper = 2 * sub >= SUBS;
+                let d = if upper { 1.0 - f } else { f };
+                if Some(axis) == flat {
+                    *d2a = 4.0;
+                } else {
+                    *d2a = d * d;
+                    high |= u16::from(upper) << axis;
+                }
+            }
+            let [dx, dy, dz] = d2;
+            let near = u16::from(dx < r2)
+                | u16::from(dy < r2) << 1
+                | u16::from(dz < r2) << 2
+                | u16::from(dx + dy < r2) << 3
+                | u16::from(dx + dz < r2) << 4
+                | u16::from(dy + dz < r2) << 5
+                | u16::from(dx + dy + dz < r2) << 6;
+            *entry = high << 7 | near;
+        }
+        Some(Self { code })
+    }
+
+    /// The block bits a particle reaches, from its sub-voxel on each axis
+    /// (the low [`SUB_BITS`] bits of `floor(32 t)`).
+    #[inline]
+    pub(crate) fn bits(&self, sub: [u32; 3]) -> u32 {
+        let index =
+            (sub[0] as usize) << (2 * SUB_BITS) | (sub[1] as usize) << SUB_BITS | sub[2] as usize;
+        let code = usize::from(self.code[index & (SUBS * SUBS * SUBS - 1)]);
+        REACH[(code >> 7) & 7][code & 127]
+    }
+}
+
+/// [`ReachTable`]'s second table: for the sides (bit a set: the high side of axis
 /// a) and the 7 near-neighbour bits, the 27-offset block bits.
 static REACH: [[u32; 128]; 8] = {
     let mut t = [[0u32; 128]; 8];

@@ -158,9 +158,10 @@ pub struct Params {
     /// Radius of the sphere a water particle covers (m), for
     /// [`Emission::Trapped`]: a voxel any such sphere overlaps is water, so
     /// gaps between particles, lattice holes and the thin slices of water
-    /// along a floor are not air. Default 0.025 m (a quarter of the default
-    /// cell); [`Params::from_spacing`] uses half the spacing (the spheres
-    /// then touch). 0 counts particle centres only; half of `cell_size` or
+    /// along a floor are not air. The test takes each particle at the centre
+    /// of its `1/32` of a voxel on each axis. Default 0.025 m (a quarter of
+    /// the default cell); [`Params::from_spacing`] uses half the spacing (the
+    /// spheres then touch). 0 counts particle centres only; half of `cell_size` or
     /// more acts as half of it (a sphere covers its voxel's neighbours, no
     /// further).
     pub particle_radius: f32,

@@ -330,6 +330,18 @@ impl BubbleSim {
         );
     }
 
+    /// True when voxel `key` held enclosed air at the last step: with
+    /// [`Emission::Trapped`], a voxel that no particle's sphere covers and
+    /// that no path through the faces of such voxels joins to the open air
+    /// (see [`StepStats::enclosed_cells`]). Always false with the paper's
+    /// emission, and when the step skipped the test
+    /// ([`StepStats::air_skipped`]). For debugging views and the tests'
+    /// reference.
+    #[must_use]
+    pub fn is_enclosed_air(&self, key: CellKey) -> bool {
+        self.trapped_air() && self.air.is_enclosed(key)
+    }
+
     /// The bubbles, in store order.
     #[must_use]
     pub fn bubbles(&self) -> &Bubbles {
