@@ -4,10 +4,12 @@
 //!
 //! Each frame works in a dense box of one byte a voxel: the water's key box
 //! grown by two voxels (one for the particles' spheres, one of open air all
-//! round), clipped to the container grown by one voxel on its sides and
-//! below (that layer is wall; beyond the walls, even above the top, the
-//! world is not looked at). A voxel is wall when its centre lies beyond the
-//! floor or a wall. In order:
+//! round), clipped to the container grown by one voxel (on its sides and
+//! below, that layer is wall; above its top, it is sky: the flood starts
+//! from every dry voxel of it, so any path of air through the sky enters
+//! there, and water far above the container, a stray particle, cannot
+//! grow the box). A voxel is wall when its centre lies beyond the floor or
+//! a wall. In order:
 //!
 //! 1. *water*: every voxel that a particle's sphere of
 //!    [`Params::particle_radius`] overlaps;
@@ -325,9 +327,7 @@ impl Air {
             );
             if let Some((wlo, whi)) = self.inside {
                 l = l.max(i64::from(icomp(wlo, axis)) - 1);
-                if axis != self.up {
-                    h = h.min(i64::from(icomp(whi, axis)) + 1);
-                }
+                h = h.min(i64::from(icomp(whi, axis)) + 1);
                 h = h.max(l);
             }
             set_icomp(&mut blo, axis, l as i32);

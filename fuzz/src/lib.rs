@@ -223,7 +223,9 @@ pub fn run(knobs: &Knobs, frames: &[Vec<Particle>], dt: f32) {
         v.extend_from_slice(&extra.velocities);
         let frame = WaterFrame::try_new(&p, &v).expect("same lengths");
         let stats = sim.step(&frame, dt).expect("dt is valid");
-        if let Err(e) = aerate_tests::invariants::check_step(&sim, &stats, &p, &v) {
+        // The reference's enclosed air on boxes of up to 2^18 voxels (beyond,
+        // the engine's, which the oracle test holds equal to it).
+        if let Err(e) = aerate_tests::invariants::check_step_within(&sim, &stats, &p, &v, 1 << 18) {
             panic!("invariant broken: {e}\nknobs: {knobs:?}");
         }
         born += stats.emitted;

@@ -168,6 +168,31 @@ fn a_cavity_that_closes_traps_its_air_once_and_one_left_open_traps_none() {
 }
 
 #[test]
+fn a_stray_particle_far_above_the_container_changes_nothing() {
+    // SPH caches often hold a few particles flung far away. One a kilometre
+    // above the glass must not grow the air test's box past its limit (the
+    // frame would be skipped, and the cavity would trap nothing).
+    let params = params_in(Vec3::new(0.6, 0.6, 0.6));
+    let size = Vec3::new(0.6, 0.4, 0.6);
+    let clean: Vec<Water> = (0..24)
+        .map(|k| cavity_pool(size, SPACING, Vec3::ZERO, &[cavity(0.2)], k as f32 / 24.0))
+        .collect();
+    let stray: Vec<Water> = clean
+        .iter()
+        .map(|w| {
+            let mut w = w.clone();
+            w.positions.push(Vec3::new(0.3, 1000.0, 0.3));
+            w.velocities.push(Vec3::ZERO);
+            w
+        })
+        .collect();
+    let a = births(&params, Emission::Trapped, &clean, 1.0 / 24.0);
+    let b = births(&params, Emission::Trapped, &stray, 1.0 / 24.0);
+    assert!(total(&a).0 > 50, "{:?}", total(&a));
+    assert_eq!(a, b);
+}
+
+#[test]
 fn the_air_trapped_by_one_pocket_is_the_same_at_24_48_and_96_fps() {
     let drift = Vec3::new(0.15, 0.0, 0.05);
     let runs: Vec<_> = [24.0, 48.0, 96.0]

@@ -136,6 +136,25 @@ pub fn check_step(
     positions: &[Vec3],
     velocities: &[Vec3],
 ) -> Result<(), String> {
+    check_step_within(sim, stats, positions, velocities, usize::MAX)
+}
+
+/// [`check_step`], recomputing the enclosed air only while the reference's
+/// box (the covered voxels' key box grown by two) holds at most `max_box`
+/// voxels; beyond that, the engine's own ([`BubbleSim::is_enclosed_air`],
+/// which `tests/integration/oracle.rs` holds equal to the reference) stands
+/// in. The fuzz targets use it: their sparse scenes flood boxes of millions
+/// of voxels, seconds a run under coverage instrumentation.
+///
+/// # Errors
+/// A message naming the first broken invariant.
+pub fn check_step_within(
+    sim: &BubbleSim,
+    stats: &StepStats,
+    positions: &[Vec3],
+    velocities: &[Vec3],
+    max_box: usize,
+) -> Result<(), String> {
     let p = sim.params();
     let mapping = CellMapping::new(p);
     let water = water_cells(p, positions, velocities);
@@ -157,10 +176,15 @@ pub fn check_step(
     }
     let mut new_cells = HashSet::new();
     let trapped = p.emission == Emission::Trapped;
-    let enclosed = if trapped && !stats.air_skipped {
-        enclosed_cells(p, &covered_cells(p, positions, velocities))
+    let reference = if trapped && !stats.air_skipped {
+        let covered = covered_cells(p, positions, velocities);
+        (key_box_volume(&covered, 2) <= max_box).then(|| enclosed_cells(p, &covered))
     } else {
-        HashSet::new()
+        Some(HashSet::new())
+    };
+    let is_enclosed = |k: IVec3| match &reference {
+        Some(set) => set.contains(&k),
+        None => sim.is_enclosed_air(k),
     };
     for &pos in &bubbles.positions()[new_from..] {
         let k = mapping
@@ -171,7 +195,7 @@ pub fn check_step(
         }
         if trapped {
             // Trapped air: only in enclosed air, any number to a voxel.
-            if !enclosed.contains(&k) {
+            if !is_enclosed(k) {
                 return Err(format!("bubble emitted in {k}, not enclosed air"));
             }
             continue;
@@ -221,7 +245,7 @@ pub fn check_step(
             }
         }
         // In enclosed air a bubble is neither isolated nor escaped.
-        if enclosed.contains(&k) {
+        if is_enclosed(k) {
             continue;
         }
         let reach = b.radius + 0.5 * p.cell_size;
@@ -314,6 +338,23 @@ pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> Has
     out
 }
 
+/// Voxels in the key box of `keys` grown by `grow` on every axis (0 for
+/// none), saturating.
+fn key_box_volume(keys: &HashSet<IVec3>, grow: i32) -> usize {
+    let Some(first) = keys.iter().next() else {
+        return 0;
+    };
+    let (mut lo, mut hi) = (*first, *first);
+    for k in keys {
+        lo = lo.min(*k);
+        hi = hi.max(*k);
+    }
+    (0..3).fold(1usize, |v, a| {
+        let d = (i64::from(hi[a]) - i64::from(lo[a]) + 1 + 2 * i64::from(grow)) as usize;
+        v.saturating_mul(d)
+    })
+}
+
 /// The dry voxels that no path through the faces of dry voxels joins to
 /// the open air: a flood from the faces of the covered voxels' key box
 /// grown by two. Voxels whose centre lies beyond the container's floor or
@@ -351,18 +392,16 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
                 .unwrap_or(IVec3::splat(i32::MAX / 2)),
         )
     });
-    // The test stays within the container grown by one voxel (above its
-    // top too: beyond its walls the world is not looked at), the floor
-    // included, the sky above it not.
+    // The test stays within the container grown by one voxel: a layer of
+    // wall beside and below it, a layer of sky above it (any path through
+    // the sky comes down through that layer, whose dry voxels are open).
     if let Some((wlo, whi)) = range {
         for a in 0..3 {
             if Some(a) == flat {
                 continue;
             }
             lo[a] = lo[a].max(wlo[a] - 1);
-            if a != up {
-                hi[a] = hi[a].min(whi[a] + 1);
-            }
+            hi[a] = hi[a].min(whi[a] + 1);
             hi[a] = hi[a].max(lo[a]);
         }
     }
@@ -376,18 +415,39 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
         let outside = (0..3).any(|a| Some(a) != flat && (k[a] < wlo[a] || k[a] > whi[a]));
         outside || !in_cylinder(p, mapping.centre(k), 0.0)
     };
-    let inside = |k: IVec3| (0..3).all(|a| k[a] >= lo[a] && k[a] <= hi[a]);
-    let mut open = HashSet::new();
+    // A dense array over the box (the test runs on boxes of millions of
+    // voxels, where hash sets took seconds): 0 dry and unknown, then water,
+    // wall and open air.
+    const DRY: u8 = 0;
+    const WATER: u8 = 1;
+    const WALL: u8 = 2;
+    const OPEN: u8 = 3;
+    let dim: [usize; 3] = std::array::from_fn(|a| (hi[a] - lo[a] + 1) as usize);
+    let index = |k: IVec3| -> usize {
+        (k.x - lo.x) as usize + dim[0] * ((k.y - lo.y) as usize + dim[1] * (k.z - lo.z) as usize)
+    };
+    let key = |i: usize| -> IVec3 {
+        let (x, y, z) = (i % dim[0], (i / dim[0]) % dim[1], i / (dim[0] * dim[1]));
+        lo + IVec3::new(x as i32, y as i32, z as i32)
+    };
+    let mut state = vec![DRY; dim[0] * dim[1] * dim[2]];
+    for (i, st) in state.iter_mut().enumerate() {
+        if wall(key(i)) {
+            *st = WALL;
+        }
+    }
+    for k in covered {
+        if (0..3).all(|a| k[a] >= lo[a] && k[a] <= hi[a]) {
+            state[index(*k)] = WATER;
+        }
+    }
     let mut stack = Vec::new();
-    for x in lo.x..=hi.x {
-        for y in lo.y..=hi.y {
-            for z in lo.z..=hi.z {
-                let k = IVec3::new(x, y, z);
-                let face = (0..3).any(|a| Some(a) != flat && (k[a] == lo[a] || k[a] == hi[a]));
-                if face && !covered.contains(&k) && !wall(k) && open.insert(k) {
-                    stack.push(k);
-                }
-            }
+    for (i, st) in state.iter_mut().enumerate() {
+        let k = key(i);
+        let face = (0..3).any(|a| Some(a) != flat && (k[a] == lo[a] || k[a] == hi[a]));
+        if face && *st == DRY {
+            *st = OPEN;
+            stack.push(k);
         }
     }
     while let Some(k) = stack.pop() {
@@ -398,22 +458,20 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
             for s in [-1, 1] {
                 let mut n = k;
                 n[a] += s;
-                if inside(n) && !covered.contains(&n) && !wall(n) && open.insert(n) {
+                if n[a] < lo[a] || n[a] > hi[a] {
+                    continue;
+                }
+                let j = index(n);
+                if state[j] == DRY {
+                    state[j] = OPEN;
                     stack.push(n);
                 }
             }
         }
     }
-    let mut enclosed = HashSet::new();
-    for x in lo.x..=hi.x {
-        for y in lo.y..=hi.y {
-            for z in lo.z..=hi.z {
-                let k = IVec3::new(x, y, z);
-                if !covered.contains(&k) && !wall(k) && !open.contains(&k) {
-                    enclosed.insert(k);
-                }
-            }
-        }
-    }
+    let enclosed: HashSet<IVec3> = (0..state.len())
+        .filter(|&i| state[i] == DRY)
+        .map(key)
+        .collect();
     enclosed
 }

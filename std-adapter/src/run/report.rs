@@ -29,6 +29,9 @@ pub struct Totals {
     pub alive: u64,
     /// Water particles skipped (non-finite or out of range).
     pub skipped: u64,
+    /// Frames of this invocation where trapped air was not looked for: the
+    /// water too sparse in the test's box (`StepStats::air_skipped`).
+    pub air_skipped: u64,
 }
 
 impl core::ops::AddAssign<&StepStats> for Totals {
@@ -46,6 +49,7 @@ impl core::ops::AddAssign<&StepStats> for Totals {
         self.peak_alive = self.peak_alive.max(s.alive);
         self.alive = s.alive;
         self.skipped += s.skipped_non_finite + s.skipped_out_of_range;
+        self.air_skipped += u64::from(s.air_skipped);
     }
 }
 
@@ -174,6 +178,15 @@ pub(super) fn warnings(plan: &Plan, t: &Totals, most_births: Option<(i64, f64)>)
                 "  hint: a cell size near twice the particle spacing (`aerate inspect` measures it) finds the air pockets; or lower --emit-water-above-min"
             );
         }
+    }
+    if t.air_skipped > 0 {
+        eprintln!(
+            "warning: trapped air was not looked for at {} of {} frames: the water is too sparse in its box (more than 64 voxels a water voxel, and 4M), so no bubble was born there",
+            t.air_skipped, t.frames
+        );
+        eprintln!(
+            "  hint: particles far from the rest of the water make its box sparse: give --bounds around the water (auto bounds include them), or use --emission paper"
+        );
     }
     if let Some((frame, share)) = most_births
         && share > 0.25

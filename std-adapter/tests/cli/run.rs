@@ -272,6 +272,64 @@ fn centimetre_and_kilometre_scenes_need_no_tuning() {
 }
 
 #[test]
+fn a_frame_too_sparse_for_trapped_air_is_said_and_bounds_mend_it() {
+    // The fixture with one particle flung 2 km to the side: the automatic
+    // container takes it in, the air test's box is too sparse, and the run
+    // says so; a container around the water finds the pockets again.
+    let dir = tmp("sparse-air");
+    for f in [39, 40, 41] {
+        let (_, mut c) = io::read(&fixture().join(format!("ParticleData_Fluid_{f}.bgeo"))).unwrap();
+        let mut p = c.positions[0];
+        p[0] += 2000.0;
+        c.positions.push(p);
+        for a in &mut c.attributes {
+            // The stray particle repeats the last one's attributes.
+            let n = a.components;
+            match &mut a.values {
+                io::Values::Float(v) => v.extend_from_within(v.len() - n..),
+                io::Values::Int(v) => v.extend_from_within(v.len() - n..),
+            }
+        }
+        c.check().unwrap();
+        io::write(
+            &dir.join(format!("w_{f}.bgeo")),
+            Format::Bgeo { gzip: false },
+            &c,
+        )
+        .unwrap();
+    }
+    let input = format!("{}/w_{{}}.bgeo", dir.display());
+    let out = run_ok(&[
+        "run",
+        "-q",
+        "-i",
+        &input,
+        "-o",
+        &format!("{}/a/b_####.bgeo", dir.display()),
+        "--fps",
+        "25",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("trapped air was not looked for at 3 of 3 frames") && err.contains("--bounds"),
+        "{err}"
+    );
+    let out = run_ok(&[
+        "run",
+        "-i",
+        &input,
+        "-o",
+        &format!("{}/b/b_####.bgeo", dir.display()),
+        "--fps",
+        "25",
+        "--bounds",
+        "-2,0,-0.8,2,3,0.8",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("not looked for"), "{err}");
+}
+
+#[test]
 fn the_papers_rules_are_a_flag_away() {
     let count = |extra: &[&str]| {
         let out = tmp(&format!("rules-{}", extra.len()));
