@@ -92,6 +92,7 @@ mod surface;
 pub use bubbles::{Bubble, Bubbles};
 pub use grid::{MAX_PARTS, PartJob, Split};
 pub use math::{IVec3, Vec3};
+pub use params::named;
 pub use params::{
     Aabb, Dimension, Emission, Motion, ParamError, Params, Purity, RadiusDistribution, Shape,
     Surface, UpAxis,

@@ -5,6 +5,7 @@
 //! (J. Green, 2006); [`Params::for_dimension`] rescales them for 2D.
 
 mod enums;
+pub mod named;
 #[cfg(test)]
 mod tests;
 mod validate;

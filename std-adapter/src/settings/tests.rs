@@ -85,3 +85,16 @@ fn every_key_round_trips_through_toml() {
         );
     }
 }
+
+#[test]
+fn the_engines_parameter_names_are_keys_of_the_config_file() {
+    // The bindings (C, Python) take the engine's parameters by these names:
+    // the same as `aerate run`'s TOML keys.
+    for p in aerate_core::named::NAMED {
+        assert!(
+            KEYS.iter().any(|k| k.name == p.name),
+            "`{}` is not a key of aerate run",
+            p.name
+        );
+    }
+}

@@ -1,0 +1,400 @@
+//! Parameters by name, for the bindings (C, Python) and anything else that
+//! holds settings as key/value pairs: the names are the TOML keys of
+//! `aerate run` (and the fields of [`Params`]), the units metres and
+//! seconds.
+//!
+//! [`Params::with_named`] applies a list in a fixed order whatever the
+//! list's, so the result never depends on the order a caller sets things
+//! in: `two_d` first (it sets the 2D thresholds), then every other name in
+//! the given order, then the log-normal radii (their defaults follow from
+//! `radius_min` and `radius_max`).
+
+use core::fmt;
+
+use super::{
+    Dimension, Emission, Motion, Params, Purity, RadiusDistribution, Shape, Surface, UpAxis,
+};
+use crate::math::Vec3;
+
+/// What kind of value a name takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A number (a count is a whole number).
+    Number,
+    /// true or false.
+    Flag,
+    /// One of a few words (see [`NamedParam::choices`]).
+    Choice,
+    /// Three numbers (x, y, z).
+    Vector,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Number => "a number",
+            Kind::Flag => "true or false",
+            Kind::Choice => "a word",
+            Kind::Vector => "three numbers",
+        }
+    }
+}
+
+/// One parameter a name can set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NamedParam {
+    /// The name (a [`Params`] field's, or the TOML key's).
+    pub name: &'static str,
+    /// The kind of its value.
+    pub kind: Kind,
+    /// The words a [`Kind::Choice`] takes, separated by `|` (empty for
+    /// other kinds).
+    pub choices: &'static str,
+}
+
+const fn p(name: &'static str, kind: Kind, choices: &'static str) -> NamedParam {
+    NamedParam {
+        name,
+        kind,
+        choices,
+    }
+}
+
+/// Every name [`Params::with_named`] takes. Bounds are not here: they are
+/// two vectors or none (`Params::bounds`).
+pub const NAMED: &[NamedParam] = &[
+    p("cell_size", Kind::Number, ""),
+    p("grid_origin", Kind::Vector, ""),
+    p("up", Kind::Choice, "y|z"),
+    p("two_d", Kind::Flag, ""),
+    p("shape", Kind::Choice, "box|cylinder"),
+    p("radius_min", Kind::Number, ""),
+    p("radius_max", Kind::Number, ""),
+    p("radius_distribution", Kind::Choice, "uniform|lognormal"),
+    p("radius_median", Kind::Number, ""),
+    p("radius_sigma", Kind::Number, ""),
+    p("merge", Kind::Flag, ""),
+    p("separate", Kind::Flag, ""),
+    p("interpolate_velocity", Kind::Flag, ""),
+    p("foam", Kind::Flag, ""),
+    p("foam_lifetime", Kind::Number, ""),
+    p("emit_water_above_min", Kind::Number, ""),
+    p("isolated_dry_min", Kind::Number, ""),
+    p("surface_dry_above_min", Kind::Number, ""),
+    p("surface_water_below_min", Kind::Number, ""),
+    p("surface", Kind::Choice, "particles|paper"),
+    p("burst_rate", Kind::Number, ""),
+    p("rupture_thickness", Kind::Number, ""),
+    p("motion", Kind::Choice, "physical|paper"),
+    p("purity", Kind::Choice, "contaminated|clean"),
+    p("buoyancy", Kind::Number, ""),
+    p("buoyancy_water_min", Kind::Number, ""),
+    p("burst_in_surface_water", Kind::Flag, ""),
+    p("walls_are_water", Kind::Flag, ""),
+    p("contact", Kind::Flag, ""),
+    p("escape", Kind::Flag, ""),
+    p("emission", Kind::Choice, "trapped|paper"),
+    p("particle_radius", Kind::Number, ""),
+    p("max_bubbles", Kind::Number, ""),
+    p("seed", Kind::Number, ""),
+];
+
+/// A value given by name.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value<'a> {
+    /// For [`Kind::Number`].
+    Number(f64),
+    /// For [`Kind::Flag`].
+    Flag(bool),
+    /// For [`Kind::Choice`].
+    Text(&'a str),
+    /// For [`Kind::Vector`].
+    Vector([f64; 3]),
+}
+
+/// Why a named value was refused. Values in range are checked later, by
+/// [`Params::validate`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NamedError<'a> {
+    /// No parameter has this name.
+    Unknown {
+        /// The name given.
+        name: &'a str,
+        /// The closest known name, if one is close.
+        suggestion: Option<&'static str>,
+    },
+    /// The value is of the wrong kind, or a count is not a whole number
+    /// from 0 up.
+    Kind {
+        /// The parameter.
+        name: &'static str,
+        /// What it takes.
+        expected: &'static str,
+    },
+    /// A word that is not one of the choices.
+    Choice {
+        /// The parameter.
+        name: &'static str,
+        /// The word given.
+        value: &'a str,
+        /// The words it takes, separated by `|`.
+        choices: &'static str,
+    },
+}
+
+impl fmt::Display for NamedError<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            NamedError::Unknown {
+                name,
+                suggestion: Some(s),
+            } => write!(f, "unknown parameter `{name}` (did you mean `{s}`?)"),
+            NamedError::Unknown { name, .. } => write!(f, "unknown parameter `{name}`"),
+            NamedError::Kind { name, expected } => {
+                write!(f, "parameter `{name}` takes {expected}")
+            }
+            NamedError::Choice {
+                name,
+                value,
+                choices,
+            } => write!(
+                f,
+                "parameter `{name}` takes one of {}, not \"{value}\"",
+                choices.replace('|', ", ")
+            ),
+        }
+    }
+}
+
+/// The entry of `name`, or the error naming the closest one.
+///
+/// # Errors
+/// [`NamedError::Unknown`] for a name that is not in [`NAMED`].
+pub fn lookup(name: &str) -> Result<&'static NamedParam, NamedError<'_>> {
+    NAMED
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or(NamedError::Unknown {
+            name,
+            suggestion: closest(name),
+        })
+}
+
+/// The known name within two edits of `name`, if any (the nearest).
+fn closest(name: &str) -> Option<&'static str> {
+    NAMED
+        .iter()
+        .map(|p| (edits(name.as_bytes(), p.name.as_bytes()), p.name))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, n)| n)
+}
+
+/// Levenshtein distance, capped at 3 (names are short).
+fn edits(a: &[u8], b: &[u8]) -> usize {
+    if a.len().abs_diff(b.len()) > 2 || a.len() > 64 || b.len() > 64 {
+        return 3;
+    }
+    let mut row = [0usize; 65];
+    for (j, r) in row.iter_mut().enumerate().take(b.len() + 1) {
+        *r = j;
+    }
+    for (i, &ca) in a.iter().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = (diag + usize::from(ca != cb)).min(up + 1).min(row[j] + 1);
+            diag = up;
+        }
+    }
+    row[b.len()].min(3)
+}
+
+impl Params {
+    /// `self` with the named values applied, in a fixed order (`two_d`
+    /// first, then the rest as given, then the log-normal radii: a
+    /// `radius_median` or `radius_sigma` not given follows from
+    /// `radius_min` and `radius_max`, as
+    /// [`RadiusDistribution::log_normal_spanning`]). Setting
+    /// `radius_median` or `radius_sigma` implies the log-normal law. The
+    /// result is not validated: [`crate::BubbleSim::new`] does that, and
+    /// names the field.
+    ///
+    /// # Errors
+    /// The first name that is unknown, or whose value is of the wrong kind
+    /// or not one of its words.
+    pub fn with_named<'a>(
+        mut self,
+        values: &[(&'a str, Value<'a>)],
+    ) -> Result<Self, NamedError<'a>> {
+        for (name, value) in values {
+            check(name, value)?;
+        }
+        if let Some((_, Value::Flag(two))) = values.iter().rev().find(|(n, _)| *n == "two_d") {
+            self = self.for_dimension(if *two {
+                Dimension::Two
+            } else {
+                Dimension::Three
+            });
+        }
+        let (mut lognormal, mut median, mut sigma) = (None, None, None);
+        for &(name, value) in values {
+            match (name, value) {
+                ("two_d", _) => {}
+                ("radius_distribution", Value::Text(t)) => lognormal = Some(t == "lognormal"),
+                ("radius_median", Value::Number(x)) => median = Some(x as f32),
+                ("radius_sigma", Value::Number(x)) => sigma = Some(x as f32),
+                _ => self.set_one(name, value),
+            }
+        }
+        let lognormal = lognormal.unwrap_or(
+            median.is_some()
+                || sigma.is_some()
+                || matches!(
+                    self.radius_distribution,
+                    RadiusDistribution::LogNormal { .. }
+                ),
+        );
+        self.radius_distribution = if lognormal {
+            let RadiusDistribution::LogNormal {
+                median: m0,
+                sigma: s0,
+            } = RadiusDistribution::log_normal_spanning(self.radius_min, self.radius_max)
+            else {
+                unreachable!("log_normal_spanning is log-normal")
+            };
+            RadiusDistribution::LogNormal {
+                median: median.unwrap_or(m0),
+                sigma: sigma.unwrap_or(s0),
+            }
+        } else {
+            RadiusDistribution::Uniform
+        };
+        Ok(self)
+    }
+
+    /// Sets one checked value (not `two_d` or the radius law).
+    fn set_one(&mut self, name: &str, value: Value<'_>) {
+        let count = |x: f64| x as u32;
+        match (name, value) {
+            ("cell_size", Value::Number(x)) => self.cell_size = x as f32,
+            ("grid_origin", Value::Vector(v)) => {
+                self.grid_origin = Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+            }
+            ("up", Value::Text(t)) => self.up = if t == "z" { UpAxis::Z } else { UpAxis::Y },
+            ("shape", Value::Text(t)) => {
+                self.shape = if t == "cylinder" {
+                    Shape::Cylinder
+                } else {
+                    Shape::Box
+                };
+            }
+            ("radius_min", Value::Number(x)) => self.radius_min = x as f32,
+            ("radius_max", Value::Number(x)) => self.radius_max = x as f32,
+            ("merge", Value::Flag(b)) => self.merge = b,
+            ("separate", Value::Flag(b)) => self.separate = b,
+            ("interpolate_velocity", Value::Flag(b)) => self.interpolate_velocity = b,
+            ("foam", Value::Flag(b)) => self.foam = b,
+            ("foam_lifetime", Value::Number(x)) => self.foam_lifetime = x as f32,
+            ("emit_water_above_min", Value::Number(x)) => self.emit_water_above_min = count(x),
+            ("isolated_dry_min", Value::Number(x)) => self.isolated_dry_min = count(x),
+            ("surface_dry_above_min", Value::Number(x)) => self.surface_dry_above_min = count(x),
+            ("surface_water_below_min", Value::Number(x)) => {
+                self.surface_water_below_min = count(x);
+            }
+            ("surface", Value::Text(t)) => {
+                self.surface = if t == "paper" {
+                    Surface::Paper
+                } else {
+                    Surface::Particles
+                };
+            }
+            ("burst_rate", Value::Number(x)) => self.burst_rate = x as f32,
+            ("rupture_thickness", Value::Number(x)) => self.rupture_thickness = x as f32,
+            ("motion", Value::Text(t)) => {
+                self.motion = if t == "paper" {
+                    Motion::Paper
+                } else {
+                    Motion::Physical
+                };
+            }
+            ("purity", Value::Text(t)) => {
+                self.purity = if t == "clean" {
+                    Purity::Clean
+                } else {
+                    Purity::Contaminated
+                };
+            }
+            ("buoyancy", Value::Number(x)) => self.buoyancy = x as f32,
+            ("buoyancy_water_min", Value::Number(x)) => self.buoyancy_water_min = count(x),
+            ("burst_in_surface_water", Value::Flag(b)) => self.burst_in_surface_water = b,
+            ("walls_are_water", Value::Flag(b)) => self.walls_are_water = b,
+            ("contact", Value::Flag(b)) => self.contact = b,
+            ("escape", Value::Flag(b)) => self.escape = b,
+            ("emission", Value::Text(t)) => {
+                self.emission = if t == "paper" {
+                    Emission::Paper
+                } else {
+                    Emission::Trapped
+                };
+            }
+            ("particle_radius", Value::Number(x)) => self.particle_radius = x as f32,
+            ("max_bubbles", Value::Number(x)) => self.max_bubbles = x as usize,
+            ("seed", Value::Number(x)) => self.seed = x as u64,
+            _ => debug_assert!(false, "{name} was checked"),
+        }
+    }
+}
+
+/// Names with whole-number values.
+const COUNTS: &[&str] = &[
+    "emit_water_above_min",
+    "isolated_dry_min",
+    "surface_dry_above_min",
+    "surface_water_below_min",
+    "buoyancy_water_min",
+    "max_bubbles",
+    "seed",
+];
+
+/// Checks a name and the kind of its value.
+fn check<'a>(name: &'a str, value: &Value<'a>) -> Result<(), NamedError<'a>> {
+    let entry = lookup(name)?;
+    let wrong = NamedError::Kind {
+        name: entry.name,
+        expected: entry.kind.name(),
+    };
+    match (entry.kind, value) {
+        (Kind::Number, Value::Number(x)) => {
+            if COUNTS.contains(&entry.name) {
+                // Whole, from 0, and exact in f64 (seeds above 2^53 do not
+                // pass through a double).
+                let whole = *x >= 0.0 && *x == crate::math::floor_f64(*x) && *x <= 9.0e15;
+                let fits = entry.name == "seed"
+                    || entry.name == "max_bubbles"
+                    || *x <= f64::from(u32::MAX);
+                if !(whole && fits) {
+                    return Err(NamedError::Kind {
+                        name: entry.name,
+                        expected: "a whole number from 0",
+                    });
+                }
+            }
+            Ok(())
+        }
+        (Kind::Flag, Value::Flag(_)) | (Kind::Vector, Value::Vector(_)) => Ok(()),
+        (Kind::Choice, Value::Text(t)) => {
+            if entry.choices.split('|').any(|c| c == *t) {
+                Ok(())
+            } else {
+                Err(NamedError::Choice {
+                    name: entry.name,
+                    value: t,
+                    choices: entry.choices,
+                })
+            }
+        }
+        _ => Err(wrong),
+    }
+}
