@@ -1,6 +1,6 @@
-//! The C example (`capi/examples/step.c`), compiled with the system's C
-//! compiler against the static library and run, prints the same bubbles,
-//! bit for bit, as the same steps through the Rust API.
+//! The C and C++ examples (`capi/examples/step.c`, `step.cpp`), compiled
+//! with the system's compilers against the static library and run, print
+//! the same bubbles, bit for bit, as the same steps through the Rust API.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -91,6 +91,43 @@ fn static_lib() -> PathBuf {
     deps.parent().unwrap().join("libaerate_capi.a")
 }
 
+/// Compiles `source` with `compiler` (from the environment variable `env`,
+/// or `default`) against the static library, runs it, and returns its
+/// standard output.
+fn compile_and_run(env: &str, default: &str, std: &str, source: &str) -> String {
+    let lib = static_lib();
+    assert!(lib.exists(), "{} was not built", lib.display());
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let exe = std::env::temp_dir().join(format!(
+        "aerate-{}-{}",
+        source.replace('.', "-"),
+        std::process::id()
+    ));
+    let cc = std::env::var(env).unwrap_or_else(|_| default.into());
+    let built = Command::new(&cc)
+        .args([std, "-O2", "-ffp-contract=off", "-Wall", "-Werror", "-I"])
+        .arg(here.join("include"))
+        .arg(here.join("examples").join(source))
+        .arg(&lib)
+        .args(["-lm", "-lpthread", "-ldl", "-o"])
+        .arg(&exe)
+        .output()
+        .unwrap_or_else(|e| panic!("the compiler `{cc}` did not start: {e}"));
+    assert!(
+        built.status.success(),
+        "{cc} failed on {source}:\n{}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+    let ran = Command::new(&exe).output().unwrap();
+    let _ = std::fs::remove_file(&exe);
+    assert!(
+        ran.status.success(),
+        "{source} failed:\n{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    String::from_utf8_lossy(&ran.stdout).into_owned()
+}
+
 #[test]
 fn the_c_example_gives_the_rust_apis_bubbles_bit_for_bit() {
     let expected = through_rust();
@@ -98,38 +135,13 @@ fn the_c_example_gives_the_rust_apis_bubbles_bit_for_bit() {
         expected.lines().count() > 24 + 20,
         "the example's scene makes bubbles:\n{expected}"
     );
-    let lib = static_lib();
-    assert!(lib.exists(), "{} was not built", lib.display());
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let exe = std::env::temp_dir().join(format!("aerate-c-example-{}", std::process::id()));
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let built = Command::new(&cc)
-        .args([
-            "-std=c11",
-            "-O2",
-            "-ffp-contract=off",
-            "-Wall",
-            "-Werror",
-            "-I",
-        ])
-        .arg(here.join("include"))
-        .arg(here.join("examples/step.c"))
-        .arg(&lib)
-        .args(["-lm", "-lpthread", "-ldl", "-o"])
-        .arg(&exe)
-        .output()
-        .unwrap_or_else(|e| panic!("the C compiler `{cc}` did not start: {e}"));
-    assert!(
-        built.status.success(),
-        "{cc} failed:\n{}",
-        String::from_utf8_lossy(&built.stderr)
+    assert_eq!(compile_and_run("CC", "cc", "-std=c11", "step.c"), expected);
+}
+
+#[test]
+fn the_cpp_example_gives_the_same_bubbles() {
+    assert_eq!(
+        compile_and_run("CXX", "c++", "-std=c++17", "step.cpp"),
+        through_rust()
     );
-    let ran = Command::new(&exe).output().unwrap();
-    let _ = std::fs::remove_file(&exe);
-    assert!(
-        ran.status.success(),
-        "the example failed:\n{}",
-        String::from_utf8_lossy(&ran.stderr)
-    );
-    assert_eq!(String::from_utf8_lossy(&ran.stdout), expected);
 }
