@@ -23,7 +23,7 @@ use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use aerate_core::named::{NamedError, Value};
+use aerate_core::named::Value;
 use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
 
 /// What a call did.
@@ -207,9 +207,7 @@ unsafe fn set(params: *mut AerateParams, name: *const c_char, value: Owned) -> A
             Ok(n) => n,
             Err(s) => return s,
         };
-        let checked: Result<Params, NamedError<'_>> =
-            Params::default().with_named(&[(name, value.value())]);
-        if let Err(e) = checked {
+        if let Err(e) = aerate_core::named::check(name, &value.value()) {
             return fail(AerateStatus::InvalidParameter, &e.to_string());
         }
         p.named.push((name.to_owned(), value));

@@ -61,9 +61,9 @@ fn steps_through_the_c_abi_allocate_nothing_after_warm_up() {
         let mut sim = std::ptr::null_mut();
         assert_eq!(aerate_sim_new(params, &mut sim), AerateStatus::Ok);
         aerate_params_free(params);
-        let mut st = AerateStepStats::default();
-        let mut born = 0;
-        for _ in 0..20 {
+        // One step of the still water; its stats.
+        let step = || {
+            let mut st = AerateStepStats::default();
             assert_eq!(
                 aerate_sim_step(
                     sim,
@@ -75,22 +75,16 @@ fn steps_through_the_c_abi_allocate_nothing_after_warm_up() {
                 ),
                 AerateStatus::Ok
             );
-            born += st.emitted;
+            st
+        };
+        let mut born = 0;
+        for _ in 0..20 {
+            born += step().emitted;
         }
         assert!(born > 10, "the pocket trapped air: {born}");
         let before = ALLOCATIONS.with(Cell::get);
         for _ in 0..10 {
-            assert_eq!(
-                aerate_sim_step(
-                    sim,
-                    water.as_ptr(),
-                    velocities.as_ptr(),
-                    n,
-                    1.0 / 24.0,
-                    &mut st
-                ),
-                AerateStatus::Ok
-            );
+            step();
             let count = aerate_sim_bubble_count(sim);
             assert!(!aerate_sim_positions(sim).is_null() || count == 0);
         }

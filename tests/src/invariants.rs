@@ -341,18 +341,22 @@ pub fn covered_cells(p: &Params, positions: &[Vec3], velocities: &[Vec3]) -> Has
 /// Voxels in the key box of `keys` grown by `grow` on every axis (0 for
 /// none), saturating.
 fn key_box_volume(keys: &HashSet<IVec3>, grow: i32) -> usize {
-    let Some(first) = keys.iter().next() else {
+    let Some((lo, hi)) = key_box(keys) else {
         return 0;
     };
-    let (mut lo, mut hi) = (*first, *first);
-    for k in keys {
-        lo = lo.min(*k);
-        hi = hi.max(*k);
-    }
     (0..3).fold(1usize, |v, a| {
         let d = (i64::from(hi[a]) - i64::from(lo[a]) + 1 + 2 * i64::from(grow)) as usize;
         v.saturating_mul(d)
     })
+}
+
+/// The smallest and largest key on each axis, or `None` for no keys.
+fn key_box(keys: &HashSet<IVec3>) -> Option<(IVec3, IVec3)> {
+    let first = *keys.iter().next()?;
+    Some(
+        keys.iter()
+            .fold((first, first), |(lo, hi), k| (lo.min(*k), hi.max(*k))),
+    )
 }
 
 /// The dry voxels that no path through the faces of dry voxels joins to
@@ -364,14 +368,9 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
     let mapping = CellMapping::new(p);
     let flat = (p.dimension == Dimension::Two).then(|| p.up.horizontal().1);
     let up = p.up.index();
-    let Some(first) = covered.iter().next() else {
+    let Some((mut lo, mut hi)) = key_box(covered) else {
         return HashSet::new();
     };
-    let (mut lo, mut hi) = (*first, *first);
-    for k in covered {
-        lo = lo.min(*k);
-        hi = hi.max(*k);
-    }
     for a in 0..3 {
         if Some(a) != flat {
             lo[a] -= 2;

@@ -358,8 +358,13 @@ const COUNTS: &[&str] = &[
     "seed",
 ];
 
-/// Checks a name and the kind of its value.
-fn check<'a>(name: &'a str, value: &Value<'a>) -> Result<(), NamedError<'a>> {
+/// Checks a name and the kind of its value (a count's too: whole, from 0),
+/// as [`Params::with_named`] does first; the range is
+/// [`Params::validate`]'s.
+///
+/// # Errors
+/// As [`Params::with_named`]'s.
+pub fn check<'a>(name: &'a str, value: &Value<'a>) -> Result<(), NamedError<'a>> {
     let entry = lookup(name)?;
     let wrong = NamedError::Kind {
         name: entry.name,
