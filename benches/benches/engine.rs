@@ -42,6 +42,9 @@ fn bench_step(b: &mut criterion::Bencher<'_>, sim: &BubbleSim, w: &Water) {
 }
 
 fn step(c: &mut Criterion) {
+    if !aerate_benches::wanted("step") {
+        return;
+    }
     let mut group = c.benchmark_group("step");
     group.sample_size(10);
     for &n in &[25_000usize, 250_000, 1_000_000, 4_000_000] {
@@ -71,6 +74,9 @@ fn step(c: &mut Criterion) {
 /// The surface and the pushing apart (issue 13) against the paper's, on the
 /// target case, in one run.
 fn surface(c: &mut Criterion) {
+    if !aerate_benches::wanted("surface") {
+        return;
+    }
     use aerate_core::Surface;
     let mut group = c.benchmark_group("surface");
     group.sample_size(20);
@@ -97,6 +103,9 @@ fn surface(c: &mut Criterion) {
 /// Trapped air (the default) against the paper's emission, side by side:
 /// what the coverage, the flood fill and the pockets cost.
 fn emission(c: &mut Criterion) {
+    if !aerate_benches::wanted("emission") {
+        return;
+    }
     let mut group = c.benchmark_group("emission");
     group.sample_size(10);
     let scenes = [
@@ -132,6 +141,9 @@ fn emission(c: &mut Criterion) {
 }
 
 fn stages(c: &mut Criterion) {
+    if !aerate_benches::wanted("stages") {
+        return;
+    }
     let mut group = c.benchmark_group("stages");
     group.sample_size(10);
     let water = pool_of(SEED_1, 1_000_000, SPACING);
@@ -161,6 +173,9 @@ fn stages(c: &mut Criterion) {
 }
 
 fn grid(c: &mut Criterion) {
+    if !aerate_benches::wanted("grid") {
+        return;
+    }
     let mut group = c.benchmark_group("grid");
     group.sample_size(10);
     for &n in &[25_000usize, 1_000_000] {
@@ -183,6 +198,9 @@ fn grid(c: &mut Criterion) {
 }
 
 fn threads(c: &mut Criterion) {
+    if !aerate_benches::wanted("threads") {
+        return;
+    }
     let mut group = c.benchmark_group("threads");
     group.sample_size(10);
     let water = splash_of(SEED_1, 1_000_000, SPACING);
@@ -207,6 +225,9 @@ fn threads(c: &mut Criterion) {
 
 /// The advance stage's arithmetic on two layouts of the same bubbles.
 fn layout(c: &mut Criterion) {
+    if !aerate_benches::wanted("layout") {
+        return;
+    }
     let mut group = c.benchmark_group("layout");
     let n = 100_000;
     let bubbles: Vec<Bubble> = (0..n)
@@ -247,6 +268,9 @@ fn layout(c: &mut Criterion) {
 }
 
 fn real(c: &mut Criterion) {
+    if !aerate_benches::wanted("real") {
+        return;
+    }
     let Some(frames) = aerate_benches::sph_a_frames() else {
         eprintln!("note: ../shared/data/sph-a is absent; the `real` group is skipped");
         return;

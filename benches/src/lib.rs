@@ -127,3 +127,20 @@ pub fn sim_for(water: &Water) -> BubbleSim {
     };
     BubbleSim::new(params).expect("valid params")
 }
+
+/// Whether a `cargo bench -- FILTER` run can want a benchmark of `group`,
+/// so a filtered run skips the other groups' set-up (their scenes, up to
+/// 4M particles warmed for 10 steps, take minutes to build). Conservative:
+/// no filter, a filter without a `/`, or one whose first part has regex
+/// syntax wants every group; else the group must contain that first part.
+#[must_use]
+pub fn wanted(group: &str) -> bool {
+    let Some(filter) = std::env::args().skip(1).find(|a| !a.starts_with('-')) else {
+        return true;
+    };
+    let Some((first, _)) = filter.split_once('/') else {
+        return true;
+    };
+    let first = first.trim_start_matches('^');
+    first.chars().any(|c| "()|[]*+?.\\{}$".contains(c)) || group.contains(first)
+}

@@ -192,6 +192,45 @@ impl Bubbles {
         true
     }
 
+    /// Puts the bubble at `src[k]` at place `k`, for every `k`; leaves
+    /// `src` as the identity. Returns false (the store then in some
+    /// order) when `src` is not a permutation of `0..len`.
+    pub fn permute_from(&mut self, src: &mut [u32]) -> bool {
+        let n = self.len();
+        if src.len() != n || u32::try_from(n).is_err() {
+            return false;
+        }
+        for start in 0..n {
+            if src[start] as usize == start {
+                continue;
+            }
+            // Each cycle once: the place `j` takes the bubble at `src[j]`.
+            let mut j = start;
+            loop {
+                let k = src[j] as usize;
+                if k >= n || (k != start && src[k] as usize == k) {
+                    return false;
+                }
+                src[j] = j as u32;
+                if k == start {
+                    break;
+                }
+                self.swap_rows(j, k);
+                j = k;
+            }
+        }
+        true
+    }
+
+    fn swap_rows(&mut self, i: usize, j: usize) {
+        self.position.swap(i, j);
+        self.velocity.swap(i, j);
+        self.radius.swap(i, j);
+        self.age.swap(i, j);
+        self.id.swap(i, j);
+        self.foam.swap(i, j);
+    }
+
     /// Keeps the bubbles for which `keep` returns true. Order of the kept
     /// bubbles is preserved.
     pub fn retain(&mut self, mut keep: impl FnMut(&Bubble) -> bool) {
@@ -333,6 +372,22 @@ mod tests {
             id,
             foam: false,
         }
+    }
+
+    #[test]
+    fn permute_from_takes_each_place_from_its_source() {
+        let mut s: Bubbles = (0..6).map(b).collect();
+        let mut src = [3, 0, 5, 1, 2, 4];
+        assert!(s.permute_from(&mut src));
+        assert_eq!(s.ids(), &[3, 0, 5, 1, 2, 4]);
+        assert_eq!(src, [0, 1, 2, 3, 4, 5]);
+        for (i, &id) in s.ids().iter().enumerate() {
+            assert_eq!(s.get(i).unwrap(), b(id));
+        }
+        let mut s: Bubbles = (0..4).map(b).collect();
+        assert!(!s.permute_from(&mut [1, 1, 2, 3]));
+        assert!(!s.permute_from(&mut [0, 1, 2, 4]));
+        assert!(!s.permute_from(&mut [0, 1, 2]));
     }
 
     #[test]

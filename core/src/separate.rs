@@ -10,20 +10,35 @@
 //! centres, each by its share of the overlap (the smaller bubble moves more,
 //! by the other's share of their summed volume), pair after pair
 //! (Gauss-Seidel rounds, as in position-based dynamics), and the push goes
-//! into the velocity, so the next step's move ends apart. The rounds stop
-//! when no pair overlaps by more than [`MAX_OVERLAP`] of the smaller
-//! radius, after [`ITERATIONS`] rounds, or once a round shrinks the summed
-//! overlap by less than a tenth. A step starts from where the last one
-//! left the bubbles apart, so few rounds are needed but for new bubbles.
-//! Spheres stay clear of the container. Foam points are left alone.
+//! into the velocity, so the next step's move ends apart. A pair side by
+//! side (a raft held at the surface, whose centres share a height) is
+//! pushed along a line tilted by [`TILT`], the smaller bubble down: pressed
+//! against a lid, a crowd has no other way out, and small bubbles slip
+//! under large ones. Spheres stay clear of the container. Foam points are
+//! left alone, and so are this step's new bubbles, which join the rounds
+//! from the next step.
 //!
-//! The pairs are swept, not stored: the bubbles sorted by (voxel, id), each
-//! voxel against itself and the 13 voxels after it (the other 13 are before
-//! it and meet it from their side), read through four cursors that only
-//! move forward. The sort also puts the store in that order (a refinement
-//! of the sort stage's rows), so the rounds read the bubbles in sequence.
-//! Pairs are handled in that order, so the result depends on ids, positions
-//! and velocities only, never on store order or thread count.
+//! A round is either a sweep or a pass over a list of near pairs. A sweep
+//! meets every pair of bubbles in the same or neighbouring voxels: the
+//! bubbles sorted by (voxel, id), each voxel against itself and the 13
+//! voxels after it (the other 13 are before it and meet it from their
+//! side), read through four cursors that only move forward. It also lists
+//! the near pairs (centres closer than [`NEAR`] times their summed radii,
+//! at most [`PAIRS_PER_BUBBLE`] a bubble), and the rounds after it go over
+//! that list only, until it is apart; then a sweep again finds the pairs
+//! those pushes brought together. A crowd that needs many rounds (a
+//! pocket's air born packed, a raft under the surface) gets them over its
+//! own pairs, not over every bubble. The step ends on a sweep that finds no
+//! pair overlapping by more than [`MAX_OVERLAP`] of the smaller radius, or
+//! after [`SWEEPS`] sweeps or [`ITERATIONS`] rounds, or when a round
+//! shrinks the summed overlap by less than 1% ([`STALL`]). A step starts
+//! from where the last one left the bubbles apart, so most steps end on
+//! their first sweep.
+//!
+//! The sort also puts the store in that order (a refinement of the sort
+//! stage's rows), so the rounds read the bubbles in sequence. Pairs are
+//! handled in that order, so the result depends on ids, positions and
+//! velocities only, never on store order or thread count.
 
 use alloc::vec::Vec;
 
@@ -34,20 +49,41 @@ use crate::params::Container;
 
 /// The overlap (of the smaller radius) a pair may keep: the iterations stop
 /// once no pair overlaps by more.
-pub(crate) const MAX_OVERLAP: f32 = 0.05;
+const MAX_OVERLAP: f32 = 0.05;
 
-/// Most rounds of pushing apart in one step (one sort of the bubbles).
-pub(crate) const ITERATIONS: usize = 4;
+/// Most rounds of pushing apart in one step (one sort of the bubbles): full
+/// sweeps and rounds over the list of near pairs together.
+const ITERATIONS: usize = 64;
+
+/// Most sweeps in one step: the first, and one each time the rounds over
+/// the near pairs have brought them apart, to find the pairs those pushes
+/// brought together.
+const SWEEPS: usize = 8;
+
+/// A pair is near, and joins the list the later rounds go over, when its
+/// centres are closer than this factor of their summed radii.
+const NEAR: f32 = 1.25;
+
+/// The list of near pairs holds at most this many a bubble (8 B a pair);
+/// a sweep finds the pairs beyond it.
+const PAIRS_PER_BUBBLE: usize = 4;
+
+/// A pair side by side (its line of centres within this sine of level) is
+/// pushed apart along a line tilted by this much, the smaller one down.
+const TILT: f32 = 0.5;
 
 /// The rounds stop when the summed overlap shrinks by less than this factor
 /// from one round to the next.
-const STALL: f32 = 0.9;
+const STALL: f32 = 0.99;
 
-/// Reused buffers of the separation stage: (voxel, index) of every bubble
-/// that is not foam, sorted by voxel and id (16 B a bubble).
+/// Reused buffers of the separation stage: the voxel of each bubble the
+/// rounds meet, in store order once sorted (12 B a bubble), and the near
+/// pairs a sweep found (8 B a pair, at most 32 B a bubble; pairs near in
+/// a crowd, a fraction of a pair a bubble in water with bubbles apart).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeparateScratch {
-    cells: Vec<(CellKey, u32)>,
+    cells: Vec<CellKey>,
+    pairs: Vec<(u32, u32)>,
 }
 
 /// Sort order of voxels: z, then y, then x (x varies fastest), the order of
@@ -61,7 +97,9 @@ fn order(k: CellKey) -> (i32, i32, i32) {
 /// velocities; returns the number of rounds run. `contact` (the container)
 /// keeps the spheres inside, and in 2D (`flat`) bubbles never move off
 /// their plane. Nothing happens when `dt` is 0. The last `fresh` bubbles
-/// (this step's new ones) stay at the end of the store.
+/// (this step's new ones) stay at the end of the store, and out of the
+/// rounds. The rounds: sweeps and passes over the near pairs (the module's
+/// documentation).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn separate(
@@ -77,8 +115,6 @@ pub(crate) fn separate(
     if bubbles.len() < 2 || dt.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
         return 0;
     }
-    let mut rounds = 0;
-    let mut last = f32::INFINITY;
     let ctx = Push {
         contact,
         flat,
@@ -86,21 +122,50 @@ pub(crate) fn separate(
         dt,
     };
     sort_cells(bubbles, mapping, (dt, fresh), s, dest);
+    let cap = PAIRS_PER_BUBBLE * s.cells.len();
+    let SeparateScratch { cells, pairs } = s;
     let (pos, vel, radii, ids) = bubbles.separation_mut();
-    for _ in 0..ITERATIONS {
+    let (mut rounds, mut sweeps) = (0u32, 0usize);
+    let mut last_sweep = f32::INFINITY;
+    'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
+        // A sweep: every pair of neighbouring voxels, listing the near ones.
+        sweeps += 1;
         rounds += 1;
+        pairs.clear();
         let (mut worst, mut total) = (0.0f32, 0.0f32);
-        sweep(&s.cells, |a, b| {
-            let o = ctx.pair(pos, vel, radii, ids, (a as usize, b as usize));
+        sweep(cells, |a, b| {
+            let (o, near) = ctx.pair(pos, vel, radii, ids, (a as usize, b as usize));
+            if near && pairs.len() < cap {
+                pairs.push((a, b));
+            }
             worst = worst.max(o);
             total += o;
         });
-        // Done, or stalled: a crowd pressed together (a raft under the
-        // surface's lid) gains little from more rounds this step.
-        if worst <= MAX_OVERLAP || total > STALL * last {
+        // Done, or stalled: a crowd pressed together gains little from
+        // more rounds this step.
+        if worst <= MAX_OVERLAP || total > STALL * last_sweep {
             break;
         }
-        last = total;
+        last_sweep = total;
+        // Rounds over the near pairs until they are apart.
+        let mut last = total;
+        for _ in 1..ITERATIONS / SWEEPS {
+            rounds += 1;
+            let (mut worst, mut total) = (0.0f32, 0.0f32);
+            for &(a, b) in pairs.iter() {
+                let (o, _) = ctx.pair(pos, vel, radii, ids, (a as usize, b as usize));
+                worst = worst.max(o);
+                total += o;
+            }
+            if worst <= MAX_OVERLAP {
+                // Apart: the next sweep checks the pairs off the list.
+                break;
+            }
+            if total > STALL * last {
+                break 'step;
+            }
+            last = total;
+        }
     }
     rounds
 }
@@ -118,7 +183,8 @@ impl Push<'_> {
     /// Pushes the next positions of the pair `(a, b)` apart if their spheres
     /// overlap (each by its share: the other's part of their summed volume),
     /// through their velocities; returns the overlap before the push, of the
-    /// smaller radius (0 when apart).
+    /// smaller radius (0 when apart), and whether the pair is near (centres
+    /// closer than [`NEAR`] times their summed radii).
     #[inline(always)]
     fn pair(
         &self,
@@ -127,14 +193,14 @@ impl Push<'_> {
         radii: &[f32],
         ids: &[u64],
         (a, b): (usize, usize),
-    ) -> f32 {
+    ) -> (f32, bool) {
         let (ra, rb) = (radii[a], radii[b]);
         let (pa, pb) = (pos[a] + vel[a] * self.dt, pos[b] + vel[b] * self.dt);
         let d = pb - pa;
         let reach = ra + rb;
         let d2 = d.length_squared();
         if d2 >= reach * reach {
-            return 0.0;
+            return (0.0, d2 < NEAR * NEAR * reach * reach);
         }
         let dist = crate::math::sqrt_f32(d2);
         let overlap = reach - dist;
@@ -146,6 +212,13 @@ impl Push<'_> {
             u[self.up] = if ids[a] < ids[b] { 1.0 } else { -1.0 };
             u
         };
+        // Side by side (a raft held at the surface, whose centres share a
+        // height): the smaller one also goes down, under the other, as
+        // the only way out of a crowd pressed against a lid.
+        if n[self.up].abs() < TILT {
+            n[self.up] += if rb < ra { -TILT } else { TILT };
+            n = n.normalize_or_zero();
+        }
         if let Some(axis) = self.flat {
             n[axis] = 0.0;
         }
@@ -159,66 +232,67 @@ impl Push<'_> {
         }
         vel[a] = (na - pos[a]) / self.dt;
         vel[b] = (nb - pos[b]) / self.dt;
-        overlap / ra.min(rb)
+        (overlap / ra.min(rb), true)
     }
 }
 
-/// Fills `s.cells` with every bubble that is not foam, sorted by the voxel
-/// of its next position (`x + v dt`) and id, and puts the store in that order (foam points and bubbles beyond the
-/// key range after them, in their order), so that the rounds read the
-/// positions in sequence: `s.cells[k]` is then the bubble at `k`. The order
-/// refines the sort stage's rows, and depends on the bubbles only.
+/// Voxel of the bubbles the rounds leave alone (no voxel is this one).
+const NONE: CellKey = CellKey::new(i32::MIN, i32::MIN, i32::MIN);
+
+/// Puts the store in the rounds' order and fills `s.cells` with the voxel
+/// of each bubble's next position (`x + v dt`): first the old bubbles
+/// (not this step's `fresh` ones) that are not foam and whose next
+/// position has a voxel, sorted by (voxel, id), so that `s.cells[k]` is the
+/// voxel of the bubble at `k` and the rounds read the positions in
+/// sequence; then the other old bubbles, then the new ones (the last
+/// `fresh`, where `BubbleSim::step` appends them, so that callers find them
+/// there), both in their order. The order refines the sort stage's rows,
+/// and depends on the bubbles only. New bubbles join the rounds from the
+/// step after their birth.
 fn sort_cells(
     bubbles: &mut Bubbles,
     mapping: &CellMapping,
     (dt, fresh): (f32, usize),
     s: &mut SeparateScratch,
-    dest: &mut Vec<u32>,
+    order_of: &mut Vec<u32>,
 ) {
+    let n = bubbles.len();
+    let old = n - fresh.min(n);
+    // Each old bubble's voxel, by store index (NONE when left alone).
     s.cells.clear();
     // Exactly what a store of this size needs (growth by doubling would
     // keep up to twice that).
-    s.cells.reserve(bubbles.len());
-    let (pos, vel) = (bubbles.positions(), bubbles.velocities());
-    for (i, &foam) in bubbles.foams().iter().enumerate() {
-        if !foam && let Some(k) = mapping.cell_of(pos[i] + vel[i] * dt) {
-            s.cells.push((k, i as u32));
+    s.cells.reserve(n);
+    let (pos, vel, foams) = (bubbles.positions(), bubbles.velocities(), bubbles.foams());
+    s.cells.extend((0..old).map(|i| {
+        if foams[i] {
+            NONE
+        } else {
+            mapping.cell_of(pos[i] + vel[i] * dt).unwrap_or(NONE)
         }
-    }
+    }));
+    // The store index of each place: the bubbles the rounds meet, sorted;
+    // then the rest in their order.
+    order_of.clear();
+    order_of.extend((0..old as u32).filter(|&i| s.cells[i as usize] != NONE));
+    let met = order_of.len();
+    order_of.extend((0..n as u32).filter(|&i| i as usize >= old || s.cells[i as usize] == NONE));
     let ids = bubbles.ids();
-    s.cells.sort_unstable_by(|a, b| {
-        order(a.0)
-            .cmp(&order(b.0))
-            .then_with(|| ids[a.1 as usize].cmp(&ids[b.1 as usize]))
+    let cells = &s.cells;
+    order_of[..met].sort_unstable_by(|&a, &b| {
+        order(cells[a as usize])
+            .cmp(&order(cells[b as usize]))
+            .then_with(|| ids[a as usize].cmp(&ids[b as usize]))
     });
-    // The old bubbles move to the order of `cells`; this step's new ones
-    // (the last `fresh`) stay at the end, where `BubbleSim::step` appends
-    // them, so that callers find them there.
-    let n = bubbles.len();
-    let old = n - fresh.min(n);
-    dest.clear();
-    dest.resize(n, u32::MAX);
-    let mut next = 0u32;
-    for c in &s.cells {
-        if (c.1 as usize) < old {
-            dest[c.1 as usize] = next;
-            next += 1;
-        }
-    }
-    for (i, d) in dest.iter_mut().enumerate() {
-        if *d == u32::MAX {
-            *d = if i < old { next } else { i as u32 };
-            next += u32::from(i < old);
-        }
-    }
-    let identity = dest.iter().enumerate().all(|(i, &d)| d as usize == i);
-    for c in &mut s.cells {
-        c.1 = dest[c.1 as usize];
-    }
-    if !identity {
-        let done = bubbles.permute_to(dest);
+    if order_of.iter().enumerate().any(|(k, &i)| k as u32 != i) {
+        let done = bubbles.permute_from(order_of);
         debug_assert!(done, "a sort gives a permutation");
     }
+    // The voxels in the new order (the same arithmetic on the same values).
+    s.cells.clear();
+    let (pos, vel) = (bubbles.positions(), bubbles.velocities());
+    s.cells
+        .extend((0..met).map(|k| mapping.cell_of(pos[k] + vel[k] * dt).unwrap_or(NONE)));
 }
 
 /// Calls `f(a, b)` for every pair of store indices whose voxels are the
@@ -226,29 +300,29 @@ fn sort_cells(
 /// [`sort_cells`]): each voxel with itself and the 13 voxels after it,
 /// read through four cursors that only move forward.
 #[inline(always)]
-fn sweep(cells: &[(CellKey, u32)], mut f: impl FnMut(u32, u32)) {
+fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
     // Forward neighbour rows (dz, dy), each spanning x - 1..=x + 1; the
     // voxel's own row is read from the voxel after it.
     const ROWS: [(i32, i32); 4] = [(0, 1), (1, -1), (1, 0), (1, 1)];
     let mut cursors = [0usize; 4];
     let mut start = 0;
     while start < cells.len() {
-        let key = cells[start].0;
+        let key = cells[start];
         let mut end = start + 1;
-        while end < cells.len() && cells[end].0 == key {
+        while end < cells.len() && cells[end] == key {
             end += 1;
         }
         for i in start..end {
             for j in i + 1..end {
-                f(cells[i].1, cells[j].1);
+                f(i as u32, j as u32);
             }
         }
         // The next voxel along x in the same row.
         let next = key.x.checked_add(1).map(|x| (key.z, key.y, x));
         let mut j = end;
-        while j < cells.len() && Some(order(cells[j].0)) == next {
-            for c in &cells[start..end] {
-                f(c.1, cells[j].1);
+        while j < cells.len() && Some(order(cells[j])) == next {
+            for i in start..end {
+                f(i as u32, j as u32);
             }
             j += 1;
         }
@@ -259,13 +333,13 @@ fn sweep(cells: &[(CellKey, u32)], mut f: impl FnMut(u32, u32)) {
             let lo = (z, y, key.x.saturating_sub(1));
             let hi = (z, y, key.x.saturating_add(1));
             // The voxels come in order, so the rows' starts only move on.
-            while *c < cells.len() && order(cells[*c].0) < lo {
+            while *c < cells.len() && order(cells[*c]) < lo {
                 *c += 1;
             }
             let mut j = *c;
-            while j < cells.len() && order(cells[j].0) <= hi {
-                for c in &cells[start..end] {
-                    f(c.1, cells[j].1);
+            while j < cells.len() && order(cells[j]) <= hi {
+                for i in start..end {
+                    f(i as u32, j as u32);
                 }
                 j += 1;
             }

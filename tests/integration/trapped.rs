@@ -212,28 +212,31 @@ fn the_air_trapped_by_one_pocket_is_the_same_at_24_48_and_96_fps() {
 }
 
 /// Pairs of bubbles (not foam) whose spheres overlap by more than `frac` of
-/// the smaller radius, by brute force.
-fn overlapping_pairs(sim: &BubbleSim, frac: f32) -> usize {
+/// the smaller radius, and the worst overlap (of the smaller radius), by
+/// brute force.
+fn overlapping_pairs(sim: &BubbleSim, frac: f32) -> (usize, f32) {
     let bs: Vec<_> = sim.bubbles().iter().filter(|b| !b.foam).collect();
-    let mut n = 0;
+    let (mut n, mut worst) = (0, 0.0f32);
     for (i, a) in bs.iter().enumerate() {
         for b in &bs[i + 1..] {
-            let overlap = a.radius + b.radius - a.position.distance(b.position);
-            n += usize::from(overlap > frac * a.radius.min(b.radius));
+            let overlap =
+                (a.radius + b.radius - a.position.distance(b.position)) / a.radius.min(b.radius);
+            n += usize::from(overlap > frac);
+            worst = worst.max(overlap);
         }
     }
-    n
+    (n, worst)
 }
 
 #[test]
 fn bubbles_from_a_pocket_do_not_pass_through_each_other() {
     // A pocket's air fills its voxels, so its bubbles are born packed at
     // their own volume, more than spheres apart can fill. Pushed apart (the
-    // default, up to 4 rounds a step), they spread within a few steps: from
-    // the fifth frame after birth, pairs overlapping by more than 5% of the
-    // smaller radius are fewer than the bubbles (a raft pressed at the
-    // surface keeps the most), and 15 times fewer over the run than left
-    // alone (the paper's), where thousands overlap at every frame.
+    // default), they spread within a few steps, and stay apart in the raft
+    // they make under the surface: from the fourth frame after birth, no
+    // pair overlaps by more than a third of the smaller radius and at most
+    // two pairs by more than 5% in any frame; left alone (the paper's),
+    // thousands overlap at every frame.
     let size = Vec3::new(0.6, 0.4, 0.6);
     let fps = 24.0;
     let frames: Vec<Water> = (0..72)
@@ -253,23 +256,36 @@ fn bubbles_from_a_pocket_do_not_pass_through_each_other() {
                     1.0 / fps,
                 )
                 .unwrap();
-                (overlapping_pairs(&sim, 0.05 + 1e-4), sim.bubbles().len())
+                let (pairs, worst) = overlapping_pairs(&sim, 0.05 + 1e-4);
+                (pairs, worst, sim.bubbles().len())
             })
             .collect::<Vec<_>>()
     };
     let apart = run(true);
     let together = run(false);
-    eprintln!("(pairs overlapping by > 5%, bubbles) per frame, pushed apart: {apart:?}");
-    eprintln!("left alone: {together:?}");
+    let show = |v: &[(usize, f32, usize)]| {
+        v.iter()
+            .map(|&(p, w, n)| format!("{p}/{n} {:.0}%", 100.0 * w))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    eprintln!(
+        "pairs over 5% / bubbles, worst overlap, per frame, pushed apart: {}",
+        show(&apart)
+    );
+    eprintln!("left alone: {}", show(&together));
     // Births at frame 5 (0.2 s).
-    assert_eq!(apart[4].1, 0);
-    assert!(apart[5].1 > 500, "{:?}", apart[5]);
-    for (k, &(a, n)) in apart.iter().enumerate().skip(10) {
-        assert!(a <= n, "frame {k}: {a} pairs of {n} bubbles overlap");
+    assert_eq!(apart[4].2, 0);
+    assert!(apart[5].2 > 500, "{:?}", apart[5]);
+    for (k, &(pairs, worst, n)) in apart.iter().enumerate().skip(9) {
+        assert!(
+            pairs <= 2 && worst <= 1.0 / 3.0,
+            "frame {k}: {pairs} pairs of {n} bubbles overlap by over 5%, the worst by {worst}"
+        );
     }
-    let sum = |v: &[(usize, usize)]| v[6..].iter().map(|x| x.0).sum::<usize>();
+    let sum = |v: &[(usize, f32, usize)]| v[6..].iter().map(|x| x.0).sum::<usize>();
     assert!(
-        15 * sum(&apart) <= sum(&together),
+        50 * sum(&apart) <= sum(&together),
         "{} pairs over the run against {}",
         sum(&apart),
         sum(&together)

@@ -85,6 +85,24 @@ pub fn in_cylinder(p: &Params, x: Vec3, slack: f32) -> bool {
     (da * da + dc * dc).sqrt() <= f64::from(r + slack)
 }
 
+/// Whether a voxel centre `x` is inside a cylinder container, by the
+/// engine's definition of a wall voxel: the squared distance from the axis
+/// at most the squared radius, in f32 (a centre exactly on the wall, which
+/// shifted grid origins make common, is inside). `in_cylinder` measures in
+/// f64 with a slack, for the distances the other invariants allow.
+#[must_use]
+pub fn centre_in_cylinder(p: &Params, x: Vec3) -> bool {
+    let Some(b) = p.bounds else { return true };
+    if p.shape != Shape::Cylinder || p.dimension == Dimension::Two {
+        return true;
+    }
+    let (a, c) = p.up.horizontal();
+    let (ca, cc) = (0.5 * (b.min[a] + b.max[a]), 0.5 * (b.min[c] + b.max[c]));
+    let r = 0.5 * (b.max[a] - b.min[a]).min(b.max[c] - b.min[c]);
+    let (da, dc) = (x[a] - ca, x[c] - cc);
+    da * da + dc * dc <= r * r
+}
+
 /// With `Params::contact`: how far a bubble's sphere reaches into the
 /// container's floor or walls (m; 0 when it is clear of them), on the axes
 /// where the container is wider than the sphere, the flattened 2D axis aside.
@@ -412,7 +430,7 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
             return false;
         }
         let outside = (0..3).any(|a| Some(a) != flat && (k[a] < wlo[a] || k[a] > whi[a]));
-        outside || !in_cylinder(p, mapping.centre(k), 0.0)
+        outside || !centre_in_cylinder(p, mapping.centre(k))
     };
     // A dense array over the box (the test runs on boxes of millions of
     // voxels, where hash sets took seconds): 0 dry and unknown, then water,
