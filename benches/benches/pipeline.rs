@@ -44,6 +44,7 @@ fn pipeline(c: &mut Criterion) {
             config: None,
             resume: false,
             quiet: true,
+            progress: None,
         };
         group.bench_function(
             format!("aerate-run/{threads}-threads/sph-a-84-frames"),

@@ -58,6 +58,39 @@ pub struct RunArgs {
     /// No progress bar and no report of the chosen settings.
     #[cfg_attr(feature = "cli", arg(short, long))]
     pub quiet: bool,
+    /// Called after each frame (not a command-line option: for programs
+    /// that run aerate, such as the Python module's `aerate.run`).
+    #[cfg_attr(feature = "cli", arg(skip))]
+    pub progress: Option<Progress>,
+}
+
+/// What [`Progress`] is told after each frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tick {
+    /// The frame just stepped (its number in the sequence).
+    pub frame: i64,
+    /// Frames of the run done so far, this one included (with `--resume`,
+    /// those of the run before too).
+    pub done: usize,
+    /// Frames of the whole run.
+    pub total: usize,
+    /// Bubbles alive after the frame.
+    pub alive: u64,
+    /// Bubbles born at the frame.
+    pub emitted: u64,
+}
+
+/// A callback for each frame of a [`run`], on the thread that called it,
+/// after the frame went to the writer. Returning false stops the run there,
+/// as [`stop_flag`] does: [`run`] returns [`RunError::Interrupted`] with
+/// every frame up to this one written, and `--resume` continues.
+#[derive(Clone)]
+pub struct Progress(pub std::sync::Arc<dyn Fn(&Tick) -> bool + Send + Sync>);
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Progress(..)")
+    }
 }
 
 /// A frame's water, and the hash of its file's bytes (for `--resume`, which
@@ -183,6 +216,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         most_births: None,
         inputs,
         note_kept_velocity: !args.quiet,
+        progress: args.progress.clone(),
     };
     let began = Instant::now();
     let result = with_neighbours(readers.frames(), plan.derive, start, |i, hash, w, b, a| {

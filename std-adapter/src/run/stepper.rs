@@ -34,6 +34,8 @@ pub(super) struct Stepper<'a> {
     /// Whether to say, once, that `--derive-velocity` found velocities in a
     /// file and kept them (false after saying it, or with `--quiet`).
     pub(super) note_kept_velocity: bool,
+    /// Told after each frame; false stops the run.
+    pub(super) progress: Option<super::Progress>,
 }
 
 impl Stepper<'_> {
@@ -144,6 +146,20 @@ impl Stepper<'_> {
         self.bar
             .set_message(format!("{} ({} bubbles)", f.frame, s.alive));
         self.bar.inc(1);
+        if let Some(p) = &self.progress {
+            let tick = super::Tick {
+                frame: f.frame,
+                done: i + 1,
+                total: plan.frames.len(),
+                alive: s.alive,
+                emitted: s.emitted,
+            };
+            if !(p.0)(&tick) {
+                return Err(RunError::Interrupted {
+                    last: Some(f.frame),
+                });
+            }
+        }
         Ok(())
     }
 }

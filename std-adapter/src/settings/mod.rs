@@ -394,8 +394,17 @@ impl Settings {
         let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             SettingsError::Syntax(e.to_string().trim().replace('\n', " "))
         })?;
+        Self::from_table(&table)
+    }
+
+    /// The settings of a parsed TOML table (keys and values as in a config
+    /// file; the Python module's keyword arguments come this way).
+    ///
+    /// # Errors
+    /// Unknown keys (with the closest known one), wrong types.
+    pub fn from_table(table: &toml::Table) -> Result<Self, SettingsError> {
         let mut s = Settings::default();
-        for (key, value) in &table {
+        for (key, value) in table {
             match s.set(key, value) {
                 Some(result) => result?,
                 None => {

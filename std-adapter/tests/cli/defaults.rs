@@ -185,8 +185,9 @@ fn the_up_axis_and_the_frame_rate_are_checked_against_the_fall() {
     };
     for fps in [24.0f32, 48.0] {
         let f = format!("{fps}");
-        let y = pour_cache(&tmp(&format!("pour-y-{fps}")), 1, fps);
-        let z = pour_cache(&tmp(&format!("pour-z-{fps}")), 2, fps);
+        let (dy, dz) = (tmp(&format!("pour-y-{fps}")), tmp(&format!("pour-z-{fps}")));
+        let y = pour_cache(&dy, 1, fps);
+        let z = pour_cache(&dz, 2, fps);
         // The right flags: said, no warning.
         let ok = run(&y, &["--fps", &f]);
         assert!(ok.contains("water falls along -Y at 9.8"), "{ok}");
@@ -210,7 +211,8 @@ fn the_up_axis_and_the_frame_rate_are_checked_against_the_fall() {
         assert!(wrong.contains("up Y"), "{wrong}");
     }
     // A 48 fps cache read at 24 fps falls at half of g.
-    let y48 = pour_cache(&tmp("pour-y-48-again"), 1, 48.0);
+    let d48 = tmp("pour-y-48-again");
+    let y48 = pour_cache(&d48, 1, 48.0);
     let slow = run(&y48, &["--fps", "24"]);
     assert!(slow.contains("at 48 fps it would be 9.81"), "{slow}");
 }

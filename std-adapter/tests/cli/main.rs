@@ -36,11 +36,36 @@ pub(crate) fn shared() -> Option<PathBuf> {
     }
 }
 
-pub(crate) fn tmp(name: &str) -> PathBuf {
+/// A fresh directory for one test, removed when the test is done with it
+/// (kept when `AERATE_KEEP_TEST_DIRS` is set, to look at).
+pub(crate) struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TempDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if std::env::var_os("AERATE_KEEP_TEST_DIRS").is_none() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+pub(crate) fn tmp(name: &str) -> TempDir {
     let d = std::env::temp_dir().join(format!("aerate-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TempDir(d)
 }
 
 pub(crate) fn run_ok(args: &[&str]) -> Output {

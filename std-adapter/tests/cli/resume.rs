@@ -1,7 +1,6 @@
 //! A run killed with SIGKILL, or stopped by SIGINT or SIGTERM, resumes to
 //! the same bytes.
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use aerate::io;
@@ -11,7 +10,7 @@ use crate::*;
 /// A long input made of the fixture's three frames, repeated (the engine
 /// does not care that it is not physical), so a run lasts long enough to
 /// be killed in the middle.
-fn long_input(name: &str, frames: i64) -> (PathBuf, String) {
+fn long_input(name: &str, frames: i64) -> (TempDir, String) {
     // Its own folder per test: tests run in parallel.
     let dir = tmp(&format!("long-input-{name}"));
     for f in 1..=frames {

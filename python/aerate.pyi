@@ -1,0 +1,147 @@
+"""aerate: air bubbles for particle liquid simulations.
+
+The engine over numpy arrays (``BubbleSim``), every particle format aerate
+reads and writes (``read``, ``write``), and ``aerate run`` as a function
+(``run``). Parameter names, units (metres, seconds), defaults and validation
+are those of ``aerate run``'s TOML keys (``aerate config`` prints them).
+"""
+
+from os import PathLike
+from typing import Any, Callable, Dict, Iterable, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+#: The engine's parameters: name -> (kind, choices); kind is "number",
+#: "flag", "choice" or "vector".
+PARAMETERS: Dict[str, Tuple[str, list]]
+
+#: The file extensions aerate reads and writes.
+EXTENSIONS: str
+
+_Path = Union[str, "PathLike[str]"]
+_Points = npt.ArrayLike
+_Corners = Sequence[Sequence[float]]
+
+class StepStats(TypedDict):
+    """What one step did (``aerate_core::StepStats``)."""
+
+    frame: int
+    emitted: int
+    emission_capped: int
+    culled_out_of_bounds: int
+    culled_isolated: int
+    burst: int
+    merged: int
+    foamed: int
+    foam_expired: int
+    alive: int
+    water_particles: int
+    water_cells: int
+    enclosed_cells: int
+    trapped_cells: int
+    air_skipped: bool
+    skipped_non_finite: int
+    skipped_out_of_range: int
+
+class Bubbles(TypedDict):
+    """The bubbles alive, one row each, in the engine's order."""
+
+    position: npt.NDArray[np.float32]  # (N, 3), m
+    velocity: npt.NDArray[np.float32]  # (N, 3), m/s
+    radius: npt.NDArray[np.float32]  # (N,), m
+    id: npt.NDArray[np.uint64]  # (N,), stable over the run
+    age: npt.NDArray[np.float32]  # (N,), s
+    type: npt.NDArray[np.uint8]  # (N,), 0 a bubble, 1 a foam point
+
+class Tick(TypedDict):
+    """What ``run``'s progress callback is told after each frame."""
+
+    frame: int
+    done: int
+    total: int
+    alive: int
+    emitted: int
+
+class Totals(TypedDict):
+    """What a whole ``run`` did."""
+
+    frames: int
+    emitted: int
+    burst: int
+    culled_isolated: int
+    culled_out_of_bounds: int
+    merged: int
+    foamed: int
+    foam_expired: int
+    alive: int
+    peak_alive: int
+    skipped: int
+    air_skipped: int
+
+class BubbleSim:
+    """The engine: water in, bubbles out, one step a frame (live mode).
+
+    ``spacing`` is the water's particle spacing in metres: the defaults
+    follow from it as in ``aerate run`` (a cell of two spacings, radii from a
+    quarter to one spacing, particles covering half a spacing). Without it,
+    the library's absolute defaults. ``params`` are the engine's TOML keys
+    (``aerate.PARAMETERS``), e.g. ``cell_size=0.1, radius_max=0.02,
+    merge=True, up="z"``; ``bounds`` the container's two corners. A bad value
+    raises ``ValueError`` naming the field.
+    """
+
+    def __init__(
+        self,
+        spacing: Optional[float] = None,
+        *,
+        bounds: Optional[_Corners] = None,
+        **params: Any,
+    ) -> None: ...
+    def step(self, positions: _Points, velocities: _Points, dt: float) -> StepStats:
+        """Steps over one frame of water: ``(N, 3)`` positions (m) and
+        velocities (m/s); float32 C-contiguous arrays are read in place,
+        others converted. ``dt`` is the time since the last frame (s)."""
+    def bubbles(self) -> Bubbles:
+        """The bubbles alive, as new numpy arrays."""
+    def write(self, path: _Path, *, ascii: bool = False, big_endian: bool = False) -> None:
+        """Writes the bubbles with the attributes ``aerate run`` writes, in
+        the format of the extension, atomically."""
+    def reset(self) -> None:
+        """Forgets every bubble and starts again at step 0."""
+    @property
+    def frame(self) -> int:
+        """Steps taken so far."""
+    def __len__(self) -> int: ...
+
+def read(path: _Path) -> Dict[str, np.ndarray]:
+    """Reads a particle file: ``position`` ``(N, 3)`` float32 and every other
+    attribute by its name in the file (float32 or int64; ``(N,)`` or
+    ``(N, C)``). Raises ``OSError`` naming the file and the byte or line."""
+
+def write(
+    path: _Path,
+    points: Mapping[str, npt.ArrayLike],
+    *,
+    ascii: bool = False,
+    big_endian: bool = False,
+) -> None:
+    """Writes ``points`` (``position`` ``(N, 3)`` and any attributes by name;
+    integer arrays as integers, others as float32) in the format of the
+    extension, atomically."""
+
+def run(
+    *,
+    config: Optional[_Path] = None,
+    resume: bool = False,
+    progress: Optional[Callable[[Tick], Optional[bool]]] = None,
+    quiet: bool = True,
+    **settings: Any,
+) -> Totals:
+    """``aerate run`` over a frame sequence, the same bytes as the command
+    line: ``settings`` are its TOML keys (``input``, ``output``, ``frames``,
+    ``fps``, ``threads``, the engine's parameters...). ``progress`` is called
+    after each frame; returning ``False`` or raising stops the run there
+    (every frame up to it written; ``resume=True`` continues)."""

@@ -1,0 +1,612 @@
+//! The Python module `aerate` (`pip install ./python`): the engine over
+//! numpy arrays (`BubbleSim`), every file format (`read`, `write`), and
+//! `aerate run` as a function (`run`, with a progress callback).
+//!
+//! Parameters go by the names of `aerate run`'s TOML keys
+//! ([`aerate_core::named`] for the engine, [`aerate::settings`] for a run),
+//! so the CLI, the config file, C and Python share one list, one set of
+//! defaults and one validation. Errors become `ValueError` (a bad
+//! parameter, a bad array), `OSError` (files) or `RuntimeError`, with the
+//! engine's message.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use aerate::io::{self, Format, PointCloud, Values};
+use aerate::run::{Progress, RunArgs, RunError, Tick};
+use aerate::settings::Settings;
+use aerate_core::named::{self, Kind, Value};
+use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
+
+/// A named value, owned until `Params::with_named` borrows it.
+enum Owned {
+    Number(f64),
+    Flag(bool),
+    Text(String),
+    Vector([f64; 3]),
+}
+
+impl Owned {
+    fn value(&self) -> Value<'_> {
+        match self {
+            Owned::Number(x) => Value::Number(*x),
+            Owned::Flag(b) => Value::Flag(*b),
+            Owned::Text(t) => Value::Text(t),
+            Owned::Vector(v) => Value::Vector(*v),
+        }
+    }
+}
+
+/// A Python value as the kind `name` takes (a `ValueError` naming it when
+/// it is not of that kind; unknown names pass, for `with_named` to name
+/// with its suggestion).
+fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Owned> {
+    let kind = named::lookup(name).map(|p| p.kind).unwrap_or(Kind::Number);
+    let wrong = |what: &str| PyValueError::new_err(format!("parameter `{name}` takes {what}"));
+    let number = |v: &Bound<'_, PyAny>| -> PyResult<f64> {
+        if v.is_instance_of::<PyBool>()
+            || !(v.is_instance_of::<PyFloat>()
+                || v.is_instance_of::<PyInt>()
+                || v.hasattr("__float__")?)
+        {
+            return Err(wrong("a number"));
+        }
+        v.extract::<f64>().map_err(|_| wrong("a number"))
+    };
+    Ok(match kind {
+        Kind::Number => match named::lookup(name) {
+            Ok(_) => Owned::Number(number(v)?),
+            // Unknown: any placeholder; the name is refused first.
+            Err(_) => Owned::Number(0.0),
+        },
+        Kind::Flag => {
+            if !v.is_instance_of::<PyBool>() {
+                return Err(wrong("True or False"));
+            }
+            Owned::Flag(v.extract::<bool>()?)
+        }
+        Kind::Choice => {
+            if !v.is_instance_of::<PyString>() {
+                return Err(wrong("a string"));
+            }
+            Owned::Text(v.extract::<String>()?)
+        }
+        Kind::Vector => {
+            let items: Vec<Bound<'_, PyAny>> = v
+                .try_iter()
+                .map_err(|_| wrong("three numbers"))?
+                .collect::<PyResult<_>>()?;
+            if items.len() != 3 {
+                return Err(wrong("three numbers"));
+            }
+            let mut out = [0.0; 3];
+            for (o, item) in out.iter_mut().zip(&items) {
+                *o = number(item).map_err(|_| wrong("three numbers"))?;
+            }
+            Owned::Vector(out)
+        }
+    })
+}
+
+/// Two corners, ((x0, y0, z0), (x1, y1, z1)), as the container.
+fn bounds_of(v: &Bound<'_, PyAny>) -> PyResult<Aabb> {
+    let wrong = || {
+        PyValueError::new_err("parameter `bounds` takes two corners, ((x0, y0, z0), (x1, y1, z1))")
+    };
+    let corners: Vec<[f32; 3]> = v
+        .try_iter()
+        .map_err(|_| wrong())?
+        .map(|c| c.and_then(|c| c.extract::<[f32; 3]>()))
+        .collect::<PyResult<_>>()
+        .map_err(|_| wrong())?;
+    match corners.as_slice() {
+        [lo, hi] => Ok(Aabb::new(Vec3::from_array(*lo), Vec3::from_array(*hi))),
+        _ => Err(wrong()),
+    }
+}
+
+/// `positions` as the engine's points: a C-contiguous `float32` `(N, 3)`
+/// array is borrowed as it is; anything else numpy can turn into one
+/// (float64, a list, a strided view) is converted first.
+fn points_array<'py>(
+    py: Python<'py>,
+    what: &str,
+    v: &Bound<'py, PyAny>,
+) -> PyResult<PyReadonlyArray2<'py, f32>> {
+    let arr = match v.extract::<PyReadonlyArray2<'py, f32>>() {
+        Ok(a) if a.is_c_contiguous() => a,
+        _ => {
+            let np = py.import("numpy")?;
+            let converted = np
+                .call_method1("ascontiguousarray", (v, "float32"))
+                .map_err(|e| PyValueError::new_err(format!("`{what}`: {e}")))?;
+            converted
+                .extract::<PyReadonlyArray2<'py, f32>>()
+                .map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "`{what}` must be an (N, 3) array of numbers, not {}-dimensional",
+                        converted
+                            .getattr("ndim")
+                            .and_then(|d| d.extract::<usize>())
+                            .unwrap_or(0)
+                    ))
+                })?
+        }
+    };
+    if arr.shape()[1] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "`{what}` must be an (N, 3) array, not {:?}",
+            arr.shape()
+        )));
+    }
+    Ok(arr)
+}
+
+/// The flat floats of a contiguous `(N, 3)` array as points.
+fn as_vec3<'a>(a: &'a PyReadonlyArray2<'_, f32>) -> PyResult<&'a [Vec3]> {
+    let flat = a
+        .as_slice()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(bytemuck::cast_slice(flat))
+}
+
+/// The step's statistics as a dict (the names of `aerate_core::StepStats`).
+fn stats_dict<'py>(py: Python<'py>, s: &aerate_core::StepStats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("frame", s.frame)?;
+    d.set_item("emitted", s.emitted)?;
+    d.set_item("emission_capped", s.emission_capped)?;
+    d.set_item("culled_out_of_bounds", s.culled_out_of_bounds)?;
+    d.set_item("culled_isolated", s.culled_isolated)?;
+    d.set_item("burst", s.burst)?;
+    d.set_item("merged", s.merged)?;
+    d.set_item("foamed", s.foamed)?;
+    d.set_item("foam_expired", s.foam_expired)?;
+    d.set_item("alive", s.alive)?;
+    d.set_item("water_particles", s.water_particles)?;
+    d.set_item("water_cells", s.water_cells)?;
+    d.set_item("enclosed_cells", s.enclosed_cells)?;
+    d.set_item("trapped_cells", s.trapped_cells)?;
+    d.set_item("air_skipped", s.air_skipped)?;
+    d.set_item("skipped_non_finite", s.skipped_non_finite)?;
+    d.set_item("skipped_out_of_range", s.skipped_out_of_range)?;
+    Ok(d)
+}
+
+/// `(N, 3)` float32 array of points.
+fn vec3_array<'py>(py: Python<'py>, v: &[Vec3]) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let flat: Vec<f32> = bytemuck::cast_slice::<Vec3, f32>(v).to_vec();
+    PyArray1::from_vec(py, flat).reshape([v.len(), 3])
+}
+
+/// The engine: water in, bubbles out, one step a frame (live mode).
+///
+/// `BubbleSim(spacing=None, *, bounds=None, **params)`: `spacing` is the
+/// water's particle spacing in metres; the defaults follow from it as in
+/// `aerate run` (cell of two spacings, radii a quarter to one spacing, the
+/// particle radius half of one). `params` are `aerate run`'s TOML keys for
+/// the engine (`aerate config` lists them, `aerate.PARAMETERS` too), in
+/// metres and seconds; `bounds` the container's two corners. A bad value
+/// raises `ValueError` naming the field.
+#[pyclass(module = "aerate", name = "BubbleSim")]
+struct PyBubbleSim {
+    sim: BubbleSim,
+}
+
+#[pymethods]
+impl PyBubbleSim {
+    #[new]
+    #[pyo3(signature = (spacing=None, *, bounds=None, **params))]
+    fn new(
+        spacing: Option<f32>,
+        bounds: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let base = match spacing {
+            None => Params::default(),
+            Some(s) => Params::from_spacing(s).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        };
+        let mut given: Vec<(String, Owned)> = Vec::new();
+        if let Some(params) = params {
+            for (k, v) in params.iter() {
+                let name: String = k.extract()?;
+                let value = owned(&name, &v)?;
+                given.push((name, value));
+            }
+        }
+        let values: Vec<(&str, Value<'_>)> =
+            given.iter().map(|(n, v)| (n.as_str(), v.value())).collect();
+        let mut p = base
+            .with_named(&values)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if let Some(b) = bounds.filter(|b| !b.is_none()) {
+            p.bounds = Some(bounds_of(b)?);
+        }
+        let sim = BubbleSim::new(p).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Self { sim })
+    }
+
+    /// Steps the engine over one frame of water: `positions` and
+    /// `velocities` are `(N, 3)` arrays (m, m/s; float32 C-contiguous
+    /// arrays are read in place, others converted), `dt` the time since the
+    /// last frame (s). Returns the step's statistics as a dict.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        positions: &Bound<'py, PyAny>,
+        velocities: &Bound<'py, PyAny>,
+        dt: f32,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let p = points_array(py, "positions", positions)?;
+        let v = points_array(py, "velocities", velocities)?;
+        let (ps, vs) = (as_vec3(&p)?, as_vec3(&v)?);
+        let frame =
+            WaterFrame::try_new(ps, vs).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let sim = &mut self.sim;
+        let stats = py
+            .detach(|| sim.step(&frame, dt))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        stats_dict(py, &stats)
+    }
+
+    /// The bubbles (and foam points) alive, as numpy arrays: `position` and
+    /// `velocity` `(N, 3)` float32 (m, m/s), `radius` and `age` float32
+    /// (m, s), `id` uint64 (stable over the run), `type` uint8 (0 a bubble,
+    /// 1 a foam point).
+    fn bubbles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let b = self.sim.bubbles();
+        let d = PyDict::new(py);
+        d.set_item("position", vec3_array(py, b.positions())?)?;
+        d.set_item("velocity", vec3_array(py, b.velocities())?)?;
+        d.set_item("radius", PyArray1::from_slice(py, b.radii()))?;
+        d.set_item("id", PyArray1::from_slice(py, b.ids()))?;
+        d.set_item("age", PyArray1::from_slice(py, b.ages()))?;
+        let types: Vec<u8> = b.foams().iter().map(|&f| u8::from(f)).collect();
+        d.set_item("type", PyArray1::from_vec(py, types))?;
+        Ok(d)
+    }
+
+    /// Writes the bubbles to `path` (the format by its extension) with the
+    /// attributes `aerate run` writes (BGEO `v` `pscale` `id` `age` `type`;
+    /// PDC `velocity` `radiusPP` `particleId`; others `velocity` `radius`
+    /// `id` `age` `type`), atomically.
+    #[pyo3(signature = (path, *, ascii=false, big_endian=false))]
+    fn write(&self, path: PathBuf, ascii: bool, big_endian: bool) -> PyResult<()> {
+        let format = output_format(&path, ascii, big_endian)?;
+        let cloud = aerate::water::bubble_cloud(self.sim.bubbles(), format, 1.0);
+        io::write(&path, format, &cloud).map_err(|e| PyOSError::new_err(e.to_string()))
+    }
+
+    /// Bubbles alive.
+    fn __len__(&self) -> usize {
+        self.sim.bubbles().len()
+    }
+
+    /// Steps taken so far.
+    #[getter]
+    fn frame(&self) -> u64 {
+        self.sim.frame()
+    }
+
+    /// Forgets every bubble and starts again at step 0 (the parameters
+    /// stay).
+    fn reset(&mut self) {
+        self.sim.reset();
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "BubbleSim(cell_size={}, bubbles={}, frame={})",
+            self.sim.params().cell_size,
+            self.sim.bubbles().len(),
+            self.sim.frame()
+        )
+    }
+}
+
+/// The format for writing `path`, or a `ValueError` listing the extensions.
+fn output_format(path: &std::path::Path, ascii: bool, big_endian: bool) -> PyResult<Format> {
+    Format::for_output(path, ascii, big_endian).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "{}: no format for this extension (use one of {})",
+            path.display(),
+            io::EXTENSION_LIST
+        ))
+    })
+}
+
+/// Reads a particle file (BGEO, VTK, PLY, PDC, RealFlow BIN, CSV/XYZ, by
+/// its extension or contents) into a dict: `position` `(N, 3)` float32, and
+/// every other attribute by its name in the file: float32 or int64, `(N,)`
+/// for one component, `(N, C)` for more.
+#[pyfunction]
+fn read<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let (_, cloud) = py
+        .detach(|| io::read(&path))
+        .map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    let n = cloud.len();
+    let flat: Vec<f32> = cloud.positions.iter().flatten().copied().collect();
+    d.set_item("position", PyArray1::from_vec(py, flat).reshape([n, 3])?)?;
+    for a in cloud.attributes {
+        let shape: Vec<usize> = if a.components == 1 {
+            vec![n]
+        } else {
+            vec![n, a.components]
+        };
+        let arr: Bound<'py, PyAny> = match a.values {
+            Values::Float(v) => PyArray1::from_vec(py, v).reshape(shape)?.into_any(),
+            Values::Int(v) => PyArray1::from_vec(py, v).reshape(shape)?.into_any(),
+        };
+        d.set_item(a.name, arr)?;
+    }
+    Ok(d)
+}
+
+/// Writes points to a particle file, atomically (a temporary file renamed
+/// over `path`, so a crash leaves no half-written file). `points` maps
+/// names to arrays: `position` `(N, 3)` is required; every other entry is
+/// written as an attribute of that name (`(N,)` or `(N, C)`; integer
+/// arrays as integers, others as float32). The format follows the
+/// extension; `ascii` and `big_endian` choose those variants where a
+/// format has them (PLY, VTK).
+#[pyfunction]
+#[pyo3(signature = (path, points, *, ascii=false, big_endian=false))]
+fn write(
+    py: Python<'_>,
+    path: PathBuf,
+    points: &Bound<'_, PyDict>,
+    ascii: bool,
+    big_endian: bool,
+) -> PyResult<()> {
+    let format = output_format(&path, ascii, big_endian)?;
+    let np = py.import("numpy")?;
+    let Some(pos) = points.get_item("position")? else {
+        return Err(PyValueError::new_err(
+            "`points` needs a `position` entry, an (N, 3) array",
+        ));
+    };
+    let pos = points_array(py, "position", &pos)?;
+    let n = pos.shape()[0];
+    let mut cloud = PointCloud {
+        positions: bytemuck::cast_slice::<f32, [f32; 3]>(
+            pos.as_slice()
+                .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        )
+        .to_vec(),
+        attributes: Vec::new(),
+    };
+    for (k, v) in points.iter() {
+        let name: String = k.extract()?;
+        if name == "position" {
+            continue;
+        }
+        let arr = np.call_method1("asarray", (&v,))?;
+        let ndim: usize = arr.getattr("ndim")?.extract()?;
+        let len: usize = arr
+            .getattr("shape")?
+            .get_item(0)
+            .and_then(|x| x.extract())
+            .unwrap_or(0);
+        if !(ndim == 1 || ndim == 2) || len != n {
+            return Err(PyValueError::new_err(format!(
+                "attribute `{name}` must be an ({n},) or ({n}, C) array"
+            )));
+        }
+        let components = if ndim == 1 {
+            1
+        } else {
+            arr.getattr("shape")?.get_item(1)?.extract()?
+        };
+        let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+        if kind == "i" || kind == "u" || kind == "b" {
+            let a = np.call_method1("ascontiguousarray", (&arr, "int64"))?;
+            let a: Bound<'_, PyArrayDyn<i64>> = a.extract()?;
+            cloud.push_int(
+                &name,
+                components,
+                a.readonly()
+                    .as_slice()
+                    .map_err(|e| PyValueError::new_err(e.to_string()))?
+                    .to_vec(),
+            );
+        } else {
+            let a = np
+                .call_method1("ascontiguousarray", (&arr, "float32"))
+                .map_err(|e| PyValueError::new_err(format!("attribute `{name}`: {e}")))?;
+            let a: Bound<'_, PyArrayDyn<f32>> = a.extract()?;
+            cloud.push_float(
+                &name,
+                components,
+                a.readonly()
+                    .as_slice()
+                    .map_err(|e| PyValueError::new_err(e.to_string()))?
+                    .to_vec(),
+            );
+        }
+    }
+    py.detach(|| io::write(&path, format, &cloud))
+        .map_err(|e| PyOSError::new_err(e.to_string()))
+}
+
+/// A Python value as a TOML value of a config file (numbers, booleans,
+/// strings; a sequence of numbers as the file's `x,y,z` text).
+fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(v.extract()?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(p) = v.extract::<PathBuf>() {
+        return Ok(toml::Value::String(p.to_string_lossy().into_owned()));
+    }
+    if let Ok(items) = v.try_iter() {
+        let mut parts = Vec::new();
+        for item in items {
+            let item = item?;
+            // Corners ((x0, y0, z0), (x1, y1, z1)) flatten.
+            if let Ok(inner) = item.extract::<Vec<f64>>() {
+                parts.extend(inner.iter().map(f64::to_string));
+            } else {
+                parts.push(
+                    item.extract::<f64>()
+                        .map_err(|_| {
+                            PyValueError::new_err(format!("setting `{key}`: numbers expected"))
+                        })?
+                        .to_string(),
+                );
+            }
+        }
+        return Ok(toml::Value::String(parts.join(",")));
+    }
+    Err(PyTypeError::new_err(format!(
+        "setting `{key}`: a number, bool, string or sequence of numbers expected"
+    )))
+}
+
+/// Runs `aerate run` over a frame sequence: the same plan, outputs and
+/// bytes as the command line. `settings` are its TOML keys (`input`,
+/// `output`, `frames`, `fps`, the engine's parameters...); `config` a TOML
+/// file under them; `resume` continues a stopped run. `progress(tick)` is
+/// called after each frame with a dict (`frame`, `done`, `total`, `alive`,
+/// `emitted`); returning `False` or raising stops the run there (every
+/// frame up to it written whole; `resume=True` continues), and so does
+/// Ctrl-C. `quiet=False` prints the command line's report and progress
+/// bar. Returns the run's totals as a dict.
+#[pyfunction]
+#[pyo3(signature = (*, config=None, resume=false, progress=None, quiet=true, **settings))]
+fn run<'py>(
+    py: Python<'py>,
+    config: Option<PathBuf>,
+    resume: bool,
+    progress: Option<Py<PyAny>>,
+    quiet: bool,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut table = toml::Table::new();
+    if let Some(s) = settings {
+        for (k, v) in s.iter() {
+            let key: String = k.extract()?;
+            let value = toml_value(&key, &v)?;
+            table.insert(key, value);
+        }
+    }
+    let settings =
+        Settings::from_table(&table).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let failure: Arc<Mutex<Option<PyErr>>> = Arc::default();
+    let hook = {
+        let failure = Arc::clone(&failure);
+        Progress(Arc::new(move |t: &Tick| {
+            Python::attach(|py| {
+                let result = py.check_signals().and_then(|()| match &progress {
+                    None => Ok(true),
+                    Some(cb) => {
+                        let d = PyDict::new(py);
+                        d.set_item("frame", t.frame)?;
+                        d.set_item("done", t.done)?;
+                        d.set_item("total", t.total)?;
+                        d.set_item("alive", t.alive)?;
+                        d.set_item("emitted", t.emitted)?;
+                        let r = cb.call1(py, (d,))?;
+                        // None (a callback that returns nothing) goes on.
+                        Ok(r.is_none(py) || r.is_truthy(py)?)
+                    }
+                });
+                match result {
+                    Ok(go_on) => go_on,
+                    Err(e) => {
+                        if let Ok(mut f) = failure.lock() {
+                            *f = Some(e);
+                        }
+                        false
+                    }
+                }
+            })
+        }))
+    };
+    let args = RunArgs {
+        settings,
+        config,
+        resume,
+        quiet,
+        progress: Some(hook),
+    };
+    let result = py.detach(|| aerate::run::run(&args));
+    if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
+        return Err(e);
+    }
+    let totals = match result {
+        Ok(t) => t,
+        Err(e @ RunError::Interrupted { .. }) => {
+            return Err(PyRuntimeError::new_err(e.to_string()));
+        }
+        Err(e) => return Err(run_error(e)),
+    };
+    let d = PyDict::new(py);
+    d.set_item("frames", totals.frames)?;
+    d.set_item("emitted", totals.emitted)?;
+    d.set_item("burst", totals.burst)?;
+    d.set_item("culled_isolated", totals.culled_isolated)?;
+    d.set_item("culled_out_of_bounds", totals.culled_out_of_bounds)?;
+    d.set_item("merged", totals.merged)?;
+    d.set_item("foamed", totals.foamed)?;
+    d.set_item("foam_expired", totals.foam_expired)?;
+    d.set_item("alive", totals.alive)?;
+    d.set_item("peak_alive", totals.peak_alive)?;
+    d.set_item("skipped", totals.skipped)?;
+    d.set_item("air_skipped", totals.air_skipped)?;
+    Ok(d)
+}
+
+/// A run's error as the Python exception of its kind.
+fn run_error(e: RunError) -> PyErr {
+    let text = e.to_string();
+    match e {
+        RunError::Read { .. } | RunError::Write { .. } => PyOSError::new_err(text),
+        _ => PyValueError::new_err(text),
+    }
+}
+
+/// The engine's parameter names and kinds (`number`, `flag`, `choice`,
+/// `vector`), with the words a choice takes.
+fn parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for p in named::NAMED {
+        let kind = match p.kind {
+            Kind::Number => "number",
+            Kind::Flag => "flag",
+            Kind::Choice => "choice",
+            Kind::Vector => "vector",
+        };
+        let choices: Vec<&str> = p.choices.split('|').filter(|c| !c.is_empty()).collect();
+        d.set_item(p.name, (kind, choices))?;
+    }
+    Ok(d)
+}
+
+/// aerate: air bubbles for particle liquid simulations.
+#[pymodule]
+#[pyo3(name = "aerate")]
+fn aerate_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyBubbleSim>()?;
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(write, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add("PARAMETERS", parameters(m.py())?)?;
+    m.add("EXTENSIONS", io::EXTENSION_LIST)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

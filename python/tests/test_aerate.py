@@ -1,0 +1,252 @@
+"""Tests of the Python module: `pip install ./python` then `pytest python/tests`.
+
+The command line they compare with is `AERATE_CLI` (else target/release/aerate
+or target/debug/aerate under the repository). The full-sequence test reads
+../shared/data/sph-a when it is there and says so when it is not.
+"""
+
+import filecmp
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import aerate
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FIXTURE = ROOT / "tests" / "fixtures" / "sph-a"
+SHARED = ROOT.parent / "shared" / "data" / "sph-a"
+
+
+def cli():
+    env = os.environ.get("AERATE_CLI")
+    if env:
+        return env
+    for profile in ("release", "debug"):
+        p = ROOT / "target" / profile / "aerate"
+        if p.exists():
+            return str(p)
+    pytest.fail("no aerate command line: build it (cargo build -p aerate) or set AERATE_CLI")
+
+
+def pool(n_side=12, spacing=0.02, seed=1):
+    """A still pool of jittered particles, and a closing cavity under it."""
+    rng = np.random.default_rng(seed)
+    g = np.stack(
+        np.meshgrid(*(np.arange(n_side) for _ in range(3)), indexing="ij"), -1
+    ).reshape(-1, 3)
+    x = (g + 0.5 + rng.uniform(-0.1, 0.1, g.shape)) * spacing
+    return x.astype(np.float32), np.zeros_like(x, dtype=np.float32)
+
+
+def frames(pattern: pathlib.Path):
+    return sorted(pattern.parent.glob(pattern.name.replace("{}", "*")), key=lambda p: int(p.stem.split("_")[-1]))
+
+
+# --- parameters -------------------------------------------------------------
+
+
+def test_parameters_take_the_toml_names_and_refuse_bad_values_by_name():
+    sim = aerate.BubbleSim(0.04, merge=True, radius_max=0.03, up="y", grid_origin=(0, 0, 0))
+    assert "cell_size=0.08" in repr(sim)
+    with pytest.raises(ValueError, match="unknown parameter `radius_mx` \\(did you mean `radius_max`\\?\\)"):
+        aerate.BubbleSim(0.04, radius_mx=0.03)
+    with pytest.raises(ValueError, match="`merge` takes True or False"):
+        aerate.BubbleSim(0.04, merge=1)
+    with pytest.raises(ValueError, match="`cell_size` takes a number"):
+        aerate.BubbleSim(0.04, cell_size="big")
+    with pytest.raises(ValueError, match="`up` takes one of y, z"):
+        aerate.BubbleSim(0.04, up="x")
+    with pytest.raises(ValueError, match="radius_min"):
+        aerate.BubbleSim(0.04, radius_min=-1.0)
+    with pytest.raises(ValueError, match="spacing"):
+        aerate.BubbleSim(-0.04)
+    with pytest.raises(ValueError, match="bounds"):
+        aerate.BubbleSim(0.04, bounds=(0, 0, 0))
+    assert set(aerate.PARAMETERS) >= {"cell_size", "radius_min", "merge", "seed", "emission"}
+    assert aerate.PARAMETERS["emission"] == ("choice", ["trapped", "paper"])
+
+
+# --- live mode --------------------------------------------------------------
+
+
+def test_step_reads_float32_arrays_and_converts_others_the_same():
+    x, v = pool()
+    a = aerate.BubbleSim(0.02, bounds=((0, 0, 0), (0.24, 0.3, 0.24)), emission="paper")
+    b = aerate.BubbleSim(0.02, bounds=((0, 0, 0), (0.24, 0.3, 0.24)), emission="paper")
+    for _ in range(5):
+        sa = a.step(x, v, 1 / 24)
+        sb = b.step(x.astype(np.float64), v.tolist(), 1 / 24)
+        assert sa == sb
+    assert sa["water_particles"] == len(x)
+    ba, bb = a.bubbles(), b.bubbles()
+    for k in ("position", "velocity", "radius", "id", "age", "type"):
+        assert np.array_equal(ba[k], bb[k]), k
+    assert ba["position"].dtype == np.float32 and ba["position"].shape == (len(a), 3)
+    assert ba["id"].dtype == np.uint64 and ba["type"].dtype == np.uint8
+    assert a.frame == 5
+
+
+def test_step_refuses_bad_arrays_with_a_message():
+    sim = aerate.BubbleSim(0.02)
+    x, v = pool()
+    with pytest.raises(ValueError, match=r"`positions` must be an \(N, 3\) array"):
+        sim.step(x[:, :2], v, 0.04)
+    with pytest.raises(ValueError, match="1727 velocities for 1728 positions"):
+        sim.step(x, v[:-1], 0.04)
+    with pytest.raises(ValueError, match="invalid time step -1 s"):
+        sim.step(x, v, -1.0)
+    with pytest.raises(ValueError):
+        sim.step("not an array", v, 0.04)
+
+
+def test_live_mode_writes_the_bubbles_of_aerate_run_bit_for_bit(tmp_path):
+    # The engine's parameters all given, so the command line's plan derives
+    # nothing: stepping the frames here must write the same bytes.
+    files = frames(FIXTURE / "ParticleData_Fluid_{}.bgeo")
+    assert len(files) == 3
+    keys = dict(cell_size=0.08, radius_min=0.01, radius_max=0.04, particle_radius=0.02, seed=3)
+    bounds = ((-2.0, 0.0, -0.75), (2.0, 3.0, 0.75))
+    cli_out = tmp_path / "cli"
+    subprocess.run(
+        [cli(), "run", "-i", str(FIXTURE / "ParticleData_Fluid_{}.bgeo"), "-o", str(cli_out / "b_{}.bgeo"),
+         "--fps", "25", "--bounds", "-2,0,-0.75,2,3,0.75", "--emission", "paper", "-q"]
+        + [a for k, val in keys.items() for a in (f"--{k.replace('_', '-')}", str(val))],
+        check=True,
+    )
+    sim = aerate.BubbleSim(bounds=bounds, emission="paper", **keys)
+    (tmp_path / "py").mkdir()
+    written = 0
+    for f in files:
+        w = aerate.read(f)
+        sim.step(w["position"], w["velocity"], 1 / 25)
+        name = f"b_{f.stem.split('_')[-1]}.bgeo"
+        sim.write(tmp_path / "py" / name)
+        assert filecmp.cmp(cli_out / name, tmp_path / "py" / name, shallow=False), name
+        written += len(sim)
+    assert written > 0, "the frames make bubbles"
+
+
+# --- files ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("ext", ["bgeo", "bgeo.gz", "vtk", "ply", "pdc", "bin", "csv", "xyz"])
+def test_write_then_read_gives_the_points_back(tmp_path, ext):
+    x, v = pool(6)
+    ids = np.arange(len(x), dtype=np.int64)
+    path = tmp_path / f"p.{ext}"
+    aerate.write(path, {"position": x, "velocity": v + 1.5, "id": ids})
+    back = aerate.read(path)
+    assert np.allclose(back["position"], x, atol=1e-6)
+    # Each format's own names: PLY and CSV store a vector as three columns.
+    if ext in ("ply", "csv"):
+        vel = np.stack([back["vx"], back["vy"], back["vz"]], axis=1)
+    elif ext != "xyz":
+        vel = next(back[k] for k in back if k in ("velocity", "v"))
+    if ext != "xyz":
+        assert np.allclose(vel, v + 1.5, atol=1e-6)
+
+
+def test_read_names_the_file_and_the_place_of_bad_bytes(tmp_path):
+    bad = tmp_path / "bad.ply"
+    bad.write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nend_header\n")
+    with pytest.raises(OSError, match="bad.ply"):
+        aerate.read(bad)
+    with pytest.raises(OSError, match="missing.bgeo"):
+        aerate.read(tmp_path / "missing.bgeo")
+    with pytest.raises(ValueError, match="extension"):
+        aerate.write(tmp_path / "p.unknown", {"position": np.zeros((1, 3))})
+    with pytest.raises(ValueError, match="position"):
+        aerate.write(tmp_path / "p.ply", {"v": np.zeros((1, 3))})
+
+
+def test_read_gives_every_attribute_of_a_bgeo():
+    w = aerate.read(FIXTURE / "ParticleData_Fluid_40.bgeo")
+    assert w["position"].shape[1] == 3 and w["position"].dtype == np.float32
+    assert w["velocity"].shape == w["position"].shape and w["id"].dtype == np.int64
+    assert len(w["position"]) > 10_000
+
+
+# --- aerate run ---------------------------------------------------------------
+
+
+def run_both(tmp_path, pattern, extra):
+    ticks = []
+    totals = aerate.run(input=str(pattern), output=str(tmp_path / "py" / "b_####.bgeo"), progress=ticks.append, **extra)
+    args = [cli(), "run", "-i", str(pattern), "-o", str(tmp_path / "cli" / "b_####.bgeo"), "-q"]
+    for k, v in extra.items():
+        args += [f"--{k.replace('_', '-')}", str(v)]
+    subprocess.run(args, check=True)
+    # The frames (the checkpoint beside them names its own output paths).
+    py = sorted(p.name for p in (tmp_path / "py").glob("b_*"))
+    assert py == sorted(p.name for p in (tmp_path / "cli").glob("b_*"))
+    for name in py:
+        assert filecmp.cmp(tmp_path / "py" / name, tmp_path / "cli" / name, shallow=False), name
+    return totals, ticks, py
+
+
+def test_run_writes_the_bytes_of_the_command_line(tmp_path):
+    totals, ticks, names = run_both(tmp_path, FIXTURE / "ParticleData_Fluid_{}.bgeo", {"fps": 25})
+    assert [t["frame"] for t in ticks] == [39, 40, 41]
+    assert [t["done"] for t in ticks] == [1, 2, 3] and ticks[-1]["total"] == 3
+    assert totals["frames"] == 3 and totals["alive"] == ticks[-1]["alive"]
+    assert names == ["b_0039.bgeo", "b_0040.bgeo", "b_0041.bgeo"]
+
+
+def test_run_on_the_whole_shared_sequence_writes_the_bytes_of_the_command_line(tmp_path):
+    if not SHARED.exists():
+        pytest.skip(f"{SHARED} is absent: the full-sequence comparison is skipped")
+    totals, ticks, names = run_both(tmp_path, SHARED / "ParticleData_Fluid_{}.bgeo", {"fps": 25, "threads": 2})
+    assert len(names) == 84 and totals["emitted"] > 1000
+
+
+def test_a_progress_callback_stops_the_run_and_resume_continues(tmp_path):
+    out = tmp_path / "b_####.bgeo"
+    pattern = str(FIXTURE / "ParticleData_Fluid_{}.bgeo")
+
+    def stop_after_first(t):
+        return t["done"] < 1
+
+    with pytest.raises(RuntimeError, match="stopped|interrupted|resume"):
+        aerate.run(input=pattern, output=str(out), fps=25, progress=stop_after_first)
+    assert sorted(p.name for p in tmp_path.glob("b_*.bgeo")) == ["b_0039.bgeo"]
+
+    class Boom(Exception):
+        pass
+
+    def boom(t):
+        raise Boom("from the callback")
+
+    with pytest.raises(Boom):
+        aerate.run(input=pattern, output=str(out), fps=25, resume=True, progress=boom)
+    # The callback runs after its frame went to the writer: 40 is written.
+    assert sorted(p.name for p in tmp_path.glob("b_*.bgeo")) == ["b_0039.bgeo", "b_0040.bgeo"]
+    totals = aerate.run(input=pattern, output=str(out), fps=25, resume=True)
+    assert sorted(p.name for p in tmp_path.glob("b_*.bgeo")) == ["b_0039.bgeo", "b_0040.bgeo", "b_0041.bgeo"]
+    assert totals["frames"] == 1, "frames of this call"
+    # The same bytes as one uninterrupted run.
+    whole = tmp_path / "whole"
+    aerate.run(input=pattern, output=str(whole / "b_####.bgeo"), fps=25)
+    for name in ("b_0039.bgeo", "b_0040.bgeo", "b_0041.bgeo"):
+        assert filecmp.cmp(tmp_path / name, whole / name, shallow=False), name
+
+
+def test_ctrl_c_during_a_run_raises_keyboard_interrupt_with_the_frames_written(tmp_path):
+    import signal
+
+    def interrupt(t):
+        if t["frame"] == 40:
+            signal.raise_signal(signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        aerate.run(input=str(FIXTURE / "ParticleData_Fluid_{}.bgeo"), output=str(tmp_path / "b_####.bgeo"), fps=25, progress=interrupt)
+    assert sorted(p.name for p in tmp_path.glob("b_*.bgeo")) == ["b_0039.bgeo", "b_0040.bgeo"]
+
+
+def test_run_refuses_unknown_settings_and_names_missing_input(tmp_path):
+    with pytest.raises(ValueError, match="fsp"):
+        aerate.run(input="x_{}.bgeo", output=str(tmp_path / "b_{}.bgeo"), fsp=25)
+    with pytest.raises((ValueError, OSError), match="nothing_here"):
+        aerate.run(input=str(tmp_path / "nothing_here_{}.bgeo"), output=str(tmp_path / "b_{}.bgeo"))
