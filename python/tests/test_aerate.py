@@ -32,7 +32,7 @@ def cli():
 
 
 def pool(n_side=12, spacing=0.02, seed=1):
-    """A still pool of jittered particles, and a closing cavity under it."""
+    """A cube of jittered particles at rest (no bubbles come of it: it traps no air)."""
     rng = np.random.default_rng(seed)
     g = np.stack(
         np.meshgrid(*(np.arange(n_side) for _ in range(3)), indexing="ij"), -1
@@ -73,20 +73,27 @@ def test_parameters_take_the_toml_names_and_refuse_bad_values_by_name():
 
 
 def test_step_reads_float32_arrays_and_converts_others_the_same():
-    x, v = pool()
-    a = aerate.BubbleSim(0.02, bounds=((0, 0, 0), (0.24, 0.3, 0.24)), emission="paper")
-    b = aerate.BubbleSim(0.02, bounds=((0, 0, 0), (0.24, 0.3, 0.24)), emission="paper")
-    for _ in range(5):
-        sa = a.step(x, v, 1 / 24)
-        sb = b.step(x.astype(np.float64), v.tolist(), 1 / 24)
+    frames = [aerate.read(f) for f in sorted(FIXTURE.glob("*.bgeo"))]
+    keys = dict(cell_size=0.08, radius_min=0.01, radius_max=0.04, particle_radius=0.02, emission="paper")
+    bounds = ((-2.0, 0.0, -0.75), (2.0, 3.0, 0.75))
+    a = aerate.BubbleSim(bounds=bounds, **keys)
+    b = aerate.BubbleSim(bounds=bounds, **keys)
+    for w in frames:
+        x, v = w["position"], w["velocity"]
+        sa = a.step(x, v, 1 / 25)
+        # float64, and a strided view of a wider array: converted first.
+        wide = np.zeros((len(v), 6), dtype=np.float32)
+        wide[:, ::2] = v
+        sb = b.step(x.astype(np.float64), wide[:, ::2], 1 / 25)
         assert sa == sb
     assert sa["water_particles"] == len(x)
     ba, bb = a.bubbles(), b.bubbles()
+    assert len(a) > 0
     for k in ("position", "velocity", "radius", "id", "age", "type"):
         assert np.array_equal(ba[k], bb[k]), k
     assert ba["position"].dtype == np.float32 and ba["position"].shape == (len(a), 3)
     assert ba["id"].dtype == np.uint64 and ba["type"].dtype == np.uint8
-    assert a.frame == 5
+    assert a.frame == 3
 
 
 def test_step_refuses_bad_arrays_with_a_message():
@@ -250,3 +257,23 @@ def test_run_refuses_unknown_settings_and_names_missing_input(tmp_path):
         aerate.run(input="x_{}.bgeo", output=str(tmp_path / "b_{}.bgeo"), fsp=25)
     with pytest.raises((ValueError, OSError), match="nothing_here"):
         aerate.run(input=str(tmp_path / "nothing_here_{}.bgeo"), output=str(tmp_path / "b_{}.bgeo"))
+
+
+def test_the_houdini_recipe_data_flow_without_houdini():
+    # docs/houdini.md reads P and v as bytes (read-only numpy views) and writes
+    # the bubbles back as bytes: the same calls, without hou.
+    frames = [aerate.read(f) for f in sorted(FIXTURE.glob("*.bgeo"))]
+    keys = dict(cell_size=0.08, radius_min=0.01, radius_max=0.04, particle_radius=0.02, seed=3, emission="paper")
+    sim = aerate.BubbleSim(bounds=((-2.0, 0.0, -0.75), (2.0, 3.0, 0.75)), **keys)
+    ref = aerate.BubbleSim(bounds=((-2.0, 0.0, -0.75), (2.0, 3.0, 0.75)), **keys)
+    for w in frames:
+        P = np.frombuffer(w["position"].tobytes(), dtype=np.float32).reshape(-1, 3)
+        V = np.frombuffer(w["velocity"].tobytes(), dtype=np.float32).reshape(-1, 3)
+        assert not P.flags.writeable
+        assert sim.step(P, V, 1 / 25) == ref.step(w["position"], w["velocity"], 1 / 25)
+    b = sim.bubbles()
+    n = len(sim)
+    assert n > 0
+    assert len(b["position"].tolist()) == n
+    assert len(b["velocity"].tobytes()) == 12 * n and len(b["radius"].tobytes()) == 4 * n
+    assert len(b["id"].astype(np.int32).tobytes()) == 4 * n
