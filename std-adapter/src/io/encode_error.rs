@@ -42,6 +42,8 @@ pub enum EncodeError {
     },
     /// The compressor failed.
     Compress(String),
+    /// A format aerate reads but does not write (Mantaflow `.uni`).
+    Unsupported(String),
 }
 
 impl EncodeError {
@@ -87,6 +89,7 @@ impl fmt::Display for EncodeError {
                 "attribute `{attribute}` has {values} values for {points} particles of {components} components"
             ),
             EncodeError::Compress(e) => write!(f, "cannot compress: {e}"),
+            EncodeError::Unsupported(why) => f.write_str(why),
         }
     }
 }

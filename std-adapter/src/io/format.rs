@@ -31,6 +31,9 @@ pub enum Format {
     Csv,
     /// Whitespace-separated `x y z [vx vy vz]`, no header.
     Xyz,
+    /// Mantaflow particles (`pp_####.uni`, with `pVel_####.uni` beside it),
+    /// read only, in domain units (see [`super::uni`]).
+    Uni,
 }
 
 impl Format {
@@ -50,6 +53,8 @@ impl Format {
     #[must_use]
     pub fn for_output(path: &Path, ascii: bool, big_endian: bool) -> Option<Self> {
         Some(match Self::from_path(path)? {
+            // Read only.
+            Format::Uni => return None,
             Format::Vtk { .. } => Format::Vtk { binary: !ascii },
             Format::Ply { .. } => Format::Ply {
                 encoding: if ascii {
@@ -77,6 +82,7 @@ impl Format {
             Format::RealFlow => "RealFlow particle BIN",
             Format::Csv => "CSV",
             Format::Xyz => "XYZ text",
+            Format::Uni => "Mantaflow particles (.uni)",
         }
     }
 }
@@ -99,8 +105,8 @@ pub const EXTENSIONS: &[(&str, Format)] = &[
     (".csv", Format::Csv),
     (".xyz", Format::Xyz),
     (".txt", Format::Xyz),
+    (".uni", Format::Uni),
 ];
 
 /// [`EXTENSIONS`] for messages (a test holds the two together).
-pub const EXTENSION_LIST: &str =
-    ".bgeo, .bgeo.gz, .bgeogz, .bhclassic, .vtk, .ply, .pdc, .bin, .csv, .xyz or .txt";
+pub const EXTENSION_LIST: &str = ".bgeo, .bgeo.gz, .bgeogz, .bhclassic, .vtk, .ply, .pdc, .bin, .csv, .xyz, .txt or .uni (read only)";

@@ -17,6 +17,7 @@ mod number;
 pub mod pdc;
 pub mod ply;
 pub mod realflow;
+pub mod uni;
 pub mod vtk;
 
 mod atomic;
@@ -41,8 +42,7 @@ const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 /// # Errors
 /// An [`IoError`] naming the file and, where it applies, the byte or line.
 pub fn read(path: &Path) -> Result<(Format, PointCloud), IoError> {
-    let (format, raw) = load(path)?;
-    parse(format, &raw).map_err(|e| e.in_file(path))
+    read_hashed(path).map(|(f, c, _)| (f, c))
 }
 
 /// [`read`], with [`content_hash`] of the file's bytes (as stored, before
@@ -54,7 +54,33 @@ pub fn read_hashed(path: &Path) -> Result<(Format, PointCloud, u64), IoError> {
     let (format, raw) = load(path)?;
     let hash = content_hash(&raw);
     let (format, cloud) = parse(format, &raw).map_err(|e| e.in_file(path))?;
+    if format == Format::Uni {
+        return read_uni_velocity(path, cloud, hash);
+    }
     Ok((format, cloud, hash))
+}
+
+/// A Mantaflow particle system with its velocities, when Blender's
+/// `pVel_####.uni` lies beside its `pp_####.uni` (the hash then covers both).
+fn read_uni_velocity(
+    path: &Path,
+    cloud: PointCloud,
+    hash: u64,
+) -> Result<(Format, PointCloud, u64), IoError> {
+    let Some(vpath) = uni::velocity_sibling(path).filter(|p| p.exists()) else {
+        return Ok((Format::Uni, cloud, hash));
+    };
+    let raw = fs::read(&vpath).map_err(|e| IoError {
+        path: vpath.clone(),
+        at: None,
+        message: format!("cannot read: {e}"),
+    })?;
+    let data = gunzip_uni(&raw).map_err(|e| e.in_file(&vpath))?;
+    let velocity = uni::parse(&data).map_err(|e| e.in_file(&vpath))?;
+    let mut cloud = cloud;
+    uni::attach_velocity(&mut cloud, velocity).map_err(|e| e.in_file(&vpath))?;
+    let hash = hash ^ content_hash(&raw).rotate_left(1);
+    Ok((Format::Uni, cloud, hash))
 }
 
 /// [`content_hash`] of a file's bytes.
@@ -119,7 +145,8 @@ fn load(path: &Path) -> Result<(Format, Vec<u8>), IoError> {
     }
     let format = Format::from_path(path).ok_or_else(|| {
         fail(
-            "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz)".into(),
+            "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni)"
+                .into(),
         )
     })?;
     let raw = fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
@@ -151,8 +178,42 @@ pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseEr
         Format::RealFlow => realflow::parse(raw)?,
         Format::Csv => csv::parse(raw, csv::Dialect::Csv)?,
         Format::Xyz => csv::parse(raw, csv::Dialect::Xyz)?,
+        Format::Uni => uni::cloud(uni::parse(&gunzip_uni(raw)?)?)?,
     };
     Ok((format, cloud))
+}
+
+/// Inflates a Mantaflow `.uni` file (gzip, or plain) no further than its
+/// header says it holds: the header, then the particle count times the
+/// bytes per element, so a count is matched by the file itself.
+///
+/// # Errors
+/// A damaged stream.
+fn gunzip_uni(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
+    use std::io::Read;
+    if !raw.starts_with(&GZIP_MAGIC) {
+        return Ok(raw.to_vec());
+    }
+    let damaged = |e: std::io::Error| ParseError::new(format!("gzip stream is damaged: {e}"));
+    let mut stream = flate2::read::MultiGzDecoder::new(raw);
+    let mut out = Vec::with_capacity(uni::HEADER);
+    (&mut stream)
+        .take(uni::HEADER as u64)
+        .read_to_end(&mut out)
+        .map_err(damaged)?;
+    let word = |k: usize| {
+        out.get(4 + 4 * k..8 + 4 * k)
+            .map_or(0, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let body = u64::try_from(word(0)).unwrap_or(0) * u64::try_from(word(5)).unwrap_or(0);
+    // Deflate expands at most 1032 times: a count beyond what the
+    // compressed bytes can hold inflates no further than they can.
+    let most = (raw.len() as u64).saturating_mul(1032);
+    (&mut stream)
+        .take(body.min(most).min(GUNZIP_MAX))
+        .read_to_end(&mut out)
+        .map_err(damaged)?;
+    Ok(out)
 }
 
 /// Largest decompressed size we accept (bytes): 16 GiB.
@@ -239,6 +300,9 @@ pub fn encode(format: Format, cloud: &PointCloud) -> Result<Vec<u8>, EncodeError
         Format::RealFlow => realflow::encode(cloud),
         Format::Csv => Ok(csv::encode(cloud, csv::Dialect::Csv).into_bytes()),
         Format::Xyz => Ok(csv::encode(cloud, csv::Dialect::Xyz).into_bytes()),
+        Format::Uni => Err(EncodeError::Unsupported(
+            "aerate reads Mantaflow .uni particles but does not write them".into(),
+        )),
     }
 }
 

@@ -335,6 +335,10 @@ mod tests {
             },
             fps: 24.0,
             scale: 1.0,
+            units: crate::run::Units {
+                scale: 1.0,
+                uni: None,
+            },
             threads: 1,
             derive: false,
             stats: None,

@@ -47,6 +47,11 @@ pub enum RunError {
     Fps(f32),
     /// `--scale` is not a positive number.
     Scale(f32),
+    /// A Mantaflow `.uni` frame, and no `--uni-domain` to place it.
+    UniDomain {
+        /// The frame.
+        frame: i64,
+    },
     /// No sampled frame has particles close enough to measure the spacing.
     NoSpacing {
         /// The first sampled frame's number.
@@ -228,6 +233,9 @@ impl RunError {
             }
             RunError::Fps(_) => "give the input's frame rate, e.g. --fps 25",
             RunError::Scale(_) => "metres per file unit: 1 for metres, 0.01 for centimetres",
+            RunError::UniDomain { .. } => {
+                "in Blender: the fluid domain object's bounding box in world space (its location plus and minus its dimensions over 2, unrotated)"
+            }
             RunError::NoSpacing { .. } | RunError::Spacing(_) => "give --cell-size",
             RunError::Setting(_) => "see `aerate run --help` for the expected form",
             RunError::Params(_) => "fix that setting (values are in file units times --scale)",
@@ -296,6 +304,10 @@ impl fmt::Display for RunError {
                 path.display()
             ),
             RunError::Scale(v) => write!(f, "--scale {v} is not a positive number"),
+            RunError::UniDomain { frame } => write!(
+                f,
+                "frame {frame}: Mantaflow .uni particles are in grid cells; give the domain's corners with --uni-domain x0,y0,z0,x1,y1,z1"
+            ),
             RunError::NoSpacing { frame, frames } => write!(
                 f,
                 "cannot measure the particle spacing on {frames} frame(s) sampled from frame {frame} on: no particle has a neighbour near enough"

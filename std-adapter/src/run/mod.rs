@@ -93,14 +93,28 @@ impl std::fmt::Debug for Progress {
     }
 }
 
+/// How a frame's file units become metres: `--scale`, and for a Mantaflow
+/// cache (`.uni`, in domain units) its domain and time scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Units {
+    pub(crate) scale: f32,
+    pub(crate) uni: Option<io::uni::Domain>,
+}
+
 /// A frame's water, and the hash of its file's bytes (for `--resume`, which
 /// refuses input frames that changed).
-pub(crate) fn read_water(f: &FrameFile, scale: f32) -> Result<(Water, u64), RunError> {
-    let (_, cloud, hash) = io::read_hashed(&f.path).map_err(|source| RunError::Read {
+pub(crate) fn read_water(f: &FrameFile, units: Units) -> Result<(Water, u64), RunError> {
+    let (format, mut cloud, hash) = io::read_hashed(&f.path).map_err(|source| RunError::Read {
         frame: f.frame,
         source,
     })?;
-    Ok((water_of(&cloud, scale), hash))
+    if format == io::Format::Uni {
+        let Some(domain) = units.uni else {
+            return Err(RunError::UniDomain { frame: f.frame });
+        };
+        io::uni::to_world(&mut cloud, &domain);
+    }
+    Ok((water_of(&cloud, units.scale), hash))
 }
 
 /// After a resume: shows the engine the water of the last frame done, which
@@ -113,7 +127,7 @@ fn prime(plan: &Plan, sim: &mut BubbleSim, last: i64) -> Result<(), RunError> {
     let Some(f) = plan.frames.iter().find(|f| f.frame == last) else {
         return Ok(());
     };
-    let (mut water, _) = read_water(f, plan.scale)?;
+    let (mut water, _) = read_water(f, plan.units)?;
     if water.velocities.is_empty() {
         // The air test reads positions alone (derived velocities are finite
         // wherever positions are).
@@ -195,7 +209,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     } else {
         start
     };
-    let readers = Readers::start(&plan.frames, load_from, plan.scale)?;
+    let readers = Readers::start(&plan.frames, load_from, plan.units)?;
     let (job_tx, job_rx) = sync_channel::<Job>(2);
     let (format, checkpoint_path) = (plan.format, plan.checkpoint.clone());
     let writer = thread::Builder::new()

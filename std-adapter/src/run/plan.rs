@@ -29,6 +29,9 @@ pub(super) struct Plan {
     pub(super) params: Params,
     pub(super) fps: f32,
     pub(super) scale: f32,
+    /// How the frames' file units become metres (the scale, and a Mantaflow
+    /// domain).
+    pub(super) units: super::Units,
     pub(super) threads: usize,
     pub(super) derive: bool,
     pub(super) stats: Option<PathBuf>,
@@ -83,6 +86,10 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     if !(scale.is_finite() && scale > 0.0) {
         return Err(RunError::Scale(scale));
     }
+    let units = super::Units {
+        scale,
+        uni: uni_domain(s)?,
+    };
     // Spacing and bounds come from the whole sequence, whatever `--frames`
     // picks, so a part of a run chooses the same defaults as the whole run:
     // the bounds over frames sampled across it, the spacing on its first
@@ -95,7 +102,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     let samples = if auto_bounds || need_spacing {
         // Only the first frame when only the spacing is wanted.
         let count = if auto_bounds { SAMPLE_FRAMES } else { 1 };
-        sample_frames(&whole, count, scale)?
+        sample_frames(&whole, count, units)?
     } else {
         Vec::new()
     };
@@ -113,7 +120,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     if auto_bounds {
         params.bounds = padded_bounds(&samples, spacing, &params);
     }
-    let gravity = detect_gravity(&whole, samples.first(), scale, fps);
+    let gravity = detect_gravity(&whole, samples.first(), units, fps);
     if let Some((g, ..)) = &gravity {
         gravity_warnings(g, s.up.is_some(), params.up, fps);
     }
@@ -133,9 +140,11 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     // one folder are two runs.
     let checkpoint = dir.join(format!(".{stem}{}.aerate-resume", out.suffix));
     let fp = fingerprint(&format!(
-        "{input}|{output}|{format:?}|{params:?}|{fps}|{scale}|{}|{:?}",
+        "{input}|{output}|{format:?}|{params:?}|{fps}|{scale}|{}|{:?}{}",
         s.derive_velocity,
-        seq.frames.iter().map(|f| f.frame).collect::<Vec<_>>()
+        seq.frames.iter().map(|f| f.frame).collect::<Vec<_>>(),
+        // Only a Mantaflow domain adds to it (older checkpoints stay valid).
+        units.uni.map(|d| format!("|{d:?}")).unwrap_or_default()
     ));
     Ok(Plan {
         dir,
@@ -145,6 +154,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         params,
         fps,
         scale,
+        units,
         threads,
         derive: s.derive_velocity,
         stats: s.stats.clone(),
@@ -163,7 +173,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
 fn detect_gravity(
     whole: &Sequence,
     first: Option<&(i64, Water)>,
-    scale: f32,
+    units: super::Units,
     fps: f32,
 ) -> Option<(crate::gravity::Gravity, i64, i64)> {
     let [a, b, ..] = whole.frames.as_slice() else {
@@ -173,11 +183,11 @@ fn detect_gravity(
     let wa = match first {
         Some((f, w)) if *f == a.frame => w,
         _ => {
-            read = super::read_water(a, scale).ok()?.0;
+            read = super::read_water(a, units).ok()?.0;
             &read
         }
     };
-    let (wb, _) = super::read_water(b, scale).ok()?;
+    let (wb, _) = super::read_water(b, units).ok()?;
     let dt = (b.frame - a.frame) as f32 / fps;
     crate::gravity::detect(wa, &wb, dt).map(|g| (g, a.frame, b.frame))
 }
@@ -396,6 +406,49 @@ fn radius_distribution(s: &Settings, scale: f32, params: &Params) -> RadiusDistr
     }
 }
 
+/// `--uni-domain` and `--uni-time-scale`: a Mantaflow domain, in file units.
+fn uni_domain(s: &Settings) -> Result<Option<crate::io::uni::Domain>, RunError> {
+    let bad = |key: &str, message: String| {
+        RunError::Setting(SettingsError::Value {
+            key: key.into(),
+            message,
+        })
+    };
+    let time = s.uni_time_scale.unwrap_or(2.5);
+    if !(time.is_finite() && time > 0.0) {
+        return Err(bad(
+            "uni_time_scale",
+            format!("--uni-time-scale {time} must be a positive number"),
+        ));
+    }
+    let Some(text) = s.uni_domain.as_deref() else {
+        return Ok(None);
+    };
+    let v: Vec<f32> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .unwrap_or_default();
+    let [x0, y0, z0, x1, y1, z1] = v[..] else {
+        return Err(bad(
+            "uni_domain",
+            format!("--uni-domain `{text}` must be six numbers, x0,y0,z0,x1,y1,z1"),
+        ));
+    };
+    let (min, max) = ([x0, y0, z0], [x1, y1, z1]);
+    if !(min.iter().chain(&max).all(|x| x.is_finite()) && (0..3).all(|a| max[a] > min[a])) {
+        return Err(bad(
+            "uni_domain",
+            format!("--uni-domain `{text}`: each upper corner coordinate must exceed the lower"),
+        ));
+    }
+    Ok(Some(crate::io::uni::Domain {
+        min,
+        max,
+        time_units_per_second: time,
+    }))
+}
+
 /// `--bounds x0,y0,z0,x1,y1,z1` (file units) in metres.
 fn explicit_bounds(text: &str, scale: f32) -> Result<Aabb, RunError> {
     let bad = |message: String| {
@@ -431,7 +484,7 @@ const SAMPLE_FRAMES: usize = 16;
 fn sample_frames(
     whole: &Sequence,
     count: usize,
-    scale: f32,
+    units: super::Units,
 ) -> Result<Vec<(i64, Water)>, RunError> {
     let picks: Vec<usize> = evenly_spaced(whole.frames.len(), count).collect();
     let mut read: Vec<Option<Result<Water, RunError>>> = Vec::new();
@@ -442,7 +495,7 @@ fn sample_frames(
             let frames = &whole.frames;
             scope.spawn(move || {
                 for (slot, &i) in out.iter_mut().zip(mine) {
-                    *slot = Some(read_water(&frames[i], scale).map(|(w, _)| w));
+                    *slot = Some(read_water(&frames[i], units).map(|(w, _)| w));
                 }
             });
         }

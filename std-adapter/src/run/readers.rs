@@ -24,8 +24,12 @@ pub(super) struct Readers {
 }
 
 impl Readers {
-    /// Starts reading `frames[from..]` in file units times `scale`.
-    pub(super) fn start(frames: &[FrameFile], from: usize, scale: f32) -> Result<Self, RunError> {
+    /// Starts reading `frames[from..]` into metres by `units`.
+    pub(super) fn start(
+        frames: &[FrameFile],
+        from: usize,
+        units: super::Units,
+    ) -> Result<Self, RunError> {
         let mut readers = Self {
             channels: Vec::with_capacity(READERS),
             threads: Vec::with_capacity(READERS),
@@ -39,7 +43,7 @@ impl Readers {
                 .spawn(move || {
                     let turns = mine.iter().enumerate().skip(from + k).step_by(READERS);
                     for (i, f) in turns {
-                        let r = read_water(f, scale).map(|(w, h)| (i, w, h));
+                        let r = read_water(f, units).map(|(w, h)| (i, w, h));
                         let stop = r.is_err();
                         if tx.send(r).is_err() || stop {
                             return;

@@ -213,6 +213,15 @@ settings! {
     /// writing (default 1).
     #[arg(long, allow_negative_numbers = true)]
     scale: Option<f32> = number, "1.0", "metres per file unit (0.01 for centimetres)";
+    /// A Mantaflow cache (`pp_####.uni`): the domain's corners,
+    /// `x0,y0,z0,x1,y1,z1` in file units; its grid's cells fill them
+    /// (Blender: the domain object's bounding box in world space).
+    #[arg(long, allow_hyphen_values = true)]
+    uni_domain: Option<String> = string, "\"-1,-1,0,1,1,2\"", "Mantaflow .uni input: the domain's corners x0,y0,z0,x1,y1,z1 (file units)";
+    /// A Mantaflow cache: its time units a second, for the velocities
+    /// (default 2.5: Blender's fluid domain at its default time scale).
+    #[arg(long, allow_negative_numbers = true)]
+    uni_time_scale: Option<f32> = number, "2.5", "Mantaflow .uni input: solver time units a second (velocities)";
     /// Voxel edge in file units (default: twice the measured particle spacing).
     #[arg(long, allow_negative_numbers = true)]
     cell_size: Option<f32> = number, "0.08", "voxel edge, file units (default: 2 x measured particle spacing)";

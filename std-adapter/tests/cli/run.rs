@@ -467,3 +467,146 @@ fn convert_keeps_split_velocities_as_vectors_and_sizes_points_for_houdini() {
         "Houdini sizes points by pscale"
     );
 }
+
+/// The fixture's frames as a Mantaflow cache, the way Blender writes one:
+/// `pp_####.uni` and `pVel_####.uni`, gzip, positions in the cells of a
+/// 160 x 120 x 60 grid over the domain (-2, 0, -0.75) to (2, 3, 0.75) m,
+/// velocities in cells per time unit at 2.5 units a second.
+fn mantaflow_cache(dir: &Path) {
+    use std::io::Write;
+    let (min, cell, units) = ([-2.0f32, 0.0, -0.75], 0.025f32, 2.5f32);
+    let gz = |bytes: &[u8]| {
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(bytes).unwrap();
+        e.finish().unwrap()
+    };
+    for f in 39..=41 {
+        let (_, c) = io::read(&fixture().join(format!("ParticleData_Fluid_{f}.bgeo"))).unwrap();
+        let (_, v) = c.vec3(&["velocity", "v"]).unwrap();
+        let (mut sys, mut vel) = (Vec::new(), Vec::new());
+        for (i, (p, v)) in c.positions.iter().zip(&v).enumerate() {
+            for a in 0..3 {
+                sys.extend_from_slice(&((p[a] - min[a]) / cell).to_le_bytes());
+                vel.extend_from_slice(&(v[a] / cell / units).to_le_bytes());
+            }
+            sys.extend_from_slice(&((i % 3) as i32).to_le_bytes());
+        }
+        let n = c.len() as i32;
+        let res = [160, 120, 60];
+        let pp = io::uni::encode_raw(io::uni::SYSTEM, res, n, 0, 16, &sys);
+        let pv = io::uni::encode_raw(io::uni::DATA, res, n, 1, 12, &vel);
+        std::fs::write(dir.join(format!("pp_{f:04}.uni")), gz(&pp)).unwrap();
+        std::fs::write(dir.join(format!("pVel_{f:04}.uni")), gz(&pv)).unwrap();
+    }
+}
+
+#[test]
+fn a_mantaflow_cache_runs_in_its_domain_as_the_same_water_in_metres() {
+    let dir = tmp("mantaflow");
+    mantaflow_cache(&dir);
+    let uni = format!("{}/pp_####.uni", dir.display());
+    let domain = "-2,0,-0.75,2,3,0.75";
+    // Without its domain, the run says what to give.
+    let e = run_err(&[
+        "run",
+        "-q",
+        "-i",
+        &uni,
+        "-o",
+        &format!("{}/x/b_####.bgeo", dir.display()),
+    ]);
+    assert!(
+        e.contains("frame 39") && e.contains("--uni-domain x0,y0,z0,x1,y1,z1"),
+        "{e}"
+    );
+    // The cache read back: the fixture's water, in metres and m/s.
+    let (format, c) = io::read(&dir.join("pp_0040.uni")).unwrap();
+    assert_eq!(format, Format::Uni);
+    let mut world = c.clone();
+    io::uni::to_world(
+        &mut world,
+        &io::uni::Domain {
+            min: [-2.0, 0.0, -0.75],
+            max: [2.0, 3.0, 0.75],
+            time_units_per_second: 2.5,
+        },
+    );
+    let (_, orig) = io::read(&fixture().join("ParticleData_Fluid_40.bgeo")).unwrap();
+    let (_, ov) = orig.vec3(&["velocity", "v"]).unwrap();
+    let (_, wv) = world.vec3(&["velocity"]).unwrap();
+    for ((p, q), (v, w)) in orig
+        .positions
+        .iter()
+        .zip(&world.positions)
+        .zip(ov.iter().zip(&wv))
+    {
+        for a in 0..3 {
+            assert!((p[a] - q[a]).abs() < 1e-5, "{p:?} vs {q:?}");
+            assert!(
+                (v[a] - w[a]).abs() < 1e-4 * (1.0 + v[a].abs()),
+                "{v:?} vs {w:?}"
+            );
+        }
+    }
+    assert_eq!(c.ints(&["flag"]).unwrap().1[..3], [0, 1, 2]);
+    // A run on the cache writes what a run on those metres writes.
+    for f in 39..=41 {
+        let (_, mut c) = io::read(&dir.join(format!("pp_{f:04}.uni"))).unwrap();
+        io::uni::to_world(
+            &mut c,
+            &io::uni::Domain {
+                min: [-2.0, 0.0, -0.75],
+                max: [2.0, 3.0, 0.75],
+                time_units_per_second: 2.5,
+            },
+        );
+        io::write(
+            &dir.join(format!("m_{f:04}.bgeo")),
+            Format::Bgeo { gzip: false },
+            &c,
+        )
+        .unwrap();
+    }
+    let out = |name: &str| format!("{}/{name}/b_####.bgeo", dir.display());
+    run_ok(&[
+        "run",
+        "-q",
+        "-i",
+        &uni,
+        "--uni-domain",
+        domain,
+        "--fps",
+        "25",
+        "-o",
+        &out("u"),
+    ]);
+    let metres = format!("{}/m_####.bgeo", dir.display());
+    run_ok(&["run", "-q", "-i", &metres, "--fps", "25", "-o", &out("m")]);
+    let names = files(&dir.join("u"));
+    assert_eq!(names, ["b_0039.bgeo", "b_0040.bgeo", "b_0041.bgeo"]);
+    assert_eq!(names, files(&dir.join("m")));
+    let mut bubbles = 0;
+    for n in &names {
+        let (u, m) = (
+            std::fs::read(dir.join("u").join(n)).unwrap(),
+            std::fs::read(dir.join("m").join(n)).unwrap(),
+        );
+        assert!(u == m, "{n} differs");
+        bubbles += io::read(&dir.join("u").join(n)).unwrap().1.len();
+    }
+    assert!(bubbles > 0, "the frames make bubbles");
+    // inspect reads the cache too (in domain units).
+    let o = run_ok(&["inspect", &uni]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("Mantaflow") && text.contains("velocity"),
+        "{text}"
+    );
+    // Writing .uni is refused, not half done.
+    let e = run_err(&[
+        "convert",
+        &dir.join("m_0039.bgeo").to_string_lossy(),
+        &dir.join("w.uni").to_string_lossy(),
+    ]);
+    assert!(e.contains(".uni"), "{e}");
+}
