@@ -136,7 +136,9 @@ def _node_group():
     links = ng.links
     links.new(gin.outputs["Geometry"], inst.inputs["Points"])
     links.new(sphere.outputs["Mesh"], inst.inputs["Instance"])
-    links.new(radius.outputs["Attribute"], inst.inputs["Scale"])
+    # One output per data type, only the chosen one enabled (Blender 3.4).
+    value = next(o for o in radius.outputs if o.enabled)
+    links.new(value, inst.inputs["Scale"])
     links.new(inst.outputs["Instances"], gout.inputs["Geometry"])
     return ng
 

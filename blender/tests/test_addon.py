@@ -100,6 +100,15 @@ def main():
                 r = np.empty(n, dtype=np.float32)
                 mesh.attributes["radius"].data.foreach_get("value", r)
                 check(np.array_equal(r, cli["pscale"]), f"frame {f}: radii")
+                # Each point is a sphere of its radius: the instances' scales.
+                dg = bpy.context.evaluated_depsgraph_get()
+                scales = sorted(
+                    i.matrix_world.to_scale()[0]
+                    for i in dg.object_instances
+                    if i.is_instance and i.parent and i.parent.original == obj
+                )
+                check(len(scales) == n, f"frame {f}: {len(scales)} spheres for {n} points")
+                check(np.allclose(scales, np.sort(cli["pscale"]), rtol=1e-5), f"frame {f}: sphere sizes are the radii")
                 ids = np.empty(n, dtype=np.int32)
                 mesh.attributes["id"].data.foreach_get("value", ids)
                 check(np.array_equal(ids, cli["id"].astype(np.int32)), f"frame {f}: ids")
