@@ -68,8 +68,9 @@ const NEAR: f32 = 1.25;
 /// a sweep finds the pairs beyond it.
 const PAIRS_PER_BUBBLE: usize = 4;
 
-/// A pair side by side (its line of centres within this sine of level) is
-/// pushed apart along a line tilted by this much, the smaller one down.
+/// A pair side by side (its line of centres within this sine of level, 30
+/// degrees) is pushed apart along that line plus this much of up, the
+/// smaller one down (about 27 degrees steeper for a level pair).
 const TILT: f32 = 0.5;
 
 /// The rounds stop when the summed overlap shrinks by less than this factor
@@ -78,8 +79,8 @@ const STALL: f32 = 0.99;
 
 /// Reused buffers of the separation stage: the voxel of each bubble the
 /// rounds meet, in store order once sorted (12 B a bubble), and the near
-/// pairs a sweep found (8 B a pair, at most 32 B a bubble; pairs near in
-/// a crowd, a fraction of a pair a bubble in water with bubbles apart).
+/// pairs a sweep found (8 B a pair, at most [`PAIRS_PER_BUBBLE`] a bubble;
+/// many in a crowd, a fraction of a pair a bubble with bubbles apart).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeparateScratch {
     cells: Vec<CellKey>,

@@ -206,11 +206,8 @@ fn gunzip_uni(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
             .map_or(0, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     };
     let body = u64::try_from(word(0)).unwrap_or(0) * u64::try_from(word(5)).unwrap_or(0);
-    // Deflate expands at most 1032 times: a count beyond what the
-    // compressed bytes can hold inflates no further than they can.
-    let most = (raw.len() as u64).saturating_mul(1032);
     (&mut stream)
-        .take(body.min(most).min(GUNZIP_MAX))
+        .take(body.min(GUNZIP_MAX))
         .read_to_end(&mut out)
         .map_err(damaged)?;
     Ok(out)
