@@ -100,6 +100,12 @@ class BubbleSim:
         bounds: Optional[_Corners] = None,
         **params: Any,
     ) -> None: ...
+    @staticmethod
+    def for_cache(**settings: Any) -> "BubbleSim":
+        """A simulation with the parameters ``aerate run`` would choose for a
+        cache (``input=`` and the run's other keys): the spacing measured and
+        the bounds sampled from its frames. Stepping the same frames (in
+        metres, at ``1 / fps``) gives the run's bubbles."""
     def step(self, positions: _Points, velocities: _Points, dt: float) -> StepStats:
         """Steps over one frame of water: ``(N, 3)`` positions (m) and
         velocities (m/s); float32 C-contiguous arrays are read in place,

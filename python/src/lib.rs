@@ -232,6 +232,22 @@ impl PyBubbleSim {
         Ok(Self { sim })
     }
 
+    /// A simulation with the parameters `aerate run` would choose for a
+    /// cache: `settings` are its TOML keys (`input` required, `frames`,
+    /// `fps`, the engine's keys...); the spacing is measured and the bounds
+    /// sampled from the input's frames as the run does. Stepping the same
+    /// frames (in metres, at `1 / fps`) then gives the run's bubbles.
+    #[staticmethod]
+    #[pyo3(signature = (**settings))]
+    fn for_cache(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let settings = settings_of_kwargs(settings)?;
+        let params = py
+            .detach(|| aerate::run::planned_params(&settings))
+            .map_err(run_error)?;
+        let sim = BubbleSim::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Self { sim })
+    }
+
     /// Steps the engine over one frame of water: `positions` and
     /// `velocities` are `(N, 3)` arrays (m, m/s; float32 C-contiguous
     /// arrays are read in place, others converted), `dt` the time since the
@@ -477,6 +493,19 @@ fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     )))
 }
 
+/// `aerate run`'s settings from keyword arguments (its TOML keys).
+fn settings_of_kwargs(settings: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
+    let mut table = toml::Table::new();
+    if let Some(s) = settings {
+        for (k, v) in s.iter() {
+            let key: String = k.extract()?;
+            let value = toml_value(&key, &v)?;
+            table.insert(key, value);
+        }
+    }
+    Settings::from_table(&table).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
 /// Runs `aerate run` over a frame sequence: the same plan, outputs and
 /// bytes as the command line. `settings` are its TOML keys (`input`,
 /// `output`, `frames`, `fps`, the engine's parameters...); `config` a TOML
@@ -496,16 +525,7 @@ fn run<'py>(
     quiet: bool,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut table = toml::Table::new();
-    if let Some(s) = settings {
-        for (k, v) in s.iter() {
-            let key: String = k.extract()?;
-            let value = toml_value(&key, &v)?;
-            table.insert(key, value);
-        }
-    }
-    let settings =
-        Settings::from_table(&table).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let settings = settings_of_kwargs(settings)?;
     let failure: Arc<Mutex<Option<PyErr>>> = Arc::default();
     let hook = {
         let failure = Arc::clone(&failure);

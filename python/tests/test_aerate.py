@@ -136,6 +136,24 @@ def test_live_mode_writes_the_bubbles_of_aerate_run_bit_for_bit(tmp_path):
     assert written > 0, "the frames make bubbles"
 
 
+def test_for_cache_takes_the_runs_defaults_so_live_mode_writes_its_bytes(tmp_path):
+    # No key given: the spacing, cell, radii and bounds are the run's own.
+    pattern = str(FIXTURE / "ParticleData_Fluid_{}.bgeo")
+    aerate.run(input=pattern, output=str(tmp_path / "cli" / "b_####.bgeo"), fps=25)
+    sim = aerate.BubbleSim.for_cache(input=pattern, fps=25)
+    (tmp_path / "py").mkdir()
+    born = 0
+    for f in frames(FIXTURE / "ParticleData_Fluid_{}.bgeo"):
+        w = aerate.read(f)
+        born += sim.step(w["position"], w["velocity"], 1 / 25)["emitted"]
+        name = f"b_{int(f.stem.split('_')[-1]):04d}.bgeo"
+        sim.write(tmp_path / "py" / name)
+        assert filecmp.cmp(tmp_path / "cli" / name, tmp_path / "py" / name, shallow=False), name
+    assert born > 0
+    with pytest.raises(ValueError, match="input"):
+        aerate.BubbleSim.for_cache(fps=25)
+
+
 # --- files ------------------------------------------------------------------
 
 

@@ -155,6 +155,23 @@ pub fn stop_flag() -> &'static std::sync::Arc<std::sync::atomic::AtomicBool> {
     FLAG.get_or_init(Default::default)
 }
 
+/// The engine's parameters as `aerate run` would choose them for these
+/// settings: the spacing measured and the bounds sampled from the input's
+/// frames, as a run does. No output is needed (nothing is written). For
+/// programs that step the engine themselves (live mode) and want the run's
+/// defaults: stepping the same frames with these gives the run's bubbles.
+///
+/// # Errors
+/// As the planning of [`run`] (no input, unreadable frames, bad settings).
+pub fn planned_params(settings: &Settings) -> Result<aerate_core::Params, RunError> {
+    let mut s = settings.clone();
+    if s.output.is_none() {
+        // Only its pattern and extension are looked at.
+        s.output = Some("aerate-planned-params/b_####.bgeo".to_owned());
+    }
+    Ok(plan(&s, true)?.params)
+}
+
 /// Runs `aerate run`; returns the totals.
 ///
 /// # Errors
