@@ -47,7 +47,10 @@ impl Owned {
 /// it is not of that kind; unknown names pass, for `with_named` to name
 /// with its suggestion).
 fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Owned> {
-    let kind = named::lookup(name).map(|p| p.kind).unwrap_or(Kind::Number);
+    let Ok(param) = named::lookup(name) else {
+        // Any placeholder: `with_named` refuses the name first.
+        return Ok(Owned::Number(0.0));
+    };
     let wrong = |what: &str| PyValueError::new_err(format!("parameter `{name}` takes {what}"));
     let number = |v: &Bound<'_, PyAny>| -> PyResult<f64> {
         if v.is_instance_of::<PyBool>()
@@ -59,12 +62,8 @@ fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Owned> {
         }
         v.extract::<f64>().map_err(|_| wrong("a number"))
     };
-    Ok(match kind {
-        Kind::Number => match named::lookup(name) {
-            Ok(_) => Owned::Number(number(v)?),
-            // Unknown: any placeholder; the name is refused first.
-            Err(_) => Owned::Number(0.0),
-        },
+    Ok(match param.kind {
+        Kind::Number => Owned::Number(number(v)?),
         Kind::Flag => {
             if !v.is_instance_of::<PyBool>() {
                 return Err(wrong("True or False"));
