@@ -3,7 +3,8 @@
     blender -b --factory-startup --python-exit-code 1 --python blender/tests/test_addon.py
 
 with the `aerate` module importable (PYTHONPATH) and AERATE_CLI the command
-line. It installs the add-on, runs "Add bubbles" on a Z-up copy of the
+line. It installs the add-on from a zip (as Preferences > Add-ons > Install
+does), enables it, runs "Add bubbles" on a Z-up copy of the
 fixture's three frames, and holds the object's points and attributes at each
 frame to the files `aerate run` writes for the same cache; then it times a
 re-run and the frame changes on 100 frames of about 18k particles.
@@ -21,10 +22,22 @@ import bpy
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "blender"))
 
 import aerate  # noqa: E402
-import aerate_blender  # noqa: E402
+
+
+def install_addon(tmp):
+    """Installs and enables the add-on as a user does: a zip of
+    blender/aerate_blender through Preferences > Add-ons > Install."""
+    zip_path = shutil.make_archive(str(tmp / "aerate_blender"), "zip", ROOT / "blender", "aerate_blender")
+    bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
+    bpy.ops.preferences.addon_enable(module="aerate_blender")
+    import aerate_blender
+
+    check(pathlib.Path(aerate_blender.__file__).resolve().parent != (ROOT / "blender" / "aerate_blender").resolve(),
+          "the installed copy is the one loaded")
+    check(hasattr(bpy.types.Scene, "aerate"), "the add-on registered its settings")
+    return aerate_blender
 
 FIXTURE = ROOT / "tests" / "fixtures" / "sph-a"
 CLI = os.environ.get("AERATE_CLI", str(ROOT / "target" / "debug" / "aerate"))
@@ -70,8 +83,8 @@ def check(cond, what):
 
 def main():
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="aerate-blender-"))
+    aerate_blender = install_addon(tmp)
     try:
-        aerate_blender.register()
         scene = bpy.context.scene
         scene.render.fps, scene.render.fps_base = 25, 1.0
         water = z_up_cache(tmp / "water", 3)
@@ -149,6 +162,12 @@ def main():
         print(f"aerate add-on: re-run after a change on 100 frames of {len(aerate.read(tmp / 'water100' / 'w_0001.bgeo')['position'])} "
               f"particles: {rerun:.2f} s; a frame change: {1000 * frames:.1f} ms")
     finally:
+        # Disabled and removed again (the operators redraw a window, which
+        # background mode has not).
+        import addon_utils
+
+        addon_utils.disable("aerate_blender")
+        shutil.rmtree(pathlib.Path(aerate_blender.__file__).parent, ignore_errors=True)
         shutil.rmtree(tmp, ignore_errors=True)
 
 
