@@ -23,7 +23,7 @@ use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use aerate_core::named::Value;
+use aerate_core::named::{OwnedValue, Value};
 use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
 
 /// What a call did.
@@ -49,28 +49,8 @@ pub struct AerateParams {
     /// The base: the defaults, or those derived from a particle spacing.
     base: Params,
     /// Named values, applied in a fixed order by `Params::with_named`.
-    named: Vec<(String, Owned)>,
+    named: Vec<(String, OwnedValue)>,
     bounds: Option<Aabb>,
-}
-
-/// An owned named value.
-#[derive(Clone, Debug)]
-enum Owned {
-    Number(f64),
-    Flag(bool),
-    Text(String),
-    Vector([f64; 3]),
-}
-
-impl Owned {
-    fn value(&self) -> Value<'_> {
-        match self {
-            Owned::Number(x) => Value::Number(*x),
-            Owned::Flag(b) => Value::Flag(*b),
-            Owned::Text(t) => Value::Text(t),
-            Owned::Vector(v) => Value::Vector(*v),
-        }
-    }
 }
 
 impl AerateParams {
@@ -197,7 +177,7 @@ pub unsafe extern "C" fn aerate_params_free(params: *mut AerateParams) {
 
 /// Sets a named value; the name and kind are checked now, the range by
 /// [`aerate_sim_new`].
-unsafe fn set(params: *mut AerateParams, name: *const c_char, value: Owned) -> AerateStatus {
+unsafe fn set(params: *mut AerateParams, name: *const c_char, value: OwnedValue) -> AerateStatus {
     guard(|| {
         // SAFETY: null or a live handle (the contract of the callers).
         let Some(p) = (unsafe { params.as_mut() }) else {
@@ -227,7 +207,7 @@ pub unsafe extern "C" fn aerate_params_set_number(
     value: f64,
 ) -> AerateStatus {
     // SAFETY: passed on under the same contract.
-    unsafe { set(params, name, Owned::Number(value)) }
+    unsafe { set(params, name, OwnedValue::Number(value)) }
 }
 
 /// Sets a flag: `merge`, `foam`, `two_d`, `separate`...
@@ -241,7 +221,7 @@ pub unsafe extern "C" fn aerate_params_set_flag(
     value: bool,
 ) -> AerateStatus {
     // SAFETY: passed on under the same contract.
-    unsafe { set(params, name, Owned::Flag(value)) }
+    unsafe { set(params, name, OwnedValue::Flag(value)) }
 }
 
 /// Sets a choice by its word: `emission` ("trapped" or "paper"), `up`
@@ -261,7 +241,7 @@ pub unsafe extern "C" fn aerate_params_set_text(
         Err(s) => return s,
     };
     // SAFETY: passed on under the same contract.
-    unsafe { set(params, name, Owned::Text(text)) }
+    unsafe { set(params, name, OwnedValue::Text(text)) }
 }
 
 /// Sets a vector (`grid_origin`, m) from three numbers.
@@ -280,7 +260,7 @@ pub unsafe extern "C" fn aerate_params_set_vector(
     // SAFETY: 3 doubles (the contract).
     let v = unsafe { [*value, *value.add(1), *value.add(2)] };
     // SAFETY: passed on under the same contract.
-    unsafe { set(params, name, Owned::Vector(v)) }
+    unsafe { set(params, name, OwnedValue::Vector(v)) }
 }
 
 /// Sets the container's box (m), or none (an unbounded domain) when both

@@ -180,12 +180,7 @@ impl Bubbles {
                     return false;
                 }
                 budget -= 1;
-                self.position.swap(i, j);
-                self.velocity.swap(i, j);
-                self.radius.swap(i, j);
-                self.age.swap(i, j);
-                self.id.swap(i, j);
-                self.foam.swap(i, j);
+                self.swap_rows(i, j);
                 dest.swap(i, j);
             }
         }
@@ -222,6 +217,7 @@ impl Bubbles {
         true
     }
 
+    /// Swaps bubbles `i` and `j`, every column.
     fn swap_rows(&mut self, i: usize, j: usize) {
         self.position.swap(i, j);
         self.velocity.swap(i, j);

@@ -15,7 +15,7 @@ use std::sync::{Arc, Mutex};
 use aerate::io::{self, Format, PointCloud, Values};
 use aerate::run::{Progress, RunArgs, RunError, Tick};
 use aerate::settings::Settings;
-use aerate_core::named::{self, Kind, Value};
+use aerate_core::named::{self, Kind, OwnedValue, Value};
 use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
 use numpy::{
     PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -24,32 +24,13 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
-/// A named value, owned until `Params::with_named` borrows it.
-enum Owned {
-    Number(f64),
-    Flag(bool),
-    Text(String),
-    Vector([f64; 3]),
-}
-
-impl Owned {
-    fn value(&self) -> Value<'_> {
-        match self {
-            Owned::Number(x) => Value::Number(*x),
-            Owned::Flag(b) => Value::Flag(*b),
-            Owned::Text(t) => Value::Text(t),
-            Owned::Vector(v) => Value::Vector(*v),
-        }
-    }
-}
-
 /// A Python value as the kind `name` takes (a `ValueError` naming it when
 /// it is not of that kind; unknown names pass, for `with_named` to name
 /// with its suggestion).
-fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Owned> {
+fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<OwnedValue> {
     let Ok(param) = named::lookup(name) else {
         // Any placeholder: `with_named` refuses the name first.
-        return Ok(Owned::Number(0.0));
+        return Ok(OwnedValue::Number(0.0));
     };
     let wrong = |what: &str| PyValueError::new_err(format!("parameter `{name}` takes {what}"));
     let number = |v: &Bound<'_, PyAny>| -> PyResult<f64> {
@@ -63,18 +44,18 @@ fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Owned> {
         v.extract::<f64>().map_err(|_| wrong("a number"))
     };
     Ok(match param.kind {
-        Kind::Number => Owned::Number(number(v)?),
+        Kind::Number => OwnedValue::Number(number(v)?),
         Kind::Flag => {
             if !v.is_instance_of::<PyBool>() {
                 return Err(wrong("True or False"));
             }
-            Owned::Flag(v.extract::<bool>()?)
+            OwnedValue::Flag(v.extract::<bool>()?)
         }
         Kind::Choice => {
             if !v.is_instance_of::<PyString>() {
                 return Err(wrong("a string"));
             }
-            Owned::Text(v.extract::<String>()?)
+            OwnedValue::Text(v.extract::<String>()?)
         }
         Kind::Vector => {
             let items: Vec<Bound<'_, PyAny>> = v
@@ -88,7 +69,7 @@ fn owned(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Owned> {
             for (o, item) in out.iter_mut().zip(&items) {
                 *o = number(item).map_err(|_| wrong("three numbers"))?;
             }
-            Owned::Vector(out)
+            OwnedValue::Vector(out)
         }
     })
 }
@@ -211,7 +192,7 @@ impl PyBubbleSim {
             None => Params::default(),
             Some(s) => Params::from_spacing(s).map_err(|e| PyValueError::new_err(e.to_string()))?,
         };
-        let mut given: Vec<(String, Owned)> = Vec::new();
+        let mut given: Vec<(String, OwnedValue)> = Vec::new();
         if let Some(params) = params {
             for (k, v) in params.iter() {
                 let name: String = k.extract()?;

@@ -74,15 +74,10 @@ pub fn count_solid(p: &Params, water: &HashSet<IVec3>, k: IVec3, offs: &[IVec3])
 /// Written here from the definition, not through the engine's `Container`.
 #[must_use]
 pub fn in_cylinder(p: &Params, x: Vec3, slack: f32) -> bool {
-    let Some(b) = p.bounds else { return true };
-    if p.shape != Shape::Cylinder || p.dimension == Dimension::Two {
-        return true;
-    }
-    let (a, c) = p.up.horizontal();
-    let (ca, cc) = (0.5 * (b.min[a] + b.max[a]), 0.5 * (b.min[c] + b.max[c]));
-    let r = 0.5 * (b.max[a] - b.min[a]).min(b.max[c] - b.min[c]);
-    let (da, dc) = (f64::from(x[a] - ca), f64::from(x[c] - cc));
-    (da * da + dc * dc).sqrt() <= f64::from(r + slack)
+    axis_offset(p, x).is_none_or(|(da, dc, r)| {
+        let (da, dc) = (f64::from(da), f64::from(dc));
+        (da * da + dc * dc).sqrt() <= f64::from(r + slack)
+    })
 }
 
 /// Whether a voxel centre `x` is inside a cylinder container, by the
@@ -92,15 +87,21 @@ pub fn in_cylinder(p: &Params, x: Vec3, slack: f32) -> bool {
 /// f64 with a slack, for the distances the other invariants allow.
 #[must_use]
 pub fn centre_in_cylinder(p: &Params, x: Vec3) -> bool {
-    let Some(b) = p.bounds else { return true };
+    axis_offset(p, x).is_none_or(|(da, dc, r)| da * da + dc * dc <= r * r)
+}
+
+/// For a cylinder container: `x`'s offset from the axis on the two
+/// horizontal axes, and the radius (the cylinder inscribed in the bounds);
+/// `None` for any other container, or none.
+fn axis_offset(p: &Params, x: Vec3) -> Option<(f32, f32, f32)> {
+    let b = p.bounds?;
     if p.shape != Shape::Cylinder || p.dimension == Dimension::Two {
-        return true;
+        return None;
     }
     let (a, c) = p.up.horizontal();
     let (ca, cc) = (0.5 * (b.min[a] + b.max[a]), 0.5 * (b.min[c] + b.max[c]));
     let r = 0.5 * (b.max[a] - b.min[a]).min(b.max[c] - b.min[c]);
-    let (da, dc) = (x[a] - ca, x[c] - cc);
-    da * da + dc * dc <= r * r
+    Some((x[a] - ca, x[c] - cc, r))
 }
 
 /// With `Params::contact`: how far a bubble's sphere reaches into the

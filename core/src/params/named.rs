@@ -9,6 +9,7 @@
 //! the given order, then the log-normal radii (their defaults follow from
 //! `radius_min` and `radius_max`).
 
+use alloc::string::String;
 use core::fmt;
 
 use super::{
@@ -110,6 +111,33 @@ pub enum Value<'a> {
     Text(&'a str),
     /// For [`Kind::Vector`].
     Vector([f64; 3]),
+}
+
+/// A [`Value`] that owns its text, for callers that collect values before
+/// applying them in one [`Params::with_named`] (the C and Python bindings).
+#[derive(Clone, Debug, PartialEq)]
+pub enum OwnedValue {
+    /// For [`Kind::Number`].
+    Number(f64),
+    /// For [`Kind::Flag`].
+    Flag(bool),
+    /// For [`Kind::Choice`].
+    Text(String),
+    /// For [`Kind::Vector`].
+    Vector([f64; 3]),
+}
+
+impl OwnedValue {
+    /// The value, borrowing its text.
+    #[must_use]
+    pub fn value(&self) -> Value<'_> {
+        match self {
+            OwnedValue::Number(x) => Value::Number(*x),
+            OwnedValue::Flag(b) => Value::Flag(*b),
+            OwnedValue::Text(t) => Value::Text(t),
+            OwnedValue::Vector(v) => Value::Vector(*v),
+        }
+    }
 }
 
 /// Why a named value was refused. Values in range are checked later, by
