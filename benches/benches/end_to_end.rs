@@ -1,0 +1,214 @@
+//! What a user pays per frame: the CPU (user + system) of whole `aerate run`
+//! processes, next to a process that only reads and decodes the same frames,
+//! in one run (issue 16). Not a criterion bench: each measurement is a fresh
+//! process, as a user runs it, and the figures are the medians of a few
+//! repeats, run in turn so that a busy machine slows every kind alike.
+//!
+//! `cargo bench -p aerate-benches --bench end_to_end` (it builds the
+//! release `aerate` first). Cases:
+//! - `sph-a`: the 84 gzip BGEO frames of `../shared/data/sph-a` (18,432
+//!   particles; skipped when absent);
+//! - `pool-50k-ply`: 100 frames of a generated 50k-particle pool in binary
+//!   PLY (little-endian floats, position and velocity), a jittered lattice
+//!   drifting sideways with an air cavity that closes and collapses, written
+//!   once to `target/aerate-e2e/`.
+//!
+//! For each case: the read-only process, `aerate run` on 1 and 2 threads,
+//! and the same run over half the frames, whose difference gives the cost
+//! of a frame and so the fixed cost of a run (planning, threads, the
+//! first frame's buffers). `AERATE_E2E_REPEATS` sets the repeats (5).
+
+#![allow(unsafe_code)] // One libc call: getrusage of the waited-for children.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use aerate::io::{self, Format, PointCloud, ply::Encoding};
+use aerate::sequence::{FrameRange, Sequence};
+use aerate_core::Vec3;
+use aerate_tests::scenes::{Cavity, cavity_pool};
+
+/// CPU seconds (user + system) of every child waited for so far.
+fn children_cpu() -> f64 {
+    // SAFETY: getrusage writes one `rusage` into the zeroed struct it is
+    // given; RUSAGE_CHILDREN is a valid `who`.
+    let mut r: libc::rusage = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &raw mut r) };
+    assert_eq!(rc, 0, "getrusage");
+    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+    t(r.ru_utime) + t(r.ru_stime)
+}
+
+/// Runs `cmd` to its end; its CPU and wall seconds.
+fn measure(cmd: &mut Command) -> (f64, f64) {
+    let before = children_cpu();
+    let began = Instant::now();
+    let out = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .expect("the process starts");
+    let wall = began.elapsed().as_secs_f64();
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (children_cpu() - before, wall)
+}
+
+/// The read-only pass, in the child: reads and decodes every frame of the
+/// sequence `pattern` in order, as `aerate run`'s readers do, and nothing else.
+fn read_only(pattern: &str) {
+    let seq = Sequence::find(pattern, FrameRange::default()).expect("the sequence");
+    let mut particles = 0usize;
+    for f in &seq.frames {
+        let (_, cloud) = io::read(&f.path).expect("a readable frame");
+        particles += std::hint::black_box(cloud).len();
+    }
+    assert!(particles > 0);
+}
+
+/// 100 frames of a 50k-particle drifting pool in binary PLY, once.
+fn generated_ply(dir: &Path) -> String {
+    let pattern = dir.join("pool_####.ply");
+    let frames = 100;
+    let last = dir.join(format!("pool_{:04}.ply", frames));
+    if !last.exists() {
+        std::fs::create_dir_all(dir).expect("the bench folder");
+        let (size, spacing) = (Vec3::new(0.5, 0.2, 0.5), 0.01);
+        let cavity = [Cavity {
+            centre: Vec3::new(0.2, 0.09, 0.25),
+            radius: 0.05,
+            chimney: 0.02,
+            close: 0.8,
+            collapse: 2.4,
+        }];
+        for f in 1..=frames {
+            let t = (f - 1) as f32 / 25.0;
+            let w = cavity_pool(size, spacing, Vec3::new(0.05, 0.0, 0.0), &cavity, t);
+            let mut cloud = PointCloud {
+                positions: w.positions.iter().map(|p| p.to_array()).collect(),
+                attributes: Vec::new(),
+            };
+            let v = w.velocities.iter().flat_map(|v| v.to_array()).collect();
+            cloud.push_float("velocity", 3, v);
+            let ply = Format::Ply {
+                encoding: Encoding::BinaryLittleEndian,
+            };
+            io::write(&dir.join(format!("pool_{f:04}.ply")), ply, &cloud).expect("written");
+        }
+    }
+    pattern.display().to_string()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    if let Ok(pattern) = std::env::var("AERATE_E2E_READ") {
+        read_only(&pattern);
+        return;
+    }
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
+    let me = std::env::current_exe().expect("this program's path");
+    // target/release/deps/end_to_end-HASH -> target/release
+    let release = me
+        .parent()
+        .and_then(Path::parent)
+        .expect("the target folder")
+        .to_path_buf();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let built = Command::new(cargo)
+        .args([
+            "build",
+            "--release",
+            "-q",
+            "-p",
+            "aerate",
+            "--bin",
+            "aerate",
+        ])
+        .status()
+        .expect("cargo runs");
+    assert!(built.success(), "building the release aerate failed");
+    let aerate = release.join("aerate");
+    let work = release.join("../aerate-e2e");
+    let repeats: usize = std::env::var("AERATE_E2E_REPEATS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+
+    let sph_a = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/sph-a");
+    let mut cases: Vec<(&str, String, usize)> = Vec::new();
+    if sph_a.join("ParticleData_Fluid_1.bgeo").exists() {
+        let p = sph_a.join("ParticleData_Fluid_{}.bgeo");
+        cases.push(("sph-a", p.display().to_string(), 84));
+    } else {
+        eprintln!("note: ../shared/data/sph-a is absent; only the generated case runs");
+    }
+    cases.push(("pool-50k-ply", generated_ply(&work.join("pool-50k")), 100));
+
+    println!(
+        "CPU per frame (user + system of the whole process), median of {repeats}; wall in brackets"
+    );
+    println!(
+        "{:<14} {:>12} {:>18} {:>18} {:>8} {:>14} {:>10}",
+        "case", "read-only", "run, 1 thread", "run, 2 threads", "ratio", "fixed cost", "share"
+    );
+    for (name, input, frames) in cases {
+        let out = work.join(format!("out-{name}"));
+        let run = |threads: usize, last: usize| {
+            let mut c = Command::new(&aerate);
+            c.args(["run", "-q", "--fps", "25", "-i", &input, "-o"])
+                .arg(out.join("b_####.bgeo"))
+                .args(["--threads", &threads.to_string()]);
+            if last < frames {
+                // Both cases number their frames from 1.
+                c.args(["--frames", &format!("1-{last}")]);
+            }
+            c
+        };
+        let (mut read, mut one, mut two, mut half) = (vec![], vec![], vec![], vec![]);
+        let (mut read_w, mut one_w, mut two_w) = (vec![], vec![], vec![]);
+        for _ in 0..repeats {
+            let (c, w) = measure(Command::new(&me).env("AERATE_E2E_READ", &input));
+            read.push(c);
+            read_w.push(w);
+            let (c, w) = measure(&mut run(1, frames));
+            one.push(c);
+            one_w.push(w);
+            let (c, w) = measure(&mut run(2, frames));
+            two.push(c);
+            two_w.push(w);
+            half.push(measure(&mut run(1, frames / 2)).0);
+        }
+        let _ = std::fs::remove_dir_all(&out);
+        let n = frames as f64;
+        let ms = |s: f64| s * 1e3 / n;
+        let (read, one, two, half) = (median(read), median(one), median(two), median(half));
+        let per_frame = (one - half) / (n - (frames / 2) as f64);
+        let fixed = one - per_frame * n;
+        println!(
+            "{name:<14} {:>6.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>7.2}x {:>11.1} ms {:>9.1}%",
+            ms(read),
+            ms(median(read_w)),
+            ms(one),
+            ms(median(one_w)),
+            ms(two),
+            ms(median(two_w)),
+            one / read,
+            fixed * 1e3,
+            100.0 * fixed / one,
+        );
+    }
+    println!(
+        "ratio: the 1-thread run over read-only. fixed cost: the 1-thread run less its frames at \
+         the cost of a frame (measured against the run of half the frames); share: of the run."
+    );
+}
