@@ -48,6 +48,49 @@ fn frame() -> io::PointCloud {
     cloud
 }
 
+/// The cloud's positions and float attributes as a binary PLY of doubles.
+fn ply_doubles(cloud: &io::PointCloud, big: bool) -> Vec<u8> {
+    let order = if big { "big" } else { "little" };
+    let mut columns: Vec<(String, Vec<f64>)> = ["x", "y", "z"]
+        .iter()
+        .enumerate()
+        .map(|(c, n)| {
+            let v = cloud.positions.iter().map(|p| f64::from(p[c])).collect();
+            ((*n).to_owned(), v)
+        })
+        .collect();
+    for a in &cloud.attributes {
+        if let io::Values::Float(v) = &a.values {
+            for c in 0..a.components {
+                let col = v.iter().skip(c).step_by(a.components);
+                columns.push((
+                    format!("{}{c}", a.name),
+                    col.map(|&x| f64::from(x)).collect(),
+                ));
+            }
+        }
+    }
+    let mut out = format!(
+        "ply\nformat binary_{order}_endian 1.0\nelement vertex {}\n",
+        cloud.len()
+    );
+    for (n, _) in &columns {
+        out.push_str(&format!("property double {n}\n"));
+    }
+    out.push_str("end_header\n");
+    let mut out = out.into_bytes();
+    for i in 0..cloud.len() {
+        for (_, v) in &columns {
+            out.extend_from_slice(&if big {
+                v[i].to_be_bytes()
+            } else {
+                v[i].to_le_bytes()
+            });
+        }
+    }
+    out
+}
+
 fn formats(c: &mut Criterion) {
     let cloud = frame();
     let mut read = c.benchmark_group("read");
@@ -56,6 +99,16 @@ fn formats(c: &mut Criterion) {
         read.throughput(Throughput::Bytes(bytes.len() as u64));
         read.bench_with_input(BenchmarkId::new(name, cloud.len()), &bytes, |b, bytes| {
             b.iter(|| black_box(io::parse(f, bytes).expect("parses")));
+        });
+    }
+    // Binary PLY with double properties (as some exporters write), both
+    // byte orders: no writer of ours makes these.
+    for big in [false, true] {
+        let bytes = ply_doubles(&cloud, big);
+        let name = if big { "ply-be-f64" } else { "ply-le-f64" };
+        read.throughput(Throughput::Bytes(bytes.len() as u64));
+        read.bench_with_input(BenchmarkId::new(name, cloud.len()), &bytes, |b, bytes| {
+            b.iter(|| black_box(io::parse(FORMATS[5].1, bytes).expect("parses")));
         });
     }
     // The floor for bgeo.gz: decompression alone, same bytes (throughput in

@@ -5,7 +5,7 @@
 //! (`velocity` as `vx vy vz`, as Blender and Mantaflow exports name it).
 
 use super::EncodeError;
-use super::{ParseError, PointCloud, Values};
+use super::{Attribute, ParseError, PointCloud, Values};
 
 /// The PLY encodings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -338,6 +338,9 @@ fn read_vertices(r: &mut Body<'_>, el: &Element) -> Result<PointCloud, ParseErro
         )));
     }
     let n = el.count;
+    if let Some(cloud) = read_fixed_rows(r, el, &scalars, [ix, iy, iz]) {
+        return Ok(cloud);
+    }
     let mut cols: Vec<Vec<f64>> = scalars.iter().map(|_| Vec::with_capacity(n)).collect();
     for _ in 0..n {
         let mut k = 0;
@@ -366,6 +369,118 @@ fn read_vertices(r: &mut Body<'_>, el: &Element) -> Result<PointCloud, ParseErro
         .collect();
     let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz]);
     Ok(cloud)
+}
+
+/// Binary vertices of scalar properties only (every row the same size),
+/// all there: decoded a column at a time, each in its own tight loop per
+/// type and byte order, straight into the cloud (no per-value type switch,
+/// no f64 columns; a signalling NaN keeps its bits). `None` (nothing read)
+/// for ASCII, lists or a file cut short, which the general path reads and
+/// reports at the byte it fails.
+fn read_fixed_rows(
+    r: &mut Body<'_>,
+    el: &Element,
+    scalars: &[(&str, Ty)],
+    xyz: [usize; 3],
+) -> Option<PointCloud> {
+    let big = match r.encoding {
+        Encoding::Ascii => return None,
+        e => e == Encoding::BinaryBigEndian,
+    };
+    if scalars.len() != el.props.len() {
+        return None;
+    }
+    let stride: usize = scalars.iter().map(|(_, t)| t.size()).sum();
+    let len = el.count.checked_mul(stride)?;
+    let rows = r.data.get(r.pos..)?.get(..len)?;
+    let n = el.count;
+    let mut positions = vec![[0.0f32; 3]; n];
+    let mut attributes = Vec::with_capacity(scalars.len().saturating_sub(3));
+    let mut offset = 0;
+    for (k, &(name, t)) in scalars.iter().enumerate() {
+        let col = Column {
+            rows,
+            stride,
+            offset,
+            big,
+        };
+        offset += t.size();
+        if let Some(c) = xyz.iter().position(|&i| i == k) {
+            col.decode(t, |i, v| positions[i][c] = v as f32);
+        } else if t.is_float() {
+            let mut out = vec![0.0f32; n];
+            col.decode(t, |i, v| out[i] = v as f32);
+            attributes.push(Attribute {
+                name: name.to_owned(),
+                components: 1,
+                values: Values::Float(out),
+            });
+        } else {
+            let mut out = vec![0i64; n];
+            col.decode(t, |i, v| out[i] = v as i64);
+            attributes.push(Attribute {
+                name: name.to_owned(),
+                components: 1,
+                values: Values::Int(out),
+            });
+        }
+    }
+    r.pos += len;
+    Some(PointCloud {
+        positions,
+        attributes,
+    })
+}
+
+/// One property of fixed-size binary rows.
+struct Column<'a> {
+    rows: &'a [u8],
+    stride: usize,
+    offset: usize,
+    big: bool,
+}
+
+impl Column<'_> {
+    /// Calls `put(row, value)` for every row, the value widened to f64
+    /// (exactly: every PLY type fits), in a loop of its own for each type
+    /// and byte order.
+    #[inline(always)]
+    fn decode(&self, t: Ty, mut put: impl FnMut(usize, f64)) {
+        let Column {
+            rows,
+            stride,
+            offset,
+            big,
+        } = *self;
+        macro_rules! each {
+            ($t:ty, $n:literal) => {{
+                let rows = rows.chunks_exact(stride).map(|row| {
+                    let mut a = [0u8; $n];
+                    a.copy_from_slice(&row[offset..offset + $n]);
+                    a
+                });
+                if big {
+                    for (i, a) in rows.enumerate() {
+                        put(i, f64::from(<$t>::from_be_bytes(a)));
+                    }
+                } else {
+                    for (i, a) in rows.enumerate() {
+                        put(i, f64::from(<$t>::from_le_bytes(a)));
+                    }
+                }
+            }};
+        }
+        match t {
+            Ty::I8 => each!(i8, 1),
+            Ty::U8 => each!(u8, 1),
+            Ty::I16 => each!(i16, 2),
+            Ty::U16 => each!(u16, 2),
+            Ty::I32 => each!(i32, 4),
+            Ty::U32 => each!(u32, 4),
+            Ty::F32 => each!(f32, 4),
+            Ty::F64 => each!(f64, 8),
+        }
+    }
 }
 
 /// Encodes a cloud as PLY.
@@ -447,4 +562,120 @@ pub fn encode(cloud: &PointCloud, encoding: Encoding) -> Result<Vec<u8>, EncodeE
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every scalar type, in both byte orders, with values of every sign
+    /// and size (NaN and infinities among the floats).
+    const TYPES: [(&str, Ty); 8] = [
+        ("char", Ty::I8),
+        ("uchar", Ty::U8),
+        ("short", Ty::I16),
+        ("ushort", Ty::U16),
+        ("int", Ty::I32),
+        ("uint", Ty::U32),
+        ("float", Ty::F32),
+        ("double", Ty::F64),
+    ];
+
+    /// A binary PLY whose vertices hold x (double), y (float), z (int) and
+    /// one property of each type, and, with `list`, a list property as
+    /// well (every row one entry long), which the general path reads.
+    fn file(big: bool, list: bool, n: usize) -> Vec<u8> {
+        let order = if big { "big" } else { "little" };
+        let mut h = format!(
+            "ply\nformat binary_{order}_endian 1.0\nelement vertex {n}\nproperty double x\nproperty float y\nproperty int z\n"
+        );
+        for (name, _) in TYPES {
+            h.push_str(&format!("property {name} p_{name}\n"));
+        }
+        if list {
+            h.push_str("property list uchar int faces\n");
+        }
+        h.push_str("end_header\n");
+        let mut out = h.into_bytes();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        macro_rules! put {
+            ($v:expr) => {
+                out.extend_from_slice(&if big {
+                    $v.to_be_bytes()
+                } else {
+                    $v.to_le_bytes()
+                })
+            };
+        }
+        for i in 0..n {
+            let r = next();
+            put!((r as f64 - 1e18) * 1e-9);
+            put!(f32::from_bits(r as u32));
+            put!(r as i32);
+            put!(r as i8);
+            put!(r as u8);
+            put!((r >> 8) as i16);
+            put!((r >> 8) as u16);
+            put!((r >> 16) as i32);
+            put!((r >> 16) as u32);
+            put!(match i % 5 {
+                0 => f32::NAN,
+                1 => f32::NEG_INFINITY,
+                _ => f32::from_bits((r >> 20) as u32),
+            });
+            put!(f64::from_bits(r.rotate_left(7)));
+            if list {
+                put!(1u8);
+                put!(i as i32);
+            }
+        }
+        out
+    }
+
+    /// An attribute's name and the bits of its values.
+    type Named = (String, Vec<u64>);
+
+    /// The bits of every value; NaNs as one (the general path widens each
+    /// value to f64 and back, which sets the quiet bit of a signalling
+    /// NaN, where the fixed rows keep the file's bits).
+    fn bits(c: &PointCloud) -> (Vec<[u32; 3]>, Vec<Named>) {
+        let f = |x: f32| if x.is_nan() { u32::MAX } else { x.to_bits() };
+        let p = c.positions.iter().map(|p| p.map(f)).collect();
+        let a = c
+            .attributes
+            .iter()
+            .map(|a| {
+                let v = match &a.values {
+                    Values::Float(v) => v.iter().map(|&x| u64::from(f(x))).collect(),
+                    Values::Int(v) => v.iter().map(|&x| x as u64).collect(),
+                };
+                (a.name.clone(), v)
+            })
+            .collect();
+        (p, a)
+    }
+
+    #[test]
+    fn fixed_rows_decode_as_the_general_path_does() {
+        for big in [false, true] {
+            let (_, fast) = parse(&file(big, false, 1000)).unwrap();
+            let (_, general) = parse(&file(big, true, 1000)).unwrap();
+            assert_eq!(fast.len(), 1000);
+            assert_eq!(fast.attributes.len(), TYPES.len());
+            assert!(
+                fast.attributes
+                    .iter()
+                    .zip(TYPES)
+                    .all(|(a, (_, t))| matches!(a.values, Values::Float(_)) == t.is_float())
+            );
+            let (f, g) = (bits(&fast), bits(&general));
+            assert!(f == g, "big-endian: {big}: the two paths differ");
+        }
+    }
 }
