@@ -26,14 +26,19 @@
 //! the near pairs (centres closer than [`NEAR`] times their summed radii,
 //! at most [`PAIRS_PER_BUBBLE`] a bubble), and the rounds after it go over
 //! that list only, until it is apart; then a sweep again finds the pairs
-//! those pushes brought together. A crowd that needs many rounds (a
-//! pocket's air born packed, a raft under the surface) gets them over its
-//! own pairs, not over every bubble. The step ends on a sweep that finds no
-//! pair overlapping by more than [`MAX_OVERLAP`] of the smaller radius, or
-//! after [`SWEEPS`] sweeps or [`ITERATIONS`] rounds, or when a round
-//! shrinks the summed overlap by less than 1% ([`STALL`]). A step starts
-//! from where the last one left the bubbles apart, so most steps end on
-//! their first sweep.
+//! those pushes brought together. Only the first sweep of a step meets
+//! every pair: how far each bubble moved since is kept (`Moved`), and the
+//! later ones meet only the pairs of the bubbles that moved more than a
+//! quarter of their radius (no other pair can have come from off the list
+//! into contact), found from the sorted voxels by galloping cursors. A
+//! crowd that needs many rounds (a pocket's air born packed, a raft under
+//! the surface) gets them over its own pairs, not over every bubble. The
+//! step ends when the first sweep finds no pair overlapping by more than
+//! [`MAX_OVERLAP`] of the smaller radius, or when the near pairs are apart
+//! and no bubble moved that far, or after [`SWEEPS`] sweeps or
+//! [`ITERATIONS`] rounds, or when a round shrinks the summed overlap by
+//! less than 1% ([`STALL`]). A step starts from where the last one left
+//! the bubbles apart, so most steps end on their first sweep.
 //!
 //! The sort also puts the store in that order (a refinement of the sort
 //! stage's rows), so the rounds read the bubbles in sequence. Pairs are
@@ -126,40 +131,95 @@ pub(crate) fn separate(
     let cap = PAIRS_PER_BUBBLE * s.cells.len();
     let SeparateScratch { cells, pairs } = s;
     let (pos, vel, radii, ids) = bubbles.separation_mut();
+    // The sort's buffer is free now: how far each bubble moved (`Moved`).
+    let moved = dest;
+    moved.clear();
+    moved.resize(cells.len(), 0);
     let (mut rounds, mut sweeps) = (0u32, 0usize);
     let mut last_sweep = f32::INFINITY;
+    // The next sweep meets every pair (else only the fast bubbles' pairs),
+    // and whether the list holds every near pair the sweeps met.
+    let (mut full, mut capped) = (true, false);
     'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
-        // A sweep: every pair of neighbouring voxels, listing the near ones.
         sweeps += 1;
         rounds += 1;
-        pairs.clear();
-        let (mut worst, mut total) = (0.0f32, 0.0f32);
-        sweep(cells, |a, b| {
-            let (o, near) = ctx.pair(pos, vel, radii, ids, (a as usize, b as usize));
-            if near && pairs.len() < cap {
+        let mut last = f32::INFINITY;
+        // Lists a near pair, or notes that the list is full.
+        let list = |pairs: &mut Vec<(u32, u32)>, capped: &mut bool, a: u32, b: u32| {
+            if pairs.len() < cap {
                 pairs.push((a, b));
+            } else {
+                *capped = true;
             }
-            worst = worst.max(o);
-            total += o;
-        });
-        // Done, or stalled: a crowd pressed together gains little from
-        // more rounds this step.
-        if worst <= MAX_OVERLAP || total > STALL * last_sweep {
-            break;
+        };
+        if full {
+            // Every pair of neighbouring voxels, listing the near ones.
+            pairs.clear();
+            moved.fill(0);
+            capped = false;
+            let (mut worst, mut total) = (0.0f32, 0.0f32);
+            sweep(cells, |a, b| {
+                let (o, near) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+                if near {
+                    list(pairs, &mut capped, a, b);
+                }
+                worst = worst.max(o);
+                total += o;
+            });
+            // Done, or stalled: a crowd pressed together gains little from
+            // more rounds this step.
+            if worst <= MAX_OVERLAP || total > STALL * last_sweep {
+                break;
+            }
+            last_sweep = total;
+            last = total;
+        } else {
+            // Only the pairs a fast bubble is in: the others cannot have
+            // come near since the full sweep (`Moved`), and the near ones
+            // are on the list already.
+            for (m, &r) in moved.iter_mut().zip(radii.iter()) {
+                if *m & FAST != 0 || Moved::distance(*m) >= Moved::LIMIT * r {
+                    *m = FAST;
+                }
+            }
+            let fast = |m: &[u32], i: u32| m[i as usize] & FAST != 0;
+            pairs.retain(|&(a, b)| !fast(moved, a) && !fast(moved, b));
+            let mut around = Around::new();
+            for i in 0..cells.len() as u32 {
+                if !fast(moved, i) {
+                    continue;
+                }
+                around.visit(cells, i as usize, |j| {
+                    let j = j as u32;
+                    // A pair of two fast bubbles once, from the first.
+                    if j == i || (j < i && moved[j as usize] & FAST != 0) {
+                        return;
+                    }
+                    let (a, b) = (i.min(j), i.max(j));
+                    let (_, near) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+                    if near {
+                        list(pairs, &mut capped, a, b);
+                    }
+                });
+            }
         }
-        last_sweep = total;
+        full = capped;
         // Rounds over the near pairs until they are apart.
-        let mut last = total;
         for _ in 1..ITERATIONS / SWEEPS {
             rounds += 1;
             let (mut worst, mut total) = (0.0f32, 0.0f32);
             for &(a, b) in pairs.iter() {
-                let (o, _) = ctx.pair(pos, vel, radii, ids, (a as usize, b as usize));
+                let (o, _) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
                 worst = worst.max(o);
                 total += o;
             }
             if worst <= MAX_OVERLAP {
-                // Apart: the next sweep checks the pairs off the list.
+                // Apart. Done if no pair off the list can overlap
+                // (`Moved`); else the next sweep checks them.
+                let still = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
+                if !capped && moved.iter().zip(radii.iter()).all(still) {
+                    break 'step;
+                }
                 break;
             }
             if total > STALL * last {
@@ -169,6 +229,99 @@ pub(crate) fn separate(
         }
     }
     rounds
+}
+
+/// How far a bubble's next position moved in this step's rounds, one
+/// `u32` a bubble: the bits of an f32 distance (m), the sum of the moves'
+/// components, so never less than the distance moved, plus the [`FAST`]
+/// flag.
+///
+/// A sweep lists every pair closer than [`NEAR`] times its summed radii.
+/// A pair off the list was at least `NEAR - 1` of its summed radii further
+/// apart than touching when the sweep met it, so it can overlap later only
+/// if its bubbles moved that far since, together; neither did if each
+/// moved less than [`Moved::LIMIT`] of its own radius. A bubble is slow
+/// while it has moved less than that since the full sweep (which met every
+/// pair): its distance counts from there. A fast one (flagged) is met again
+/// with all its neighbours at each later sweep, and its distance counts
+/// from the last one. So once the near pairs are apart and every distance
+/// is under the limit, no pair overlaps by more than [`MAX_OVERLAP`], and
+/// the sweeps after the first meet only the fast bubbles' pairs.
+struct Moved;
+
+/// [`Moved`]'s flag of a fast bubble.
+const FAST: u32 = 1 << 31;
+
+impl Moved {
+    /// The distance a bubble may move, of its radius, and stay slow.
+    const LIMIT: f32 = NEAR - 1.0;
+
+    /// The distance in `m`.
+    #[inline(always)]
+    fn distance(m: u32) -> f32 {
+        f32::from_bits(m & !FAST)
+    }
+
+    /// Adds the move from `from` to `to` to `m`.
+    #[inline(always)]
+    fn add(m: &mut u32, to: Vec3, from: Vec3) {
+        let d = (to - from).abs();
+        *m = (Self::distance(*m) + (d.x + d.y + d.z)).to_bits() | (*m & FAST);
+    }
+}
+
+/// Calls `f(j)` for every bubble `j` in the voxel of bubble `i` or a
+/// neighbouring one (`i` itself included), in the order of `cells`, for
+/// bubbles `i` taken in that order: each of the nine rows of voxels
+/// (`x - 1..=x + 1`) starts at or after where it started for the bubble
+/// before, so a cursor a row seeks it from there by galloping (doubling
+/// steps, then halving): a few bubbles cost a few searches, and many
+/// bubbles a walk of the list.
+struct Around {
+    cursors: [usize; 9],
+}
+
+impl Around {
+    fn new() -> Self {
+        Self { cursors: [0; 9] }
+    }
+
+    #[inline(always)]
+    fn visit(&mut self, cells: &[CellKey], i: usize, mut f: impl FnMut(usize)) {
+        let key = cells[i];
+        let mut rows = self.cursors.iter_mut();
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                let Some(c) = rows.next() else { return };
+                let (Some(z), Some(y)) = (key.z.checked_add(dz), key.y.checked_add(dy)) else {
+                    continue;
+                };
+                let lo = (z, y, key.x.saturating_sub(1));
+                let hi = (z, y, key.x.saturating_add(1));
+                *c = seek(cells, *c, lo);
+                let mut j = *c;
+                while j < cells.len() && order(cells[j]) <= hi {
+                    f(j);
+                    j += 1;
+                }
+            }
+        }
+    }
+}
+
+/// The first index from `at` on whose voxel is not before `lo` (every
+/// voxel before `at` is).
+#[inline(always)]
+fn seek(cells: &[CellKey], mut at: usize, lo: (i32, i32, i32)) -> usize {
+    let mut end = at;
+    let mut step = 1;
+    while end < cells.len() && order(cells[end]) < lo {
+        at = end + 1;
+        end = at + step;
+        step *= 2;
+    }
+    let end = end.min(cells.len());
+    at + cells[at..end].partition_point(|&c| order(c) < lo)
 }
 
 /// What a push needs besides the bubbles.
@@ -193,6 +346,7 @@ impl Push<'_> {
         vel: &mut [Vec3],
         radii: &[f32],
         ids: &[u64],
+        moved: &mut [u32],
         (a, b): (usize, usize),
     ) -> (f32, bool) {
         let (ra, rb) = (radii[a], radii[b]);
@@ -233,6 +387,8 @@ impl Push<'_> {
         }
         vel[a] = (na - pos[a]) / self.dt;
         vel[b] = (nb - pos[b]) / self.dt;
+        Moved::add(&mut moved[a], pos[a] + vel[a] * self.dt, pa);
+        Moved::add(&mut moved[b], pos[b] + vel[b] * self.dt, pb);
         (overlap / ra.min(rb), true)
     }
 }
