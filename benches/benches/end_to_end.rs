@@ -13,10 +13,14 @@
 //!   drifting sideways with an air cavity that closes and collapses, written
 //!   once to `target/aerate-e2e/`.
 //!
-//! For each case: the read-only process, `aerate run` on 1 and 2 threads,
-//! and the same run over half the frames, whose difference gives the cost
-//! of a frame and so the fixed cost of a run (planning, threads, the
-//! first frame's buffers). `AERATE_E2E_REPEATS` sets the repeats (5).
+//! For each case: the read-only process and `aerate run` on 1 and 2
+//! threads over the frames; then the fixed cost of a run (planning,
+//! threads, buffers, the process): a 1-thread run over a sequence of one
+//! frame of the case (its middle one), less the read-only process over it
+//! (so it holds one frame's step and write too). With
+//! `AERATE_E2E_BASELINE=/path/to/an/older/aerate`, that build runs too, in
+//! turn with this one, for a before and after in one run.
+//! `AERATE_E2E_REPEATS` sets the repeats (5).
 
 #![allow(unsafe_code)] // One libc call: getrusage of the waited-for children.
 
@@ -103,6 +107,25 @@ fn generated_ply(dir: &Path) -> String {
     pattern.display().to_string()
 }
 
+/// Frame `k` (an index) of the sequence `pattern`, `times` times over, as
+/// links in `dir`: its pattern.
+fn repeated(pattern: &str, k: usize, times: usize, dir: &Path) -> String {
+    let seq = Sequence::find(pattern, FrameRange::default()).expect("the sequence");
+    let path = &seq.frames[k].path;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .expect("an extension");
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).expect("the folder of links");
+    let target = std::fs::canonicalize(path).expect("a frame");
+    for f in 1..=times {
+        let link = dir.join(format!("w_{f:04}.{ext}"));
+        std::os::unix::fs::symlink(&target, link).expect("a link");
+    }
+    dir.join(format!("w_####.{ext}")).display().to_string()
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -161,54 +184,63 @@ fn main() {
         "{:<14} {:>12} {:>18} {:>18} {:>8} {:>14} {:>10}",
         "case", "read-only", "run, 1 thread", "run, 2 threads", "ratio", "fixed cost", "share"
     );
+    // This build, and the one `AERATE_E2E_BASELINE` names, if any (an
+    // older `aerate` binary, to compare in the same run).
+    let mut builds = vec![("this build".to_owned(), aerate)];
+    if let Ok(b) = std::env::var("AERATE_E2E_BASELINE") {
+        builds.push((format!("baseline {b}"), PathBuf::from(b)));
+    }
     for (name, input, frames) in cases {
         let out = work.join(format!("out-{name}"));
-        let run = |threads: usize, last: usize| {
-            let mut c = Command::new(&aerate);
-            c.args(["run", "-q", "--fps", "25", "-i", &input, "-o"])
+        let one_frame = repeated(&input, frames / 2, 1, &work.join(format!("one-{name}")));
+        let run = |bin: &Path, input: &str, threads: usize| {
+            let mut c = Command::new(bin);
+            c.args(["run", "-q", "--fps", "25", "-i", input, "-o"])
                 .arg(out.join("b_####.bgeo"))
                 .args(["--threads", &threads.to_string()]);
-            if last < frames {
-                // Both cases number their frames from 1.
-                c.args(["--frames", &format!("1-{last}")]);
-            }
             c
         };
-        let (mut read, mut one, mut two, mut half) = (vec![], vec![], vec![], vec![]);
-        let (mut read_w, mut one_w, mut two_w) = (vec![], vec![], vec![]);
+        let (mut read, mut read_w, mut single_read) = (vec![], vec![], vec![]);
+        // Per build: CPU and wall of 1 and 2 threads, and the one-frame run.
+        let mut per: Vec<[Vec<f64>; 5]> = builds.iter().map(|_| Default::default()).collect();
         for _ in 0..repeats {
             let (c, w) = measure(Command::new(&me).env("AERATE_E2E_READ", &input));
             read.push(c);
             read_w.push(w);
-            let (c, w) = measure(&mut run(1, frames));
-            one.push(c);
-            one_w.push(w);
-            let (c, w) = measure(&mut run(2, frames));
-            two.push(c);
-            two_w.push(w);
-            half.push(measure(&mut run(1, frames / 2)).0);
+            single_read.push(measure(Command::new(&me).env("AERATE_E2E_READ", &one_frame)).0);
+            for ((_, bin), m) in builds.iter().zip(&mut per) {
+                let (c, w) = measure(&mut run(bin, &input, 1));
+                m[0].push(c);
+                m[1].push(w);
+                let (c, w) = measure(&mut run(bin, &input, 2));
+                m[2].push(c);
+                m[3].push(w);
+                m[4].push(measure(&mut run(bin, &one_frame, 1)).0);
+            }
         }
         let _ = std::fs::remove_dir_all(&out);
         let n = frames as f64;
         let ms = |s: f64| s * 1e3 / n;
-        let (read, one, two, half) = (median(read), median(one), median(two), median(half));
-        let per_frame = (one - half) / (n - (frames / 2) as f64);
-        let fixed = one - per_frame * n;
-        println!(
-            "{name:<14} {:>6.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>7.2}x {:>11.1} ms {:>9.1}%",
-            ms(read),
-            ms(median(read_w)),
-            ms(one),
-            ms(median(one_w)),
-            ms(two),
-            ms(median(two_w)),
-            one / read,
-            fixed * 1e3,
-            100.0 * fixed / one,
-        );
+        let (read, read_w, single_read) = (median(read), median(read_w), median(single_read));
+        for ((build, _), m) in builds.iter().zip(per) {
+            let [one, one_w, two, two_w, single] = m.map(median);
+            let fixed = single - single_read;
+            println!(
+                "{name:<14} {:>6.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>7.2}x {:>11.1} ms {:>9.1}%  {build}",
+                ms(read),
+                ms(read_w),
+                ms(one),
+                ms(one_w),
+                ms(two),
+                ms(two_w),
+                one / read,
+                fixed * 1e3,
+                100.0 * fixed / one,
+            );
+        }
     }
     println!(
-        "ratio: the 1-thread run over read-only. fixed cost: the 1-thread run less its frames at \
-         the cost of a frame (measured against the run of half the frames); share: of the run."
+        "ratio: the 1-thread run over read-only. fixed cost: a 1-thread run over one frame of the \
+         case less reading it; share: of the 1-thread run over the case."
     );
 }

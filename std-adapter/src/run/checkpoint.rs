@@ -319,6 +319,7 @@ mod tests {
         use crate::sequence::{FrameFile, Pattern};
         Plan {
             dir: ".".into(),
+            prefetched: Vec::new(),
             frames: (1..=10)
                 .map(|f| FrameFile {
                     frame: f,

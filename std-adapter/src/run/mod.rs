@@ -184,7 +184,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         None => Settings::default(),
     };
     let settings = args.settings.clone().over(file);
-    let plan = plan(&settings, args.quiet)?;
+    let mut plan = plan(&settings, args.quiet)?;
     plan.prepare_output_dir()?;
     let mut sim = BubbleSim::new(plan.params.clone()).map_err(RunError::Params)?;
     let classifier = ParallelClassifier::new(plan.threads).map_err(|source| RunError::Threads {
@@ -226,7 +226,8 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     } else {
         start
     };
-    let readers = Readers::start(&plan.frames, load_from, plan.units)?;
+    let prefetched = std::mem::take(&mut plan.prefetched);
+    let readers = Readers::start(&plan.frames, load_from, plan.units, prefetched)?;
     let (job_tx, job_rx) = sync_channel::<Job>(2);
     let (format, checkpoint_path) = (plan.format, plan.checkpoint.clone());
     let writer = thread::Builder::new()

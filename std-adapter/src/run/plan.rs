@@ -42,7 +42,48 @@ pub(super) struct Plan {
     pub(super) spacing_frame: i64,
     /// The free fall seen between the sequence's first two frames, and
     /// their numbers.
-    pub(super) gravity: Option<(crate::gravity::Gravity, i64, i64)>,
+    pub(super) gravity: Option<Fall>,
+    /// Frames the plan read (to sample the bounds, the spacing, the fall)
+    /// that the run steps: by index in `frames`, with their file hashes, so
+    /// the run does not read them again (within [`PREFETCH_BYTES`]).
+    pub(super) prefetched: Vec<Prefetched>,
+}
+
+/// A frame read while planning: its index in the plan's frames, its water
+/// and its file hash.
+pub(super) type Prefetched = (usize, Water, u64);
+
+/// A frame read while planning, by its number: its water and file hash.
+type Sampled = (i64, Water, u64);
+
+/// The fall seen, and between which frames.
+type Fall = (crate::gravity::Gravity, i64, i64);
+
+/// The most water (bytes of positions, velocities and ids) the plan keeps
+/// for the run; frames beyond it are read again when their turn comes.
+const PREFETCH_BYTES: usize = 256 << 20;
+
+/// The frames of `sampled` (by frame number, with their water and hash)
+/// that are among the run's `frames`, while they fit in
+/// [`PREFETCH_BYTES`], in frame order.
+fn prefetch(frames: &[FrameFile], sampled: Vec<Sampled>) -> Vec<Prefetched> {
+    let mut kept = Vec::new();
+    let mut bytes = 0usize;
+    for (frame, water, hash) in sampled {
+        let Ok(i) = frames.binary_search_by_key(&frame, |f| f.frame) else {
+            continue;
+        };
+        bytes += water.positions.len() * 12
+            + water.velocities.len() * 12
+            + water.ids.as_ref().map_or(0, |v| v.len() * 8);
+        if bytes > PREFETCH_BYTES {
+            break;
+        }
+        if kept.last().is_none_or(|(k, _, _)| *k < i) {
+            kept.push((i, water, hash));
+        }
+    }
+    kept
 }
 
 fn bounds_of<'a>(waters: impl Iterator<Item = &'a Water>) -> Option<Aabb> {
@@ -108,8 +149,8 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     };
     let spacing = samples
         .first()
-        .and_then(|(_, w)| estimate_spacing(&w.positions));
-    let sampled_from = samples.first().map_or(seq.frames[0].frame, |(f, _)| *f);
+        .and_then(|(_, w, _)| estimate_spacing(&w.positions));
+    let sampled_from = samples.first().map_or(seq.frames[0].frame, |(f, _, _)| *f);
     let mut params = to_params(s, spacing, scale, sampled_from).map_err(|e| match e {
         RunError::NoSpacing { frame, .. } => RunError::NoSpacing {
             frame,
@@ -120,9 +161,15 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     if auto_bounds {
         params.bounds = padded_bounds(&samples, spacing, &params);
     }
-    let gravity = detect_gravity(&whole, samples.first(), units, fps);
+    let (gravity, second) = detect_gravity(&whole, &samples, units, fps);
     if let Some((g, ..)) = &gravity {
         gravity_warnings(g, s.up.is_some(), params.up, fps);
+    }
+    let mut sampled = samples;
+    if let Some(second) = second {
+        // The sequence's second frame, read to see the fall.
+        let at = sampled.partition_point(|(f, _, _)| *f < second.0);
+        sampled.insert(at, second);
     }
     params.validate().map_err(RunError::Params)?;
     let threads = s.threads.unwrap_or(0);
@@ -146,8 +193,10 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         // Only a Mantaflow domain adds to it (older checkpoints stay valid).
         units.uni.map(|d| format!("|{d:?}")).unwrap_or_default()
     ));
+    let prefetched = prefetch(&seq.frames, sampled);
     Ok(Plan {
         dir,
+        prefetched,
         frames: seq.frames,
         out,
         format,
@@ -167,29 +216,40 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
 }
 
 /// The free fall between the whole sequence's first two frames, if they
-/// have velocities (`first`, the first sampled frame, is reused when it is
-/// the sequence's first). A frame that cannot be read says nothing here:
-/// the run stops at it and names it.
+/// have velocities (reusing them from `samples` when they are there), and
+/// the second frame as read when it was not, with its number and hash (for
+/// the run). A frame that cannot be read says nothing here: the run stops
+/// at it and names it.
 fn detect_gravity(
     whole: &Sequence,
-    first: Option<&(i64, Water)>,
+    samples: &[Sampled],
     units: super::Units,
     fps: f32,
-) -> Option<(crate::gravity::Gravity, i64, i64)> {
+) -> (Option<Fall>, Option<Sampled>) {
     let [a, b, ..] = whole.frames.as_slice() else {
-        return None;
+        return (None, None);
     };
-    let read;
-    let wa = match first {
-        Some((f, w)) if *f == a.frame => w,
-        _ => {
-            read = super::read_water(a, units).ok()?.0;
-            &read
-        }
+    let sampled = |f: &FrameFile| samples.iter().find(|(k, _, _)| *k == f.frame);
+    let read_a;
+    let wa = match sampled(a) {
+        Some((_, w, _)) => w,
+        None => match super::read_water(a, units) {
+            Ok((w, _)) => {
+                read_a = w;
+                &read_a
+            }
+            Err(_) => return (None, None),
+        },
     };
-    let (wb, _) = super::read_water(b, units).ok()?;
     let dt = (b.frame - a.frame) as f32 / fps;
-    crate::gravity::detect(wa, &wb, dt).map(|g| (g, a.frame, b.frame))
+    let fall = |wb: &Water| crate::gravity::detect(wa, wb, dt).map(|g| (g, a.frame, b.frame));
+    if let Some((_, wb, _)) = sampled(b) {
+        return (fall(wb), None);
+    }
+    let Ok((wb, hash)) = super::read_water(b, units) else {
+        return (None, None);
+    };
+    (fall(&wb), Some((b.frame, wb, hash)))
 }
 
 /// Says (even with `--quiet`) when the cache's fall disagrees with the up
@@ -485,9 +545,9 @@ fn sample_frames(
     whole: &Sequence,
     count: usize,
     units: super::Units,
-) -> Result<Vec<(i64, Water)>, RunError> {
+) -> Result<Vec<Sampled>, RunError> {
     let picks: Vec<usize> = evenly_spaced(whole.frames.len(), count).collect();
-    let mut read: Vec<Option<Result<Water, RunError>>> = Vec::new();
+    let mut read: Vec<Option<Result<(Water, u64), RunError>>> = Vec::new();
     read.resize_with(picks.len(), || None);
     let per = picks.len().div_ceil(READERS).max(1);
     thread::scope(|scope| {
@@ -495,7 +555,7 @@ fn sample_frames(
             let frames = &whole.frames;
             scope.spawn(move || {
                 for (slot, &i) in out.iter_mut().zip(mine) {
-                    *slot = Some(read_water(&frames[i], units).map(|(w, _)| w));
+                    *slot = Some(read_water(&frames[i], units));
                 }
             });
         }
@@ -503,14 +563,17 @@ fn sample_frames(
     picks
         .iter()
         .zip(read)
-        .map(|(&i, r)| Ok((whole.frames[i].frame, r.expect("every pick is read")?)))
+        .map(|(&i, r)| {
+            let (w, h) = r.expect("every pick is read")?;
+            Ok((whole.frames[i].frame, w, h))
+        })
         .collect()
 }
 
 /// The water's bounding box over the sampled frames, padded by half a
 /// spacing.
-fn padded_bounds(samples: &[(i64, Water)], spacing: Option<f32>, params: &Params) -> Option<Aabb> {
-    bounds_of(samples.iter().map(|(_, w)| w)).map(|b| {
+fn padded_bounds(samples: &[Sampled], spacing: Option<f32>, params: &Params) -> Option<Aabb> {
+    bounds_of(samples.iter().map(|(_, w, _)| w)).map(|b| {
         // The particles' centres sit about half a spacing from the
         // walls: pad by that, and not more, or the voxels just past
         // the water (under the floor) would count as air under water.

@@ -6,6 +6,7 @@
 use std::sync::mpsc::{Receiver, sync_channel};
 use std::thread::{self, JoinHandle};
 
+use super::plan::Prefetched;
 use super::{RunError, read_water};
 use crate::sequence::FrameFile;
 use crate::water::Water;
@@ -24,26 +25,37 @@ pub(super) struct Readers {
 }
 
 impl Readers {
-    /// Starts reading `frames[from..]` into metres by `units`.
+    /// Starts reading `frames[from..]` into metres by `units`; the frames
+    /// of `prefetched` (the plan read them) are handed on as they are.
     pub(super) fn start(
         frames: &[FrameFile],
         from: usize,
         units: super::Units,
+        prefetched: Vec<Prefetched>,
     ) -> Result<Self, RunError> {
         let mut readers = Self {
             channels: Vec::with_capacity(READERS),
             threads: Vec::with_capacity(READERS),
         };
-        for k in 0..READERS {
+        // Each reader's share of them, in its turns' order.
+        let mut shares: Vec<Vec<Prefetched>> = (0..READERS).map(|_| Vec::new()).collect();
+        for p in prefetched.into_iter().filter(|p| p.0 >= from) {
+            shares[(p.0 - from) % READERS].push(p);
+        }
+        for (k, share) in shares.into_iter().enumerate() {
             let (tx, rx) = sync_channel::<Read>(1);
             readers.channels.push(rx);
             let mine = frames.to_vec();
             let thread = thread::Builder::new()
                 .name(format!("aerate-read-{k}"))
                 .spawn(move || {
+                    let mut share = share.into_iter().peekable();
                     let turns = mine.iter().enumerate().skip(from + k).step_by(READERS);
                     for (i, f) in turns {
-                        let r = read_water(f, units).map(|(w, h)| (i, w, h));
+                        let r = match share.next_if(|p| p.0 == i) {
+                            Some(read) => Ok(read),
+                            None => read_water(f, units).map(|(w, h)| (i, w, h)),
+                        };
                         let stop = r.is_err();
                         if tx.send(r).is_err() || stop {
                             return;
