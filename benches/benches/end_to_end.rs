@@ -20,10 +20,13 @@
 //! (so it holds one frame's step and write too). With
 //! `AERATE_E2E_BASELINE=/path/to/an/older/aerate`, that build runs too, in
 //! turn with this one, for a before and after in one run.
-//! `AERATE_E2E_REPEATS` sets the repeats (5).
+//! `AERATE_E2E_REPEATS` sets the repeats (5). Last, a large scene: two
+//! frames of a generated 10M-particle splash (`AERATE_E2E_LARGE` sets the
+//! count; 0 skips it), run once, with each process's peak memory.
 
-#![allow(unsafe_code)] // One libc call: getrusage of the waited-for children.
+#![allow(unsafe_code)] // One libc call: wait4, for each child's CPU and memory.
 
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -31,35 +34,45 @@ use std::time::Instant;
 use aerate::io::{self, Format, PointCloud, ply::Encoding};
 use aerate::sequence::{FrameRange, Sequence};
 use aerate_core::Vec3;
-use aerate_tests::scenes::{Cavity, cavity_pool};
+use aerate_tests::scenes::{Cavity, cavity_pool, splash_of};
 
-/// CPU seconds (user + system) of every child waited for so far.
-fn children_cpu() -> f64 {
-    // SAFETY: getrusage writes one `rusage` into the zeroed struct it is
-    // given; RUSAGE_CHILDREN is a valid `who`.
+/// Runs `cmd` to its end: its CPU (user + system, seconds), wall time
+/// (seconds) and peak resident memory (bytes), from `wait4`.
+#[allow(clippy::zombie_processes)] // wait4 reaps it.
+fn measure_all(cmd: &mut Command) -> (f64, f64, f64) {
+    let began = Instant::now();
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the process starts");
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    let pid = libc::pid_t::try_from(child.id()).expect("a pid");
+    let mut status = 0;
+    // SAFETY: wait4 fills the zeroed `rusage` and the status of the child
+    // `pid`, which is ours and not waited for yet (std's `Child` is not
+    // waited for afterwards).
     let mut r: libc::rusage = unsafe { std::mem::zeroed() };
-    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &raw mut r) };
-    assert_eq!(rc, 0, "getrusage");
+    let rc = unsafe { libc::wait4(pid, &raw mut status, 0, &raw mut r) };
+    let wall = began.elapsed().as_secs_f64();
+    assert_eq!(rc, pid, "wait4");
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "{cmd:?} failed: {err}"
+    );
     let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
-    t(r.ru_utime) + t(r.ru_stime)
+    // ru_maxrss is in KiB on Linux.
+    let rss = r.ru_maxrss as f64 * 1024.0;
+    (t(r.ru_utime) + t(r.ru_stime), wall, rss)
 }
 
 /// Runs `cmd` to its end; its CPU and wall seconds.
 fn measure(cmd: &mut Command) -> (f64, f64) {
-    let before = children_cpu();
-    let began = Instant::now();
-    let out = cmd
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .output()
-        .expect("the process starts");
-    let wall = began.elapsed().as_secs_f64();
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    (children_cpu() - before, wall)
+    let (cpu, wall, _) = measure_all(cmd);
+    (cpu, wall)
 }
 
 /// The read-only pass, in the child: reads and decodes every frame of the
@@ -102,6 +115,34 @@ fn generated_ply(dir: &Path) -> String {
                 encoding: Encoding::BinaryLittleEndian,
             };
             io::write(&dir.join(format!("pool_{f:04}.ply")), ply, &cloud).expect("written");
+        }
+    }
+    pattern.display().to_string()
+}
+
+/// Two frames of a generated splash of `n` particles (a pool with blobs
+/// falling into it) in uncompressed BGEO, the second moved on by its
+/// velocities over 1/25 s, once.
+fn generated_large(dir: &Path, n: usize) -> String {
+    let pattern = dir.join("splash_####.bgeo");
+    if !dir.join("splash_0002.bgeo").exists() {
+        std::fs::create_dir_all(dir).expect("the bench folder");
+        let w = splash_of(7, n, 0.04);
+        for f in 1..=2 {
+            let dt = (f - 1) as f32 / 25.0;
+            let mut cloud = PointCloud {
+                positions: w
+                    .positions
+                    .iter()
+                    .zip(&w.velocities)
+                    .map(|(p, v)| (*p + *v * dt).to_array())
+                    .collect(),
+                attributes: Vec::new(),
+            };
+            let v = w.velocities.iter().flat_map(|v| v.to_array()).collect();
+            cloud.push_float("v", 3, v);
+            let path = dir.join(format!("splash_{f:04}.bgeo"));
+            io::write(&path, Format::Bgeo { gzip: false }, &cloud).expect("written");
         }
     }
     pattern.display().to_string()
@@ -237,6 +278,43 @@ fn main() {
                 fixed * 1e3,
                 100.0 * fixed / one,
             );
+        }
+    }
+    // A large scene: one run over two frames of 10M particles, with its
+    // peak memory.
+    let large = std::env::var("AERATE_E2E_LARGE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10_000_000usize);
+    if large > 0 {
+        let input = generated_large(&work.join(format!("splash-{large}")), large);
+        let out = work.join("out-large");
+        for (build, bin) in &builds {
+            for threads in [1, 2] {
+                let (read, read_w, read_rss) =
+                    measure_all(Command::new(&me).env("AERATE_E2E_READ", &input));
+                let (cpu, wall, rss) = measure_all(
+                    Command::new(bin)
+                        .args(["run", "-q", "--fps", "25", "-i", &input, "-o"])
+                        .arg(out.join("b_####.bgeo"))
+                        .args(["--threads", &threads.to_string()]),
+                );
+                let _ = std::fs::remove_dir_all(&out);
+                let size = std::fs::metadata(input.replace("####", "0001")).map_or(0, |m| m.len());
+                println!(
+                    "splash-{large}: 2 frames, {threads} thread(s): {:.0} ms CPU, {:.0} ms wall a frame, \
+                     peak memory {:.0} MB ({:.0} B a particle; a file is {:.0} MB); reading alone \
+                     {:.0} ms CPU, {:.0} ms wall a frame, peak {:.0} MB  {build}",
+                    cpu * 1e3 / 2.0,
+                    wall * 1e3 / 2.0,
+                    rss / 1e6,
+                    rss / large as f64,
+                    size as f64 / 1e6,
+                    read * 1e3 / 2.0,
+                    read_w * 1e3 / 2.0,
+                    read_rss / 1e6,
+                );
+            }
         }
     }
     println!(

@@ -104,12 +104,27 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
             floor_f64(f64::from(p.z - lo.z) * inv) as i32,
         )
     };
+    // Only the cells around the sampled particles are searched: only their
+    // particles are listed (a cache of millions of particles lists a few
+    // hundred thousand), each cell's in index order.
+    let stride = finite.len().div_ceil(SAMPLES).max(1);
     let mut cells: FixedHashMap<IVec3, Vec<u32>> =
         FixedHashMap::with_hasher(foldhash::fast::FixedState::with_seed(7));
-    for (i, p) in finite.iter().enumerate() {
-        cells.entry(key(*p)).or_default().push(i as u32);
+    for i in (0..finite.len()).step_by(stride) {
+        let k = key(finite[i]);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    cells.entry(k + IVec3::new(dx, dy, dz)).or_default();
+                }
+            }
+        }
     }
-    let stride = finite.len().div_ceil(SAMPLES).max(1);
+    for (i, p) in finite.iter().enumerate() {
+        if let Some(list) = cells.get_mut(&key(*p)) {
+            list.push(i as u32);
+        }
+    }
     let mut nearest: Vec<f32> = Vec::with_capacity(SAMPLES);
     for i in (0..finite.len()).step_by(stride) {
         let p = finite[i];
