@@ -12,6 +12,15 @@ use crate::io::{Format, PointCloud, Values};
 /// Names a velocity attribute goes by (Houdini `v`, partio/SPlisHSPlasH
 /// `velocity`, others `vel`).
 pub const VELOCITY_NAMES: [&str; 5] = ["v", "velocity", "vel", "Velocity", "V"];
+/// Names of velocity split into three scalar columns (PLY, CSV, Blender
+/// and Mantaflow exports).
+const SPLIT_VELOCITY_NAMES: [(&str, &str, &str); 4] = [
+    ("vx", "vy", "vz"),
+    ("velocity_x", "velocity_y", "velocity_z"),
+    ("v_x", "v_y", "v_z"),
+    ("u", "v", "w"),
+];
+
 /// Names an id attribute goes by.
 pub const ID_NAMES: [&str; 6] = ["id", "ids", "particleId", "particle_id", "pid", "ID"];
 
@@ -33,12 +42,7 @@ pub fn velocity_of(cloud: &PointCloud) -> Option<Vec<[f32; 3]>> {
     if let Some((_, v)) = cloud.vec3(&VELOCITY_NAMES) {
         return Some(v);
     }
-    for (x, y, z) in [
-        ("vx", "vy", "vz"),
-        ("velocity_x", "velocity_y", "velocity_z"),
-        ("v_x", "v_y", "v_z"),
-        ("u", "v", "w"),
-    ] {
+    for (x, y, z) in SPLIT_VELOCITY_NAMES {
         if let Some(v) = cloud.vec3_split(x, y, z) {
             return Some(v);
         }
@@ -75,11 +79,51 @@ pub fn water_of(cloud: &PointCloud, scale: f32) -> Water {
             .iter()
             .map(|p| Vec3::from_array(*p) * scale)
             .collect(),
-        velocities: velocity_of(cloud)
-            .map(|v| v.into_iter().map(|x| Vec3::from_array(x) * scale).collect())
-            .unwrap_or_default(),
+        velocities: scaled_velocity(cloud, scale).unwrap_or_default(),
         ids: ids_of(cloud),
     }
+}
+
+/// [`velocity_of`] times `scale`, as vectors, in one pass over the values
+/// (no copy of the attribute first: a frame of millions of particles
+/// would hold it twice).
+fn scaled_velocity(cloud: &PointCloud, scale: f32) -> Option<Vec<Vec3>> {
+    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z) * scale;
+    for n in VELOCITY_NAMES {
+        if let Some(a) = cloud.attribute(n)
+            && a.components == 3
+        {
+            return Some(match &a.values {
+                Values::Float(f) => f.chunks_exact(3).map(|c| v(c[0], c[1], c[2])).collect(),
+                Values::Int(i) => i
+                    .chunks_exact(3)
+                    .map(|c| v(c[0] as f32, c[1] as f32, c[2] as f32))
+                    .collect(),
+            });
+        }
+    }
+    let column = |n: &str| {
+        cloud
+            .attribute(n)
+            .filter(|a| a.components == 1)
+            .map(|a| &a.values)
+    };
+    for (x, y, z) in SPLIT_VELOCITY_NAMES {
+        let (Some(x), Some(y), Some(z)) = (column(x), column(y), column(z)) else {
+            continue;
+        };
+        let get = |c: &Values, i: usize| match c {
+            Values::Float(f) => f[i],
+            Values::Int(v) => v[i] as f32,
+        };
+        let len = |c: &Values| match c {
+            Values::Float(f) => f.len(),
+            Values::Int(v) => v.len(),
+        };
+        let n = len(x).min(len(y)).min(len(z));
+        return Some((0..n).map(|i| v(get(x, i), get(y, i), get(z, i))).collect());
+    }
+    None
 }
 
 /// Velocities cannot be derived: the frames have no particle ids, and a
