@@ -280,14 +280,18 @@ fn main() {
             );
         }
     }
-    // A large scene: one run over two frames of 10M particles, with its
-    // peak memory.
+    // A large scene: one run over two frames of a splash asked for 10M
+    // particles (7.6M are made), with its peak memory, and one reading.
     let large = std::env::var("AERATE_E2E_LARGE")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(10_000_000usize);
     if large > 0 {
         let input = generated_large(&work.join(format!("splash-{large}")), large);
+        let particles = io::read(Path::new(&input.replace("####", "0001")))
+            .expect("the large frame")
+            .1
+            .len();
         let out = work.join("out-large");
         for (build, bin) in &builds {
             for threads in [1, 2] {
@@ -302,13 +306,13 @@ fn main() {
                 let _ = std::fs::remove_dir_all(&out);
                 let size = std::fs::metadata(input.replace("####", "0001")).map_or(0, |m| m.len());
                 println!(
-                    "splash-{large}: 2 frames, {threads} thread(s): {:.0} ms CPU, {:.0} ms wall a frame, \
+                    "splash of {particles} particles: 2 frames, {threads} thread(s): {:.0} ms CPU, {:.0} ms wall a frame, \
                      peak memory {:.0} MB ({:.0} B a particle; a file is {:.0} MB); reading alone \
                      {:.0} ms CPU, {:.0} ms wall a frame, peak {:.0} MB  {build}",
                     cpu * 1e3 / 2.0,
                     wall * 1e3 / 2.0,
                     rss / 1e6,
-                    rss / large as f64,
+                    rss / particles as f64,
                     size as f64 / 1e6,
                     read * 1e3 / 2.0,
                     read_w * 1e3 / 2.0,
