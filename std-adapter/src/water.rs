@@ -84,6 +84,81 @@ pub fn water_of(cloud: &PointCloud, scale: f32) -> Water {
     }
 }
 
+/// [`water_of`], taking the cloud: its positions, a float vector velocity
+/// and integer ids become the water's without a copy (the same memory,
+/// scaled in place), so a frame of millions of particles is not held
+/// twice. The same values as [`water_of`].
+#[must_use]
+pub fn water_from(mut cloud: PointCloud, scale: f32) -> Water {
+    let mut velocities = None;
+    // The attribute `velocity_of` takes: the first name whose attribute is
+    // a vector.
+    let vector = VELOCITY_NAMES
+        .iter()
+        .filter_map(|n| named(&cloud, n))
+        .find(|&k| cloud.attributes[k].components == 3);
+    if let Some(k) = vector
+        && let Values::Float(f) = &mut cloud.attributes[k].values
+    {
+        match bytemuck::allocation::try_cast_vec::<f32, Vec3>(std::mem::take(f)) {
+            Ok(v) => velocities = Some(scaled(v, scale)),
+            // A capacity not a multiple of 3: put back, and copied below.
+            Err((_, back)) => *f = back,
+        }
+    }
+    let ids = match ids_of_owned(&mut cloud) {
+        Some(ids) => Some(ids),
+        None => ids_of(&cloud),
+    };
+    let velocities = velocities
+        .or_else(|| scaled_velocity(&cloud, scale))
+        .unwrap_or_default();
+    let positions = match bytemuck::allocation::try_cast_vec::<[f32; 3], Vec3>(cloud.positions) {
+        Ok(p) => scaled(p, scale),
+        Err((_, p)) => p.iter().map(|p| Vec3::from_array(*p) * scale).collect(),
+    };
+    Water {
+        positions,
+        velocities,
+        ids,
+    }
+}
+
+/// `v`, each vector times `scale` (in place; nothing to do for 1).
+fn scaled(mut v: Vec<Vec3>, scale: f32) -> Vec<Vec3> {
+    if scale != 1.0 {
+        for x in &mut v {
+            *x *= scale;
+        }
+    }
+    v
+}
+
+/// The ids of [`ids_of`] taken out of the cloud when they are an integer
+/// attribute (its memory reused as the `u64`s, the same bits as `as u64`).
+fn ids_of_owned(cloud: &mut PointCloud) -> Option<Vec<u64>> {
+    // As `PointCloud::ints`: the first name whose attribute is one integer.
+    let k = ID_NAMES.iter().filter_map(|n| named(cloud, n)).find(|&k| {
+        let a = &cloud.attributes[k];
+        a.components == 1 && matches!(a.values, Values::Int(_))
+    })?;
+    let Values::Int(v) = &mut cloud.attributes[k].values else {
+        return None;
+    };
+    match bytemuck::allocation::try_cast_vec::<i64, u64>(std::mem::take(v)) {
+        Ok(ids) => Some(ids),
+        Err((_, back)) => {
+            *v = back;
+            None
+        }
+    }
+}
+
+/// The index of the attribute `PointCloud::attribute(name)` finds.
+fn named(cloud: &PointCloud, name: &str) -> Option<usize> {
+    cloud.attributes.iter().position(|a| a.name == name)
+}
+
 /// [`velocity_of`] times `scale`, as vectors, in one pass over the values
 /// (no copy of the attribute first: a frame of millions of particles
 /// would hold it twice).
@@ -351,6 +426,65 @@ fn split_vectors(cloud: &PointCloud) -> Vec<(bool, [usize; 3])> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Clouds of every velocity and id convention `water_of` reads.
+    fn convention(k: usize) -> Option<PointCloud> {
+        let n = 7;
+        let mut c = PointCloud {
+            positions: (0..n).map(|i| [i as f32, 0.5, -1.25 * i as f32]).collect(),
+            attributes: Vec::new(),
+        };
+        let floats = |k: f32| (0..3 * n).map(|i| i as f32 * k - 2.0).collect::<Vec<f32>>();
+        match k {
+            // A float vector velocity and integer ids (both taken over).
+            0 => {
+                c.push_float("v", 3, floats(0.25));
+                c.push_int("id", 1, (0..n as i64).map(|i| i * 1000 - 3).collect());
+            }
+            // A capacity that is not a multiple of 3 (copied).
+            1 => {
+                let mut odd = Vec::with_capacity(3 * n + 1);
+                odd.extend(floats(0.5));
+                c.push_float("velocity", 3, odd);
+            }
+            // Integer velocity, float ids, a first `v` that is no vector.
+            2 => {
+                c.push_float("v", 1, floats(1.0)[..n].to_vec());
+                c.push_int("vel", 3, (0..3 * n as i64).collect());
+                c.push_float("particleId", 1, (0..n).map(|i| i as f32).collect());
+            }
+            // Split columns.
+            3 => {
+                for (k, name) in ["vx", "vy", "vz"].iter().enumerate() {
+                    c.push_float(name, 1, floats(k as f32)[..n].to_vec());
+                }
+                c.push_int("ids", 1, (0..n as i64).rev().collect());
+            }
+            _ => return None,
+        }
+        Some(c)
+    }
+
+    #[test]
+    fn taking_the_cloud_gives_the_water_of_reading_it() {
+        let mut k = 0;
+        while let Some(c) = convention(k) {
+            if k == 1 {
+                let Values::Float(f) = &c.attributes[0].values else {
+                    panic!("float velocity");
+                };
+                assert_eq!(f.capacity() % 3, 1, "the odd capacity survives push_float");
+            }
+            for scale in [1.0, 0.01, 2.5] {
+                let want = water_of(&c, scale);
+                assert_eq!(want.velocities.len(), 7, "cloud {k}");
+                let took = water_from(convention(k).expect("the same cloud"), scale);
+                assert_eq!(took, want, "cloud {k}, scale {scale}");
+            }
+            k += 1;
+        }
+        assert_eq!(k, 4);
+    }
 
     #[test]
     fn axes_round_trip_and_scale() {

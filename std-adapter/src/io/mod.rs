@@ -51,13 +51,51 @@ pub fn read(path: &Path) -> Result<(Format, PointCloud), IoError> {
 /// # Errors
 /// As [`read`].
 pub fn read_hashed(path: &Path) -> Result<(Format, PointCloud, u64), IoError> {
-    let (format, raw) = load(path)?;
-    let hash = content_hash(&raw);
-    let (format, cloud) = parse(format, &raw).map_err(|e| e.in_file(path))?;
+    read_hashed_with(path, &mut ReadBuffers::default())
+}
+
+/// The buffers of [`read_hashed_with`]: a file's bytes and, for gzip, its
+/// inflated bytes, kept from one frame to the next (a reader of a sequence
+/// fills the same memory each frame, instead of mapping new pages in).
+#[derive(Debug, Default)]
+pub struct ReadBuffers {
+    raw: Vec<u8>,
+    inflated: Vec<u8>,
+}
+
+/// [`read_hashed`] into `buffers` (whatever they held before).
+///
+/// # Errors
+/// As [`read`].
+pub fn read_hashed_with(
+    path: &Path,
+    buffers: &mut ReadBuffers,
+) -> Result<(Format, PointCloud, u64), IoError> {
+    let format = load_into(path, &mut buffers.raw)?;
+    let raw = &buffers.raw;
+    let hash = content_hash(raw);
+    let (format, cloud) = if format == (Format::Bgeo { gzip: false })
+        && raw.starts_with(&GZIP_MAGIC)
+        || format == (Format::Bgeo { gzip: true })
+    {
+        parse_bgeo_with(raw, &mut buffers.inflated)
+    } else {
+        parse(format, raw)
+    }
+    .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
         return read_uni_velocity(path, cloud, hash);
     }
     Ok((format, cloud, hash))
+}
+
+/// [`parse`] of a BGEO, inflating a gzip one into `inflated`.
+fn parse_bgeo_with(raw: &[u8], inflated: &mut Vec<u8>) -> Result<(Format, PointCloud), ParseError> {
+    if raw.starts_with(&GZIP_MAGIC) {
+        gunzip_bgeo_into(raw, inflated)?;
+        return Ok((Format::Bgeo { gzip: true }, bgeo::parse(inflated)?));
+    }
+    Ok((Format::Bgeo { gzip: false }, bgeo::parse(raw)?))
 }
 
 /// A Mantaflow particle system with its velocities, when Blender's
@@ -132,26 +170,37 @@ pub fn content_hash(bytes: &[u8]) -> u64 {
     mix(h, 0x0100_0000_01b3)
 }
 
-/// A particle file's format (by extension) and bytes.
-fn load(path: &Path) -> Result<(Format, Vec<u8>), IoError> {
+/// A particle file's format (by extension), its bytes into `raw`.
+fn load_into(path: &Path, raw: &mut Vec<u8>) -> Result<Format, IoError> {
+    use std::io::Read as _;
     let fail = |message: String| IoError {
         path: path.to_owned(),
         at: None,
         message,
     };
-    let meta = fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let format = Format::from_path(path);
+    let mut file = fs::File::open(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let meta = file
+        .metadata()
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
     if meta.is_dir() {
         return Err(fail("is a directory, not a particle file".into()));
     }
-    let format = Format::from_path(path).ok_or_else(|| {
-        fail(
-            "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni)"
-                .into(),
-        )
-    })?;
-    let raw = fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    Ok((format, raw))
+    let format = format.ok_or_else(|| fail(UNKNOWN_EXTENSION.into()))?;
+    raw.clear();
+    // The size as the file says, when it fits in memory at all (a pipe or
+    // a growing file reads on to its end anyway).
+    if let Ok(len) = usize::try_from(meta.len()) {
+        raw.reserve(len);
+    }
+    file.read_to_end(raw)
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
+    Ok(format)
 }
+
+/// What an unknown extension is told.
+const UNKNOWN_EXTENSION: &str =
+    "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni)";
 
 /// Parses bytes as `format` (the format found may differ in its encoding).
 ///
@@ -229,34 +278,42 @@ const BGEO_TABLE_MAX: usize = 16 << 20;
 /// # Errors
 /// A damaged stream.
 fn gunzip_bgeo(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
+    let mut out = Vec::new();
+    gunzip_bgeo_into(raw, &mut out)?;
+    Ok(out)
+}
+
+/// [`gunzip_bgeo`] into `out` (whatever it held before).
+///
+/// # Errors
+/// A damaged stream.
+fn gunzip_bgeo_into(raw: &[u8], out: &mut Vec<u8>) -> Result<(), ParseError> {
     use std::io::Read;
     let damaged = |e: std::io::Error| ParseError::new(format!("gzip stream is damaged: {e}"));
     let mut stream = flate2::read::MultiGzDecoder::new(raw);
-    let mut out = Vec::with_capacity(raw.len().saturating_mul(3).min(1 << 30));
+    out.clear();
+    out.reserve(raw.len().saturating_mul(3).min(1 << 30));
     // Until the header and the table are in, in doubling steps.
     let mut want = 1usize << 16;
     let needed = loop {
         let have = out.len();
         (&mut stream)
             .take((want - have) as u64)
-            .read_to_end(&mut out)
+            .read_to_end(out)
             .map_err(damaged)?;
-        if let Some(n) = bgeo::needed_bytes(&out) {
+        if let Some(n) = bgeo::needed_bytes(out) {
             break n;
         }
         if out.len() < want || want >= BGEO_TABLE_MAX {
             // The stream ended, or no header came: the parser says what
             // is wrong with what there is.
-            return Ok(out);
+            return Ok(());
         }
         want *= 2;
     };
     let rest = needed.saturating_sub(out.len() as u64).min(GUNZIP_MAX);
-    (&mut stream)
-        .take(rest)
-        .read_to_end(&mut out)
-        .map_err(damaged)?;
-    Ok(out)
+    (&mut stream).take(rest).read_to_end(out).map_err(damaged)?;
+    Ok(())
 }
 
 /// Decompresses a (possibly multi-member) gzip stream, up to 16 GiB.

@@ -39,7 +39,7 @@ use crate::parallel::ParallelClassifier;
 use crate::sequence::FrameFile;
 use crate::settings::Settings;
 use crate::stats::open_stats;
-use crate::water::{Water, water_of};
+use crate::water::{Water, water_from};
 
 /// Options of `aerate run` beyond the settings.
 #[derive(Clone, Debug)]
@@ -104,17 +104,28 @@ pub(crate) struct Units {
 /// A frame's water, and the hash of its file's bytes (for `--resume`, which
 /// refuses input frames that changed).
 pub(crate) fn read_water(f: &FrameFile, units: Units) -> Result<(Water, u64), RunError> {
-    let (format, mut cloud, hash) = io::read_hashed(&f.path).map_err(|source| RunError::Read {
-        frame: f.frame,
-        source,
-    })?;
+    read_water_with(f, units, &mut io::ReadBuffers::default())
+}
+
+/// [`read_water`] through `buffers`, which a reader keeps from one frame to
+/// the next.
+pub(crate) fn read_water_with(
+    f: &FrameFile,
+    units: Units,
+    buffers: &mut io::ReadBuffers,
+) -> Result<(Water, u64), RunError> {
+    let (format, mut cloud, hash) =
+        io::read_hashed_with(&f.path, buffers).map_err(|source| RunError::Read {
+            frame: f.frame,
+            source,
+        })?;
     if format == io::Format::Uni {
         let Some(domain) = units.uni else {
             return Err(RunError::UniDomain { frame: f.frame });
         };
         io::uni::to_world(&mut cloud, &domain);
     }
-    Ok((water_of(&cloud, units.scale), hash))
+    Ok((water_from(cloud, units.scale), hash))
 }
 
 /// After a resume: shows the engine the water of the last frame done, which

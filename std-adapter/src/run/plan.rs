@@ -9,7 +9,7 @@ use aerate_core::{
     Vec3, estimate_spacing,
 };
 
-use super::{READERS, RunError, read_water};
+use super::{READERS, RunError};
 use crate::io::{self, Format};
 use crate::sequence::{FrameFile, FrameRange, Pattern, Sequence, evenly_spaced};
 use crate::settings::{
@@ -554,8 +554,9 @@ fn sample_frames(
         for (out, mine) in read.chunks_mut(per).zip(picks.chunks(per)) {
             let frames = &whole.frames;
             scope.spawn(move || {
+                let mut buffers = io::ReadBuffers::default();
                 for (slot, &i) in out.iter_mut().zip(mine) {
-                    *slot = Some(read_water(&frames[i], units));
+                    *slot = Some(super::read_water_with(&frames[i], units, &mut buffers));
                 }
             });
         }

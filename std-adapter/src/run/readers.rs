@@ -7,7 +7,7 @@ use std::sync::mpsc::{Receiver, sync_channel};
 use std::thread::{self, JoinHandle};
 
 use super::plan::Prefetched;
-use super::{RunError, read_water};
+use super::{RunError, read_water_with};
 use crate::sequence::FrameFile;
 use crate::water::Water;
 
@@ -50,11 +50,12 @@ impl Readers {
                 .name(format!("aerate-read-{k}"))
                 .spawn(move || {
                     let mut share = share.into_iter().peekable();
+                    let mut buffers = crate::io::ReadBuffers::default();
                     let turns = mine.iter().enumerate().skip(from + k).step_by(READERS);
                     for (i, f) in turns {
                         let r = match share.next_if(|p| p.0 == i) {
                             Some(read) => Ok(read),
-                            None => read_water(f, units).map(|(w, h)| (i, w, h)),
+                            None => read_water_with(f, units, &mut buffers).map(|(w, h)| (i, w, h)),
                         };
                         let stop = r.is_err();
                         if tx.send(r).is_err() || stop {
