@@ -20,7 +20,7 @@
 //! (so it holds one frame's step and write too). With
 //! `AERATE_E2E_BASELINE=/path/to/an/older/aerate`, that build runs too, in
 //! turn with this one, for a before and after in one run.
-//! `AERATE_E2E_REPEATS` sets the repeats (5). Last, a large scene: two
+//! `AERATE_E2E_REPEATS` sets the repeats (5). Last, a large scene: four
 //! frames of a generated 10M-particle splash (`AERATE_E2E_LARGE` sets the
 //! count; 0 skips it), run once, with each process's peak memory.
 
@@ -120,15 +120,15 @@ fn generated_ply(dir: &Path) -> String {
     pattern.display().to_string()
 }
 
-/// Two frames of a generated splash of `n` particles (a pool with blobs
-/// falling into it) in uncompressed BGEO, the second moved on by its
-/// velocities over 1/25 s, once.
+/// [`LARGE_FRAMES`] frames of a generated splash of `n` particles (a pool
+/// with blobs falling into it) in uncompressed BGEO, each moved on by its
+/// velocities over 1/25 s from the one before, once.
 fn generated_large(dir: &Path, n: usize) -> String {
     let pattern = dir.join("splash_####.bgeo");
-    if !dir.join("splash_0002.bgeo").exists() {
+    if !dir.join(format!("splash_{LARGE_FRAMES:04}.bgeo")).exists() {
         std::fs::create_dir_all(dir).expect("the bench folder");
         let w = splash_of(7, n, 0.04);
-        for f in 1..=2 {
+        for f in 1..=LARGE_FRAMES {
             let dt = (f - 1) as f32 / 25.0;
             let mut cloud = PointCloud {
                 positions: w
@@ -166,6 +166,9 @@ fn repeated(pattern: &str, k: usize, times: usize, dir: &Path) -> String {
     }
     dir.join(format!("w_####.{ext}")).display().to_string()
 }
+
+/// Frames of the large case.
+const LARGE_FRAMES: usize = 4;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -280,7 +283,7 @@ fn main() {
             );
         }
     }
-    // A large scene: one run over two frames of a splash asked for 10M
+    // A large scene: one run over four frames of a splash asked for 10M
     // particles (7.6M are made), with its peak memory, and one reading.
     let large = std::env::var("AERATE_E2E_LARGE")
         .ok()
@@ -306,16 +309,16 @@ fn main() {
                 let _ = std::fs::remove_dir_all(&out);
                 let size = std::fs::metadata(input.replace("####", "0001")).map_or(0, |m| m.len());
                 println!(
-                    "splash of {particles} particles: 2 frames, {threads} thread(s): {:.0} ms CPU, {:.0} ms wall a frame, \
+                    "splash of {particles} particles: {LARGE_FRAMES} frames, {threads} thread(s): {:.0} ms CPU, {:.0} ms wall a frame, \
                      peak memory {:.0} MB ({:.0} B a particle; a file is {:.0} MB); reading alone \
                      {:.0} ms CPU, {:.0} ms wall a frame, peak {:.0} MB  {build}",
-                    cpu * 1e3 / 2.0,
-                    wall * 1e3 / 2.0,
+                    cpu * 1e3 / LARGE_FRAMES as f64,
+                    wall * 1e3 / LARGE_FRAMES as f64,
                     rss / 1e6,
                     rss / particles as f64,
                     size as f64 / 1e6,
-                    read * 1e3 / 2.0,
-                    read_w * 1e3 / 2.0,
+                    read * 1e3 / LARGE_FRAMES as f64,
+                    read_w * 1e3 / LARGE_FRAMES as f64,
                     read_rss / 1e6,
                 );
             }

@@ -89,7 +89,13 @@ pub fn water_of(cloud: &PointCloud, scale: f32) -> Water {
 /// scaled in place), so a frame of millions of particles is not held
 /// twice. The same values as [`water_of`].
 #[must_use]
-pub fn water_from(mut cloud: PointCloud, scale: f32) -> Water {
+pub fn water_from(cloud: PointCloud, scale: f32) -> Water {
+    water_and_rest(cloud, scale).0
+}
+
+/// [`water_from`], and what is left of the cloud (its other attributes, and
+/// the vectors that were copied), whose memory a reader can reuse.
+pub(crate) fn water_and_rest(mut cloud: PointCloud, scale: f32) -> (Water, PointCloud) {
     let mut velocities = None;
     // The attribute `velocity_of` takes: the first name whose attribute is
     // a vector.
@@ -113,15 +119,21 @@ pub fn water_from(mut cloud: PointCloud, scale: f32) -> Water {
     let velocities = velocities
         .or_else(|| scaled_velocity(&cloud, scale))
         .unwrap_or_default();
-    let positions = match bytemuck::allocation::try_cast_vec::<[f32; 3], Vec3>(cloud.positions) {
+    let points = std::mem::take(&mut cloud.positions);
+    let positions = match bytemuck::allocation::try_cast_vec::<[f32; 3], Vec3>(points) {
         Ok(p) => scaled(p, scale),
-        Err((_, p)) => p.iter().map(|p| Vec3::from_array(*p) * scale).collect(),
+        Err((_, p)) => {
+            let copy = p.iter().map(|p| Vec3::from_array(*p) * scale).collect();
+            cloud.positions = p;
+            copy
+        }
     };
-    Water {
+    let water = Water {
         positions,
         velocities,
         ids,
-    }
+    };
+    (water, cloud)
 }
 
 /// `v`, each vector times `scale` (in place; nothing to do for 1).

@@ -155,6 +155,14 @@ fn header(r: &mut Reader<'_>) -> Result<Header, ParseError> {
 /// Wrong magic or version, a truncated table or point block, unsupported
 /// attribute types, counts the file cannot hold.
 pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
+    parse_with(data, &mut super::Spare::default())
+}
+
+/// [`parse`], decoding into vectors from `spare` where it has them.
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(data: &[u8], spare: &mut super::Spare) -> Result<PointCloud, ParseError> {
     let mut r = Reader::new(data);
     let Header {
         points_at,
@@ -166,14 +174,14 @@ pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
     let body = r.take(n * stride, "the points")?;
 
     let mut cloud = PointCloud {
-        positions: Vec::with_capacity(n),
+        positions: spare.points(n),
         attributes: Vec::with_capacity(table.len()),
     };
     let mut columns: Vec<Values> = table
         .iter()
         .map(|(_, size, kind)| match kind {
-            Kind::Float => Values::Float(Vec::with_capacity(n * size)),
-            _ => Values::Int(Vec::with_capacity(n * size)),
+            Kind::Float => Values::Float(spare.floats(n * size)),
+            _ => Values::Int(spare.ints(n * size)),
         })
         .collect();
     for point in body.chunks_exact(stride) {

@@ -17,6 +17,7 @@ mod number;
 pub mod pdc;
 pub mod ply;
 pub mod realflow;
+mod spare;
 pub mod uni;
 pub mod vtk;
 
@@ -33,6 +34,7 @@ pub use error::{IoError, Location, ParseError};
 pub use format::{EXTENSION_LIST, EXTENSIONS, Format};
 
 pub use bytes::Reader;
+pub use spare::Spare;
 
 const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 
@@ -61,6 +63,8 @@ pub fn read_hashed(path: &Path) -> Result<(Format, PointCloud, u64), IoError> {
 pub struct ReadBuffers {
     raw: Vec<u8>,
     inflated: Vec<u8>,
+    /// Vectors the next cloud may be decoded into (BGEO, binary PLY).
+    pub spare: Spare,
 }
 
 /// [`read_hashed`] into `buffers` (whatever they held before).
@@ -74,13 +78,13 @@ pub fn read_hashed_with(
     let format = load_into(path, &mut buffers.raw)?;
     let raw = &buffers.raw;
     let hash = content_hash(raw);
-    let (format, cloud) = if format == (Format::Bgeo { gzip: false })
-        && raw.starts_with(&GZIP_MAGIC)
-        || format == (Format::Bgeo { gzip: true })
-    {
-        parse_bgeo_with(raw, &mut buffers.inflated)
-    } else {
-        parse(format, raw)
+    let spare = &mut buffers.spare;
+    let (format, cloud) = match format {
+        Format::Bgeo { .. } => parse_bgeo_with(raw, &mut buffers.inflated, spare),
+        Format::Ply { .. } => {
+            ply::parse_with(raw, spare).map(|(encoding, c)| (Format::Ply { encoding }, c))
+        }
+        _ => parse(format, raw),
     }
     .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
@@ -90,12 +94,19 @@ pub fn read_hashed_with(
 }
 
 /// [`parse`] of a BGEO, inflating a gzip one into `inflated`.
-fn parse_bgeo_with(raw: &[u8], inflated: &mut Vec<u8>) -> Result<(Format, PointCloud), ParseError> {
+fn parse_bgeo_with(
+    raw: &[u8],
+    inflated: &mut Vec<u8>,
+    spare: &mut Spare,
+) -> Result<(Format, PointCloud), ParseError> {
     if raw.starts_with(&GZIP_MAGIC) {
         gunzip_bgeo_into(raw, inflated)?;
-        return Ok((Format::Bgeo { gzip: true }, bgeo::parse(inflated)?));
+        return Ok((
+            Format::Bgeo { gzip: true },
+            bgeo::parse_with(inflated, spare)?,
+        ));
     }
-    Ok((Format::Bgeo { gzip: false }, bgeo::parse(raw)?))
+    Ok((Format::Bgeo { gzip: false }, bgeo::parse_with(raw, spare)?))
 }
 
 /// A Mantaflow particle system with its velocities, when Blender's

@@ -121,6 +121,18 @@ struct Element {
 /// # Errors
 /// Bad header, missing x/y/z, truncated data, counts the file cannot hold.
 pub fn parse(data: &[u8]) -> Result<(Encoding, PointCloud), ParseError> {
+    parse_with(data, &mut super::Spare::default())
+}
+
+/// [`parse`], decoding binary vertices of scalar properties into vectors
+/// from `spare` where it has them.
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(
+    data: &[u8],
+    spare: &mut super::Spare,
+) -> Result<(Encoding, PointCloud), ParseError> {
     if !data.starts_with(b"ply\n") && !data.starts_with(b"ply\r\n") {
         return Err(ParseError::at_line(
             1,
@@ -216,7 +228,7 @@ pub fn parse(data: &[u8]) -> Result<(Encoding, PointCloud), ParseError> {
     let mut cloud = None;
     for el in &elements {
         if el.name == "vertex" {
-            cloud = Some(read_vertices(&mut r, el)?);
+            cloud = Some(read_vertices(&mut r, el, spare)?);
             break;
         }
         for _ in 0..el.count {
@@ -303,7 +315,11 @@ impl Body<'_> {
     }
 }
 
-fn read_vertices(r: &mut Body<'_>, el: &Element) -> Result<PointCloud, ParseError> {
+fn read_vertices(
+    r: &mut Body<'_>,
+    el: &Element,
+    spare: &mut super::Spare,
+) -> Result<PointCloud, ParseError> {
     let scalars: Vec<(&str, Ty)> = el
         .props
         .iter()
@@ -338,7 +354,7 @@ fn read_vertices(r: &mut Body<'_>, el: &Element) -> Result<PointCloud, ParseErro
         )));
     }
     let n = el.count;
-    if let Some(cloud) = read_fixed_rows(r, el, &scalars, [ix, iy, iz]) {
+    if let Some(cloud) = read_fixed_rows(r, el, &scalars, [ix, iy, iz], spare) {
         return Ok(cloud);
     }
     let mut cols: Vec<Vec<f64>> = scalars.iter().map(|_| Vec::with_capacity(n)).collect();
@@ -382,6 +398,7 @@ fn read_fixed_rows(
     el: &Element,
     scalars: &[(&str, Ty)],
     xyz: [usize; 3],
+    spare: &mut super::Spare,
 ) -> Option<PointCloud> {
     let big = match r.encoding {
         Encoding::Ascii => return None,
@@ -394,7 +411,8 @@ fn read_fixed_rows(
     let len = el.count.checked_mul(stride)?;
     let rows = r.data.get(r.pos..)?.get(..len)?;
     let n = el.count;
-    let mut positions = vec![[0.0f32; 3]; n];
+    let mut positions = spare.points(n);
+    positions.resize(n, [0.0; 3]);
     let mut attributes = Vec::with_capacity(scalars.len().saturating_sub(3));
     let mut offset = 0;
     for (k, &(name, t)) in scalars.iter().enumerate() {
@@ -408,7 +426,8 @@ fn read_fixed_rows(
         if let Some(c) = xyz.iter().position(|&i| i == k) {
             col.decode(t, |i, v| positions[i][c] = v as f32);
         } else if t.is_float() {
-            let mut out = vec![0.0f32; n];
+            let mut out = spare.floats(n);
+            out.resize(n, 0.0);
             col.decode(t, |i, v| out[i] = v as f32);
             attributes.push(Attribute {
                 name: name.to_owned(),
@@ -416,7 +435,8 @@ fn read_fixed_rows(
                 values: Values::Float(out),
             });
         } else {
-            let mut out = vec![0i64; n];
+            let mut out = spare.ints(n);
+            out.resize(n, 0);
             col.decode(t, |i, v| out[i] = v as i64);
             attributes.push(Attribute {
                 name: name.to_owned(),

@@ -39,7 +39,7 @@ use crate::parallel::ParallelClassifier;
 use crate::sequence::FrameFile;
 use crate::settings::Settings;
 use crate::stats::open_stats;
-use crate::water::{Water, water_from};
+use crate::water::{Water, water_and_rest};
 
 /// Options of `aerate run` beyond the settings.
 #[derive(Clone, Debug)]
@@ -125,7 +125,9 @@ pub(crate) fn read_water_with(
         };
         io::uni::to_world(&mut cloud, &domain);
     }
-    Ok((water_from(cloud, units.scale), hash))
+    let (water, rest) = water_and_rest(cloud, units.scale);
+    buffers.spare.give_cloud(rest);
+    Ok((water, hash))
 }
 
 /// After a resume: shows the engine the water of the last frame done, which
@@ -262,9 +264,13 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         progress: args.progress.clone(),
     };
     let began = Instant::now();
-    let result = with_neighbours(readers.frames(), plan.derive, start, |i, hash, w, b, a| {
-        stepper.step(i, hash, w, b, a)
-    });
+    let result = with_neighbours(
+        readers.frames(),
+        plan.derive,
+        start,
+        |i, hash, w, b, a| stepper.step(i, hash, w, b, a),
+        |i, w| readers.recycle(i, w),
+    );
     // Closing the job channel lets the writer finish.
     let Stepper {
         totals,

@@ -73,9 +73,7 @@ fn prefetch(frames: &[FrameFile], sampled: Vec<Sampled>) -> Vec<Prefetched> {
         let Ok(i) = frames.binary_search_by_key(&frame, |f| f.frame) else {
             continue;
         };
-        bytes += water.positions.len() * 12
-            + water.velocities.len() * 12
-            + water.ids.as_ref().map_or(0, |v| v.len() * 8);
+        bytes += water_bytes(&water);
         if bytes > PREFETCH_BYTES {
             break;
         }
@@ -84,12 +82,6 @@ fn prefetch(frames: &[FrameFile], sampled: Vec<Sampled>) -> Vec<Prefetched> {
         }
     }
     kept
-}
-
-fn bounds_of<'a>(waters: impl Iterator<Item = &'a Water>) -> Option<Aabb> {
-    waters
-        .filter_map(|w| Aabb::of_finite(w.positions.iter().copied()))
-        .reduce(Aabb::union)
 }
 
 /// FNV-1a over a canonical description of everything that shapes the output.
@@ -145,27 +137,35 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         let count = if auto_bounds { SAMPLE_FRAMES } else { 1 };
         sample_frames(&whole, count, units)?
     } else {
-        Vec::new()
+        Samples {
+            kept: Vec::new(),
+            bounds: None,
+            count: 0,
+        }
     };
     let spacing = samples
+        .kept
         .first()
         .and_then(|(_, w, _)| estimate_spacing(&w.positions));
-    let sampled_from = samples.first().map_or(seq.frames[0].frame, |(f, _, _)| *f);
+    let sampled_from = samples
+        .kept
+        .first()
+        .map_or(seq.frames[0].frame, |(f, _, _)| *f);
     let mut params = to_params(s, spacing, scale, sampled_from).map_err(|e| match e {
         RunError::NoSpacing { frame, .. } => RunError::NoSpacing {
             frame,
-            frames: samples.len(),
+            frames: samples.count,
         },
         e => e,
     })?;
     if auto_bounds {
-        params.bounds = padded_bounds(&samples, spacing, &params);
+        params.bounds = padded_bounds(samples.bounds, spacing, &params);
     }
-    let (gravity, second) = detect_gravity(&whole, &samples, units, fps);
+    let (gravity, second) = detect_gravity(&whole, &samples.kept, units, fps);
     if let Some((g, ..)) = &gravity {
         gravity_warnings(g, s.up.is_some(), params.up, fps);
     }
-    let mut sampled = samples;
+    let mut sampled = samples.kept;
     if let Some(second) = second {
         // The sequence's second frame, read to see the fall.
         let at = sampled.partition_point(|(f, _, _)| *f < second.0);
@@ -541,40 +541,85 @@ const SAMPLE_FRAMES: usize = 16;
 /// Up to `count` frames of `whole`, evenly spaced (the first and the last
 /// included), with their frame numbers, read on [`READERS`]
 /// threads; the first error in frame order wins.
-fn sample_frames(
-    whole: &Sequence,
-    count: usize,
-    units: super::Units,
-) -> Result<Vec<Sampled>, RunError> {
+fn sample_frames(whole: &Sequence, count: usize, units: super::Units) -> Result<Samples, RunError> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
     let picks: Vec<usize> = evenly_spaced(whole.frames.len(), count).collect();
-    let mut read: Vec<Option<Result<(Water, u64), RunError>>> = Vec::new();
+    type Slot = Option<Result<(Option<Aabb>, Option<Water>, u64), RunError>>;
+    let mut read: Vec<Slot> = Vec::new();
     read.resize_with(picks.len(), || None);
     let per = picks.len().div_ceil(READERS).max(1);
+    // The water kept for the run, besides the first frame's (which the
+    // spacing is measured on): the others are dropped once their bounds
+    // are taken, so 16 frames of millions of particles are not held at once.
+    let budget = AtomicUsize::new(PREFETCH_BYTES);
     thread::scope(|scope| {
-        for (out, mine) in read.chunks_mut(per).zip(picks.chunks(per)) {
+        for (k, (out, mine)) in read.chunks_mut(per).zip(picks.chunks(per)).enumerate() {
             let frames = &whole.frames;
+            let budget = &budget;
             scope.spawn(move || {
                 let mut buffers = io::ReadBuffers::default();
-                for (slot, &i) in out.iter_mut().zip(mine) {
-                    *slot = Some(super::read_water_with(&frames[i], units, &mut buffers));
+                for (j, (slot, &i)) in out.iter_mut().zip(mine).enumerate() {
+                    let first = k == 0 && j == 0;
+                    let r =
+                        super::read_water_with(&frames[i], units, &mut buffers).map(|(w, h)| {
+                            let bounds = Aabb::of_finite(w.positions.iter().copied());
+                            let bytes = water_bytes(&w);
+                            let keep = first
+                                || budget
+                                    .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| {
+                                        b.checked_sub(bytes)
+                                    })
+                                    .is_ok();
+                            if keep {
+                                (bounds, Some(w), h)
+                            } else {
+                                buffers.spare.give_water(w);
+                                (bounds, None, h)
+                            }
+                        });
+                    *slot = Some(r);
                 }
             });
         }
     });
-    picks
-        .iter()
-        .zip(read)
-        .map(|(&i, r)| {
-            let (w, h) = r.expect("every pick is read")?;
-            Ok((whole.frames[i].frame, w, h))
-        })
-        .collect()
+    let mut samples = Samples {
+        kept: Vec::new(),
+        bounds: None,
+        count: picks.len(),
+    };
+    for (&i, r) in picks.iter().zip(read) {
+        let (bounds, water, hash) = r.expect("every pick is read")?;
+        samples.bounds = match (samples.bounds, bounds) {
+            (Some(a), Some(b)) => Some(a.union(b)),
+            (a, b) => a.or(b),
+        };
+        if let Some(w) = water {
+            samples.kept.push((whole.frames[i].frame, w, hash));
+        }
+    }
+    Ok(samples)
+}
+
+/// The frames sampled to choose a run's defaults.
+struct Samples {
+    /// The water kept, in frame order: the first frame's always, the
+    /// others' within [`PREFETCH_BYTES`].
+    kept: Vec<Sampled>,
+    /// The union of every sampled frame's bounding box (finite particles).
+    bounds: Option<Aabb>,
+    /// How many frames were sampled.
+    count: usize,
+}
+
+/// Bytes of a frame's water (positions, velocities and ids).
+fn water_bytes(w: &Water) -> usize {
+    w.positions.len() * 12 + w.velocities.len() * 12 + w.ids.as_ref().map_or(0, |v| v.len() * 8)
 }
 
 /// The water's bounding box over the sampled frames, padded by half a
 /// spacing.
-fn padded_bounds(samples: &[Sampled], spacing: Option<f32>, params: &Params) -> Option<Aabb> {
-    bounds_of(samples.iter().map(|(_, w, _)| w)).map(|b| {
+fn padded_bounds(bounds: Option<Aabb>, spacing: Option<f32>, params: &Params) -> Option<Aabb> {
+    bounds.map(|b| {
         // The particles' centres sit about half a spacing from the
         // walls: pad by that, and not more, or the voxels just past
         // the water (under the floor) would count as air under water.

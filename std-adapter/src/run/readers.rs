@@ -3,7 +3,7 @@
 //! the frames are taken from the channels in turn: in order, and an error
 //! surfaces at its frame.
 
-use std::sync::mpsc::{Receiver, sync_channel};
+use std::sync::mpsc::{Receiver, Sender, channel, sync_channel};
 use std::thread::{self, JoinHandle};
 
 use super::plan::Prefetched;
@@ -21,6 +21,10 @@ pub(super) type Read = Result<(usize, Water, u64), RunError>;
 /// The running readers; joined by [`Readers::finish`].
 pub(super) struct Readers {
     channels: Vec<Receiver<Read>>,
+    /// Water stepped, back to the reader that read it, which decodes a
+    /// later frame into its memory.
+    returns: Vec<Sender<Water>>,
+    from: usize,
     threads: Vec<JoinHandle<()>>,
 }
 
@@ -35,6 +39,8 @@ impl Readers {
     ) -> Result<Self, RunError> {
         let mut readers = Self {
             channels: Vec::with_capacity(READERS),
+            returns: Vec::with_capacity(READERS),
+            from,
             threads: Vec::with_capacity(READERS),
         };
         // Each reader's share of them, in its turns' order.
@@ -45,6 +51,8 @@ impl Readers {
         for (k, share) in shares.into_iter().enumerate() {
             let (tx, rx) = sync_channel::<Read>(1);
             readers.channels.push(rx);
+            let (back, recycled) = channel::<Water>();
+            readers.returns.push(back);
             let mine = frames.to_vec();
             let thread = thread::Builder::new()
                 .name(format!("aerate-read-{k}"))
@@ -53,6 +61,9 @@ impl Readers {
                     let mut buffers = crate::io::ReadBuffers::default();
                     let turns = mine.iter().enumerate().skip(from + k).step_by(READERS);
                     for (i, f) in turns {
+                        while let Ok(w) = recycled.try_recv() {
+                            buffers.spare.give_water(w);
+                        }
                         let r = match share.next_if(|p| p.0 == i) {
                             Some(read) => Ok(read),
                             None => read_water_with(f, units, &mut buffers).map(|(w, h)| (i, w, h)),
@@ -77,8 +88,20 @@ impl Readers {
         (0..).map_while(|turn: usize| self.channels[turn % READERS].recv().ok())
     }
 
+    /// Hands the water of frame `i`, stepped, back to the reader that read
+    /// it (ignored once that reader is done).
+    pub(super) fn recycle(&self, i: usize, water: Water) {
+        if let Some(back) = i
+            .checked_sub(self.from)
+            .and_then(|k| self.returns.get(k % READERS))
+        {
+            let _ = back.send(water);
+        }
+    }
+
     /// Stops the readers (they may be blocked on a full channel) and joins them.
     pub(super) fn finish(self) {
+        drop(self.returns);
         drop(self.channels);
         for t in self.threads {
             let _ = t.join();
@@ -92,38 +115,44 @@ impl Readers {
 /// frame before it (already stepped) and the frame after it. Without
 /// `derive`, no neighbours. `step` also gets the frame's file hash. Stops
 /// at the first error, the reader's or `step`'s.
-pub(super) fn with_neighbours<F>(
+pub(super) fn with_neighbours<F, R>(
     frames: impl Iterator<Item = Read>,
     derive: bool,
     start: usize,
     mut step: F,
+    mut recycle: R,
 ) -> Result<(), RunError>
 where
     F: FnMut(usize, u64, &mut Water, Option<&Water>, Option<&Water>) -> Result<(), RunError>,
+    R: FnMut(usize, Water),
 {
     if !derive {
         for read in frames {
             let (i, mut water, hash) = read?;
             step(i, hash, &mut water, None, None)?;
+            recycle(i, water);
         }
         return Ok(());
     }
-    let mut before: Option<Water> = None;
+    let mut before: Option<(usize, Water)> = None;
     let mut current: Option<(usize, Water, u64)> = None;
     for read in frames {
         let (i, after, after_hash) = read?;
         if let Some((k, mut water, hash)) = current.take() {
             if k >= start {
-                step(k, hash, &mut water, before.as_ref(), Some(&after))?;
+                let b = before.as_ref().map(|(_, w)| w);
+                step(k, hash, &mut water, b, Some(&after))?;
             }
-            before = Some(water);
+            if let Some((j, old)) = before.replace((k, water)) {
+                recycle(j, old);
+            }
         }
         current = Some((i, after, after_hash));
     }
     if let Some((k, mut water, hash)) = current
         && k >= start
     {
-        step(k, hash, &mut water, before.as_ref(), None)?;
+        step(k, hash, &mut water, before.as_ref().map(|(_, w)| w), None)?;
     }
     Ok(())
 }
@@ -145,10 +174,16 @@ mod tests {
         let frames =
             (start.saturating_sub(usize::from(derive))..n).map(|i| Ok((i, water(i as f32), 0)));
         let mut out = Vec::new();
-        with_neighbours(frames, derive, start, |i, _, _, b, a| {
-            out.push((i, b.map(|w| w.positions[0].x), a.map(|w| w.positions[0].x)));
-            Ok(())
-        })
+        with_neighbours(
+            frames,
+            derive,
+            start,
+            |i, _, _, b, a| {
+                out.push((i, b.map(|w| w.positions[0].x), a.map(|w| w.positions[0].x)));
+                Ok(())
+            },
+            |_, _| {},
+        )
         .unwrap();
         out
     }
@@ -183,10 +218,16 @@ mod tests {
             Ok((2, water(2.0), 0)),
         ];
         let mut steps = 0;
-        let r = with_neighbours(frames.into_iter(), true, 0, |_, _, _, _, _| {
-            steps += 1;
-            Ok(())
-        });
+        let r = with_neighbours(
+            frames.into_iter(),
+            true,
+            0,
+            |_, _, _, _, _| {
+                steps += 1;
+                Ok(())
+            },
+            |_, _| {},
+        );
         assert!(matches!(r, Err(RunError::WriterStopped)));
         assert_eq!(
             steps, 0,
