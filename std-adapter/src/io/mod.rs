@@ -199,11 +199,15 @@ fn load_into(path: &Path, raw: &mut Vec<u8>) -> Result<Format, IoError> {
     }
     let format = format.ok_or_else(|| fail(UNKNOWN_EXTENSION.into()))?;
     raw.clear();
-    // The size as the file says, when it fits in memory at all (a pipe or
-    // a growing file reads on to its end anyway).
-    if let Ok(len) = usize::try_from(meta.len()) {
-        raw.reserve(len);
-    }
+    // The size as the file says (a growing file reads on to its end
+    // anyway); one that cannot be held is an error, not an abort.
+    let len = usize::try_from(meta.len()).unwrap_or(usize::MAX);
+    raw.try_reserve(len).map_err(|_| {
+        fail(format!(
+            "cannot read: its {} bytes do not fit in memory",
+            meta.len()
+        ))
+    })?;
     file.read_to_end(raw)
         .map_err(|e| fail(format!("cannot read: {e}")))?;
     Ok(format)

@@ -539,8 +539,11 @@ fn explicit_bounds(text: &str, scale: f32) -> Result<Aabb, RunError> {
 const SAMPLE_FRAMES: usize = 16;
 
 /// Up to `count` frames of `whole`, evenly spaced (the first and the last
-/// included), with their frame numbers, read on [`READERS`]
-/// threads; the first error in frame order wins.
+/// included), read on [`READERS`] threads: the union of their bounding
+/// boxes, and the water of the first and of those that fit in
+/// [`PREFETCH_BYTES`] after it, with their frame numbers and hashes (the
+/// rest is dropped once its box is taken). The first error in frame order
+/// wins.
 fn sample_frames(whole: &Sequence, count: usize, units: super::Units) -> Result<Samples, RunError> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let picks: Vec<usize> = evenly_spaced(whole.frames.len(), count).collect();
