@@ -20,6 +20,7 @@ mod error;
 mod plan;
 mod readers;
 mod report;
+mod sample;
 mod stepper;
 mod writer;
 

@@ -2,21 +2,22 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::thread;
 
 use aerate_core::{
     Aabb, Dimension, Emission, Motion, Params, Purity, RadiusDistribution, Shape, Surface, UpAxis,
     Vec3, estimate_spacing,
 };
 
-use super::{READERS, RunError};
+use super::RunError;
+use super::sample::{
+    Fall, Prefetched, SAMPLE_FRAMES, Samples, detect_gravity, prefetch, sample_frames,
+};
 use crate::io::{self, Format};
-use crate::sequence::{FrameFile, FrameRange, Pattern, Sequence, evenly_spaced};
+use crate::sequence::{FrameFile, FrameRange, Pattern, Sequence};
 use crate::settings::{
     EmissionChoice, MotionChoice, PurityChoice, RadiiChoice, Settings, SettingsError, ShapeChoice,
     SurfaceChoice, UpChoice, parse_vec3,
 };
-use crate::water::Water;
 
 /// Everything a run decided before its first step.
 #[derive(Debug)]
@@ -45,43 +46,9 @@ pub(super) struct Plan {
     pub(super) gravity: Option<Fall>,
     /// Frames the plan read (to sample the bounds, the spacing, the fall)
     /// that the run steps: by index in `frames`, with their file hashes, so
-    /// the run does not read them again (within [`PREFETCH_BYTES`]).
+    /// the run does not read them again (within
+    /// [`PREFETCH_BYTES`](super::sample::PREFETCH_BYTES)).
     pub(super) prefetched: Vec<Prefetched>,
-}
-
-/// A frame read while planning: its index in the plan's frames, its water
-/// and its file hash.
-pub(super) type Prefetched = (usize, Water, u64);
-
-/// A frame read while planning, by its number: its water and file hash.
-type Sampled = (i64, Water, u64);
-
-/// The fall seen, and between which frames.
-type Fall = (crate::gravity::Gravity, i64, i64);
-
-/// The most water (bytes of positions, velocities and ids) the plan keeps
-/// for the run; frames beyond it are read again when their turn comes.
-const PREFETCH_BYTES: usize = 256 << 20;
-
-/// The frames of `sampled` (by frame number, with their water and hash)
-/// that are among the run's `frames`, while they fit in
-/// [`PREFETCH_BYTES`], in frame order.
-fn prefetch(frames: &[FrameFile], sampled: Vec<Sampled>) -> Vec<Prefetched> {
-    let mut kept = Vec::new();
-    let mut bytes = 0usize;
-    for (frame, water, hash) in sampled {
-        let Ok(i) = frames.binary_search_by_key(&frame, |f| f.frame) else {
-            continue;
-        };
-        bytes += water_bytes(&water);
-        if bytes > PREFETCH_BYTES {
-            break;
-        }
-        if kept.last().is_none_or(|(k, _, _)| *k < i) {
-            kept.push((i, water, hash));
-        }
-    }
-    kept
 }
 
 /// FNV-1a over a canonical description of everything that shapes the output.
@@ -213,43 +180,6 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         spacing_frame: sampled_from,
         gravity,
     })
-}
-
-/// The free fall between the whole sequence's first two frames, if they
-/// have velocities (reusing them from `samples` when they are there), and
-/// the second frame as read when it was not, with its number and hash (for
-/// the run). A frame that cannot be read says nothing here: the run stops
-/// at it and names it.
-fn detect_gravity(
-    whole: &Sequence,
-    samples: &[Sampled],
-    units: super::Units,
-    fps: f32,
-) -> (Option<Fall>, Option<Sampled>) {
-    let [a, b, ..] = whole.frames.as_slice() else {
-        return (None, None);
-    };
-    let sampled = |f: &FrameFile| samples.iter().find(|(k, _, _)| *k == f.frame);
-    let read_a;
-    let wa = match sampled(a) {
-        Some((_, w, _)) => w,
-        None => match super::read_water(a, units) {
-            Ok((w, _)) => {
-                read_a = w;
-                &read_a
-            }
-            Err(_) => return (None, None),
-        },
-    };
-    let dt = (b.frame - a.frame) as f32 / fps;
-    let fall = |wb: &Water| crate::gravity::detect(wa, wb, dt).map(|g| (g, a.frame, b.frame));
-    if let Some((_, wb, _)) = sampled(b) {
-        return (fall(wb), None);
-    }
-    let Ok((wb, hash)) = super::read_water(b, units) else {
-        return (None, None);
-    };
-    (fall(&wb), Some((b.frame, wb, hash)))
 }
 
 /// Says (even with `--quiet`) when the cache's fall disagrees with the up
@@ -533,90 +463,6 @@ fn explicit_bounds(text: &str, scale: f32) -> Result<Aabb, RunError> {
         Vec3::new(x0, y0, z0) * scale,
         Vec3::new(x1, y1, z1) * scale,
     ))
-}
-
-/// How many frames of a sequence are read to choose its defaults.
-const SAMPLE_FRAMES: usize = 16;
-
-/// Up to `count` frames of `whole`, evenly spaced (the first and the last
-/// included), read on [`READERS`] threads: the union of their bounding
-/// boxes, and the water of the first and of those that fit in
-/// [`PREFETCH_BYTES`] after it, with their frame numbers and hashes (the
-/// rest is dropped once its box is taken). The first error in frame order
-/// wins.
-fn sample_frames(whole: &Sequence, count: usize, units: super::Units) -> Result<Samples, RunError> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let picks: Vec<usize> = evenly_spaced(whole.frames.len(), count).collect();
-    type Slot = Option<Result<(Option<Aabb>, Option<Water>, u64), RunError>>;
-    let mut read: Vec<Slot> = Vec::new();
-    read.resize_with(picks.len(), || None);
-    let per = picks.len().div_ceil(READERS).max(1);
-    // The water kept for the run, besides the first frame's (which the
-    // spacing is measured on): the others are dropped once their bounds
-    // are taken, so 16 frames of millions of particles are not held at once.
-    let budget = AtomicUsize::new(PREFETCH_BYTES);
-    thread::scope(|scope| {
-        for (k, (out, mine)) in read.chunks_mut(per).zip(picks.chunks(per)).enumerate() {
-            let frames = &whole.frames;
-            let budget = &budget;
-            scope.spawn(move || {
-                let mut buffers = io::ReadBuffers::default();
-                for (j, (slot, &i)) in out.iter_mut().zip(mine).enumerate() {
-                    let first = k == 0 && j == 0;
-                    let r =
-                        super::read_water_with(&frames[i], units, &mut buffers).map(|(w, h)| {
-                            let bounds = Aabb::of_finite(w.positions.iter().copied());
-                            let bytes = water_bytes(&w);
-                            let keep = first
-                                || budget
-                                    .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| {
-                                        b.checked_sub(bytes)
-                                    })
-                                    .is_ok();
-                            if keep {
-                                (bounds, Some(w), h)
-                            } else {
-                                buffers.spare.give_water(w);
-                                (bounds, None, h)
-                            }
-                        });
-                    *slot = Some(r);
-                }
-            });
-        }
-    });
-    let mut samples = Samples {
-        kept: Vec::new(),
-        bounds: None,
-        count: picks.len(),
-    };
-    for (&i, r) in picks.iter().zip(read) {
-        let (bounds, water, hash) = r.expect("every pick is read")?;
-        samples.bounds = match (samples.bounds, bounds) {
-            (Some(a), Some(b)) => Some(a.union(b)),
-            (a, b) => a.or(b),
-        };
-        if let Some(w) = water {
-            samples.kept.push((whole.frames[i].frame, w, hash));
-        }
-    }
-    Ok(samples)
-}
-
-/// The frames sampled to choose a run's defaults.
-struct Samples {
-    /// The water kept, in frame order: the first frame's always, the
-    /// others' within [`PREFETCH_BYTES`].
-    kept: Vec<Sampled>,
-    /// The union of every sampled frame's bounding box (finite particles).
-    bounds: Option<Aabb>,
-    /// How many frames were sampled.
-    count: usize,
-}
-
-/// Bytes of a frame's water (positions, velocities and ids).
-fn water_bytes(w: &Water) -> usize {
-    w.positions.len() * 12 + w.velocities.len() * 12 + w.ids.as_ref().map_or(0, |v| v.len() * 8)
 }
 
 /// The water's bounding box over the sampled frames, padded by half a

@@ -6,7 +6,7 @@
 use std::sync::mpsc::{Receiver, Sender, channel, sync_channel};
 use std::thread::{self, JoinHandle};
 
-use super::plan::Prefetched;
+use super::sample::Prefetched;
 use super::{RunError, read_water_with};
 use crate::sequence::FrameFile;
 use crate::water::Water;

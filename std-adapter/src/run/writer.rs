@@ -92,7 +92,8 @@ struct Commit {
 /// never names a frame that is not on disk whole, and a resume starts from
 /// there. The frames waiting are taken as a batch: their outputs are flushed
 /// at once (one thread each, so the file system can share journal commits)
-/// and one checkpoint, for the last of them, is written.
+/// and one checkpoint, for the last of them, is written. A batch of one is
+/// flushed on the committer's own thread.
 fn committer(
     checkpoint: PathBuf,
     mut stats: Option<fs::File>,
@@ -105,24 +106,31 @@ fn committer(
         {
             batch.push(c);
         }
-        let synced: Vec<Result<(), io::IoError>> = thread::scope(|scope| {
-            let flushes: Vec<_> = batch
-                .iter_mut()
-                .map(|c| scope.spawn(|| c.output.sync()))
-                .collect();
-            flushes
-                .into_iter()
-                .map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        Err(io::IoError {
-                            path: PathBuf::new(),
-                            at: None,
-                            message: "the flush thread panicked".into(),
+        // One frame (the usual case when the step is slower than the disk)
+        // is flushed here; a batch on a thread each, so the file system can
+        // share journal commits.
+        let synced: Vec<Result<(), io::IoError>> = if let [one] = batch.as_mut_slice() {
+            vec![one.output.sync()]
+        } else {
+            thread::scope(|scope| {
+                let flushes: Vec<_> = batch
+                    .iter_mut()
+                    .map(|c| scope.spawn(|| c.output.sync()))
+                    .collect();
+                flushes
+                    .into_iter()
+                    .map(|h| {
+                        h.join().unwrap_or_else(|_| {
+                            Err(io::IoError {
+                                path: PathBuf::new(),
+                                at: None,
+                                message: "the flush thread panicked".into(),
+                            })
                         })
                     })
-                })
-                .collect()
-        });
+                    .collect()
+            })
+        };
         // In frame order: commit up to the first failure, checkpoint that.
         let mut last: Option<(i64, Vec<u8>)> = None;
         let mut failed = None;
