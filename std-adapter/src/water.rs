@@ -39,15 +39,7 @@ pub struct Water {
 /// attribute or as split `vx vy vz` / `velocity_x ...` columns.
 #[must_use]
 pub fn velocity_of(cloud: &PointCloud) -> Option<Vec<[f32; 3]>> {
-    if let Some((_, v)) = cloud.vec3(&VELOCITY_NAMES) {
-        return Some(v);
-    }
-    for (x, y, z) in SPLIT_VELOCITY_NAMES {
-        if let Some(v) = cloud.vec3_split(x, y, z) {
-            return Some(v);
-        }
-    }
-    None
+    scaled_velocity(cloud, 1.0).map(|v| v.iter().map(|x| x.to_array()).collect())
 }
 
 /// Finds the ids of a cloud (integer attribute, or a float one holding
@@ -171,11 +163,16 @@ fn named(cloud: &PointCloud, name: &str) -> Option<usize> {
     cloud.attributes.iter().position(|a| a.name == name)
 }
 
-/// [`velocity_of`] times `scale`, as vectors, in one pass over the values
-/// (no copy of the attribute first: a frame of millions of particles
-/// would hold it twice).
+/// The velocity a cloud holds under any conventional name (the rule of
+/// [`velocity_of`]) times `scale`, as vectors, in one pass over the values
+/// (no copy of the attribute first: a frame of millions of particles would
+/// hold it twice).
 fn scaled_velocity(cloud: &PointCloud, scale: f32) -> Option<Vec<Vec3>> {
-    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z) * scale;
+    // At scale 1 the values as stored, bit for bit (as `scaled` leaves them).
+    let v = |x: f32, y: f32, z: f32| {
+        let v = Vec3::new(x, y, z);
+        if scale == 1.0 { v } else { v * scale }
+    };
     for n in VELOCITY_NAMES {
         if let Some(a) = cloud.attribute(n)
             && a.components == 3

@@ -78,35 +78,12 @@ pub fn read_hashed_with(
     let format = load_into(path, &mut buffers.raw)?;
     let raw = &buffers.raw;
     let hash = content_hash(raw);
-    let spare = &mut buffers.spare;
-    let (format, cloud) = match format {
-        Format::Bgeo { .. } => parse_bgeo_with(raw, &mut buffers.inflated, spare),
-        Format::Ply { .. } => {
-            ply::parse_with(raw, spare).map(|(encoding, c)| (Format::Ply { encoding }, c))
-        }
-        _ => parse(format, raw),
-    }
-    .map_err(|e| e.in_file(path))?;
+    let (format, cloud) = parse_with(format, raw, &mut buffers.inflated, &mut buffers.spare)
+        .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
         return read_uni_velocity(path, cloud, hash);
     }
     Ok((format, cloud, hash))
-}
-
-/// [`parse`] of a BGEO, inflating a gzip one into `inflated`.
-fn parse_bgeo_with(
-    raw: &[u8],
-    inflated: &mut Vec<u8>,
-    spare: &mut Spare,
-) -> Result<(Format, PointCloud), ParseError> {
-    if raw.starts_with(&GZIP_MAGIC) {
-        gunzip_bgeo_into(raw, inflated)?;
-        return Ok((
-            Format::Bgeo { gzip: true },
-            bgeo::parse_with(inflated, spare)?,
-        ));
-    }
-    Ok((Format::Bgeo { gzip: false }, bgeo::parse_with(raw, spare)?))
 }
 
 /// A Mantaflow particle system with its velocities, when Blender's
@@ -222,20 +199,32 @@ const UNKNOWN_EXTENSION: &str =
 /// # Errors
 /// A [`ParseError`] with the byte offset or line.
 pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseError> {
+    parse_with(format, raw, &mut Vec::new(), &mut Spare::default())
+}
+
+/// [`parse`], a gzip BGEO inflated into `inflated`, and BGEO and binary PLY
+/// decoded into vectors from `spare` where it has them.
+fn parse_with(
+    format: Format,
+    raw: &[u8],
+    inflated: &mut Vec<u8>,
+    spare: &mut Spare,
+) -> Result<(Format, PointCloud), ParseError> {
     let cloud = match format {
         Format::Bgeo { .. } => {
             if raw.starts_with(&GZIP_MAGIC) {
-                let data = gunzip_bgeo(raw)?;
-                return Ok((Format::Bgeo { gzip: true }, bgeo::parse(&data)?));
+                gunzip_bgeo_into(raw, inflated)?;
+                let cloud = bgeo::parse_with(inflated, spare)?;
+                return Ok((Format::Bgeo { gzip: true }, cloud));
             }
-            return Ok((Format::Bgeo { gzip: false }, bgeo::parse(raw)?));
+            return Ok((Format::Bgeo { gzip: false }, bgeo::parse_with(raw, spare)?));
         }
         Format::Vtk { .. } => {
             let (binary, c) = vtk::parse(raw)?;
             return Ok((Format::Vtk { binary }, c));
         }
         Format::Ply { .. } => {
-            let (encoding, c) = ply::parse(raw)?;
+            let (encoding, c) = ply::parse_with(raw, spare)?;
             return Ok((Format::Ply { encoding }, c));
         }
         Format::Pdc => pdc::parse(raw)?,
@@ -289,16 +278,7 @@ const BGEO_TABLE_MAX: usize = 16 << 20;
 /// for, and not a byte more (Houdini's blocks after the points are not read).
 /// So a stream that inflates to gigabytes of zeros stops at its first
 /// megabytes, and a huge point count must be matched by the file itself.
-///
-/// # Errors
-/// A damaged stream.
-fn gunzip_bgeo(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
-    let mut out = Vec::new();
-    gunzip_bgeo_into(raw, &mut out)?;
-    Ok(out)
-}
-
-/// [`gunzip_bgeo`] into `out` (whatever it held before).
+/// The inflated bytes go to `out` (whatever it held before).
 ///
 /// # Errors
 /// A damaged stream.
@@ -521,7 +501,8 @@ mod tests {
         // only the first 16 MiB are inflated before that is clear.
         let bomb = gzip(&vec![0u8; 256 << 20]);
         assert!(bomb.len() < 4 << 20, "{}", bomb.len());
-        let inflated = gunzip_bgeo(&bomb).unwrap();
+        let mut inflated = Vec::new();
+        gunzip_bgeo_into(&bomb, &mut inflated).unwrap();
         assert!(inflated.len() <= BGEO_TABLE_MAX, "{}", inflated.len());
         let e = parse(Format::Bgeo { gzip: true }, &bomb).unwrap_err();
         assert!(e.to_string().contains("not a BGEO file"), "{e}");
@@ -536,7 +517,7 @@ mod tests {
         let whole = plain.len();
         plain.extend(std::iter::repeat_n(0u8, 64 << 20));
         let z = gzip(&plain);
-        let inflated = gunzip_bgeo(&z).unwrap();
+        gunzip_bgeo_into(&z, &mut inflated).unwrap();
         // (The first 64 KiB are inflated at once, to read the header.)
         assert!(
             inflated.len() <= whole.max(1 << 16),

@@ -425,25 +425,24 @@ fn read_fixed_rows(
         offset += t.size();
         if let Some(c) = xyz.iter().position(|&i| i == k) {
             col.decode(t, |i, v| positions[i][c] = v as f32);
-        } else if t.is_float() {
+            continue;
+        }
+        let values = if t.is_float() {
             let mut out = spare.floats(n);
             out.resize(n, 0.0);
             col.decode(t, |i, v| out[i] = v as f32);
-            attributes.push(Attribute {
-                name: name.to_owned(),
-                components: 1,
-                values: Values::Float(out),
-            });
+            Values::Float(out)
         } else {
             let mut out = spare.ints(n);
             out.resize(n, 0);
             col.decode(t, |i, v| out[i] = v as i64);
-            attributes.push(Attribute {
-                name: name.to_owned(),
-                components: 1,
-                values: Values::Int(out),
-            });
-        }
+            Values::Int(out)
+        };
+        attributes.push(Attribute {
+            name: name.to_owned(),
+            components: 1,
+            values,
+        });
     }
     r.pos += len;
     Some(PointCloud {
