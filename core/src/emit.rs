@@ -253,22 +253,28 @@ pub(crate) fn emit_trapped(
                 position = centre;
             }
             if let Some(c) = grid.container() {
-                // A cylinder's wall cuts the voxel: the sphere (or, if it
-                // would leave its voxel, the centre) inside.
-                let q = if params.contact {
-                    c.clamp_sphere(position, radius, flat)
-                } else {
-                    position
+                // A cylinder's wall cuts the voxel: the sphere inside (with
+                // contact; else its centre). Where that would leave the
+                // voxel, the same from the voxel's centre, else the centre
+                // itself (a voxel that is not wall has it inside).
+                let inside = |p: crate::math::Vec3| {
+                    if params.contact {
+                        c.clamp_sphere(p, radius, flat)
+                    } else {
+                        c.clamp(p)
+                    }
                 };
+                let q = inside(position);
                 position = if mapping.cell_of(q) == Some(site) {
                     q
                 } else {
-                    c.clamp(position)
+                    let q = inside(centre);
+                    if mapping.cell_of(q) == Some(site) {
+                        q
+                    } else {
+                        centre
+                    }
                 };
-                // The centre of a voxel that is not wall is inside.
-                if mapping.cell_of(position) != Some(site) {
-                    position = centre;
-                }
                 // 2D bubbles stay in the plane.
                 if let Some(a) = flat {
                     position[a] = centre[a];

@@ -1,8 +1,9 @@
 //! Regression tests, named after what broke. The raw fuzz inputs are kept in
 //! `fuzz/regressions/<target>/` and replayed by CI.
 
-use aerate_core::{BubbleSim, Dimension, Params, UpAxis, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Dimension, Params, Shape, UpAxis, Vec3, WaterFrame};
 use aerate_tests::invariants::check_step;
+use aerate_tests::scenes::{Cavity, cavity_pool};
 
 /// fuzz/regressions/emit/crash-ba48...: in 2D z-up with a cell of 1.16 m, a
 /// particle at z = -5.4e8 m made the voxel below it an emission site, but an
@@ -46,4 +47,54 @@ fn fuzz_emit_huge_radius_overflowed_the_velocity() {
         ..Params::default()
     };
     assert_eq!(BubbleSim::new(p).unwrap_err().field, "radius_max");
+}
+
+/// fuzz emit, CI 2026-12 (knobs in the test): trapped air in a voxel whose
+/// corner a glass's wall cuts. The bubble's place in the voxel, pulled in
+/// so its sphere clears the wall, left the voxel; the fallback then put
+/// only its centre inside, on the wall, with the sphere 0.1 m into it. The
+/// fallback is now the voxel's centre pulled in the same way.
+#[test]
+fn fuzz_emit_trapped_bubble_by_a_glass_wall_reached_into_it() {
+    let cell = 4.034_375f32;
+    let params = Params {
+        cell_size: cell,
+        up: UpAxis::Z,
+        bounds: Some(Aabb::new(
+            Vec3::new(9.077_344, -87.747_66, -67.575_78),
+            Vec3::new(266.268_74, 166.417_97, 189.615_63),
+        )),
+        shape: Shape::Cylinder,
+        radius_min: 0.0,
+        radius_max: 0.158_210_8,
+        particle_radius: 0.822_696_15,
+        seed: u64::MAX,
+        ..Params::default()
+    };
+    // The fuzz lib's closing cavity, at half a voxel's spacing.
+    let spacing = 0.5 * cell;
+    let side = spacing * 12.0;
+    let cavity = Cavity {
+        centre: Vec3::new(0.5, 0.4, 0.5) * side,
+        radius: 0.25 * side,
+        chimney: 0.1 * side,
+        close: 0.05,
+        collapse: 0.3,
+    };
+    let mut sim = BubbleSim::new(params).unwrap();
+    let mut emitted = 0;
+    for k in 0..2 {
+        let w = cavity_pool(
+            Vec3::new(side, 0.8 * side, side),
+            spacing,
+            Vec3::ZERO,
+            &[cavity],
+            k as f32 / 24.0,
+        );
+        let frame = WaterFrame::try_new(&w.positions, &w.velocities).unwrap();
+        let s = sim.step(&frame, 1.0 / 24.0).unwrap();
+        emitted += s.emitted;
+        check_step(&sim, &s, &w.positions, &w.velocities).unwrap();
+    }
+    assert!(emitted > 0, "the scene traps air");
 }
