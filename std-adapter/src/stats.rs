@@ -15,8 +15,19 @@ pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled
 /// One row of a stats CSV, matching [`STATS_HEADER`].
 #[must_use]
 pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
-    format!(
-        "{frame},{time},{},{},{},{},{},{},{},{},{},{},{},{},{ms:.3}\n",
+    let mut row = String::new();
+    stats_row_into(&mut row, frame, time, s, ms);
+    row
+}
+
+/// [`stats_row`] into `row` (cleared first), a string kept from one frame
+/// to the next.
+pub fn stats_row_into(row: &mut String, frame: i64, time: f32, s: &StepStats, ms: f64) {
+    use std::fmt::Write as _;
+    row.clear();
+    let _ = writeln!(
+        row,
+        "{frame},{time},{},{},{},{},{},{},{},{},{},{},{},{},{ms:.3}",
         s.emitted,
         s.culled_out_of_bounds,
         s.culled_isolated,
@@ -29,7 +40,7 @@ pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
         s.skipped_non_finite + s.skipped_out_of_range,
         s.enclosed_cells,
         s.trapped_cells,
-    )
+    );
 }
 
 pub(crate) fn open_stats(path: &Path, resume_after: Option<i64>) -> Result<fs::File, RunError> {

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use aerate_core::{Bubbles, Vec3};
 
-use crate::io::{Format, PointCloud, Values};
+use crate::io::{Attribute, Format, PointCloud, Values};
 
 /// Names a velocity attribute goes by (Houdini `v`, partio/SPlisHSPlasH
 /// `velocity`, others `vel`).
@@ -82,12 +82,18 @@ pub fn water_of(cloud: &PointCloud, scale: f32) -> Water {
 /// twice. The same values as [`water_of`].
 #[must_use]
 pub fn water_from(cloud: PointCloud, scale: f32) -> Water {
-    water_and_rest(cloud, scale).0
+    water_and_rest(cloud, scale, &mut crate::io::Spare::default()).0
 }
 
 /// [`water_from`], and what is left of the cloud (its other attributes, and
-/// the vectors that were copied), whose memory a reader can reuse.
-pub(crate) fn water_and_rest(mut cloud: PointCloud, scale: f32) -> (Water, PointCloud) {
+/// the vectors that were copied), whose memory a reader can reuse. A
+/// velocity made of split components (`vx`, `vy`, `vz`) is gathered into a
+/// vector from `spare`.
+pub(crate) fn water_and_rest(
+    mut cloud: PointCloud,
+    scale: f32,
+    spare: &mut crate::io::Spare,
+) -> (Water, PointCloud) {
     let mut velocities = None;
     // The attribute `velocity_of` takes: the first name whose attribute is
     // a vector.
@@ -108,9 +114,13 @@ pub(crate) fn water_and_rest(mut cloud: PointCloud, scale: f32) -> (Water, Point
         Some(ids) => Some(ids),
         None => ids_of(&cloud),
     };
-    let velocities = velocities
-        .or_else(|| scaled_velocity(&cloud, scale))
-        .unwrap_or_default();
+    let velocities = velocities.unwrap_or_else(|| {
+        let mut v = spare.vectors(cloud.len());
+        if !scaled_velocity_into(&cloud, scale, &mut v) {
+            v.clear();
+        }
+        v
+    });
     let points = std::mem::take(&mut cloud.positions);
     let positions = match bytemuck::allocation::try_cast_vec::<[f32; 3], Vec3>(points) {
         Ok(p) => scaled(p, scale),
@@ -168,6 +178,14 @@ fn named(cloud: &PointCloud, name: &str) -> Option<usize> {
 /// (no copy of the attribute first: a frame of millions of particles would
 /// hold it twice).
 fn scaled_velocity(cloud: &PointCloud, scale: f32) -> Option<Vec<Vec3>> {
+    let mut v = Vec::new();
+    scaled_velocity_into(cloud, scale, &mut v).then_some(v)
+}
+
+/// [`scaled_velocity`] into `out` (cleared first); false when the cloud
+/// has no velocity.
+fn scaled_velocity_into(cloud: &PointCloud, scale: f32, out: &mut Vec<Vec3>) -> bool {
+    out.clear();
     // At scale 1 the values as stored, bit for bit (as `scaled` leaves them).
     let v = |x: f32, y: f32, z: f32| {
         let v = Vec3::new(x, y, z);
@@ -177,13 +195,14 @@ fn scaled_velocity(cloud: &PointCloud, scale: f32) -> Option<Vec<Vec3>> {
         if let Some(a) = cloud.attribute(n)
             && a.components == 3
         {
-            return Some(match &a.values {
-                Values::Float(f) => f.chunks_exact(3).map(|c| v(c[0], c[1], c[2])).collect(),
-                Values::Int(i) => i
-                    .chunks_exact(3)
-                    .map(|c| v(c[0] as f32, c[1] as f32, c[2] as f32))
-                    .collect(),
-            });
+            match &a.values {
+                Values::Float(f) => out.extend(f.chunks_exact(3).map(|c| v(c[0], c[1], c[2]))),
+                Values::Int(i) => out.extend(
+                    i.chunks_exact(3)
+                        .map(|c| v(c[0] as f32, c[1] as f32, c[2] as f32)),
+                ),
+            }
+            return true;
         }
     }
     let column = |n: &str| {
@@ -205,9 +224,10 @@ fn scaled_velocity(cloud: &PointCloud, scale: f32) -> Option<Vec<Vec3>> {
             Values::Int(v) => v.len(),
         };
         let n = len(x).min(len(y)).min(len(z));
-        return Some((0..n).map(|i| v(get(x, i), get(y, i), get(z, i))).collect());
+        out.extend((0..n).map(|i| v(get(x, i), get(y, i), get(z, i))));
+        return true;
     }
-    None
+    false
 }
 
 /// Velocities cannot be derived: the frames have no particle ids, and a
@@ -293,41 +313,93 @@ pub fn derive_velocity(
 /// ints refuse ids of 2^31 and above when encoding.)
 #[must_use]
 pub fn bubble_cloud(bubbles: &Bubbles, format: Format, scale: f32) -> PointCloud {
+    let mut c = PointCloud::default();
+    bubble_cloud_into(bubbles, format, scale, &mut c);
+    c
+}
+
+/// [`bubble_cloud`] into `c`, reusing its vectors: a cloud kept from one
+/// frame to the next allocates only when the bubbles outgrow it.
+pub fn bubble_cloud_into(bubbles: &Bubbles, format: Format, scale: f32, c: &mut PointCloud) {
     let inv = 1.0 / scale;
     let (vel, rad, id) = match format {
         Format::Bgeo { .. } => ("v", "pscale", "id"),
         Format::Pdc => ("velocity", "radiusPP", "particleId"),
         _ => ("velocity", "radius", "id"),
     };
-    let mut c = PointCloud {
-        positions: bubbles
-            .positions()
-            .iter()
-            .map(|p| (*p * inv).to_array())
-            .collect(),
-        attributes: Vec::new(),
+    // 0: a bubble, 1: a foam point (`--foam`), as whitewater tools mark them.
+    // RealFlow's records have no integer channel to spare: a float there.
+    let float_type = format == Format::RealFlow;
+    // (name, components, float)
+    let layout = [
+        (vel, 3, true),
+        (rad, 1, true),
+        (id, 1, false),
+        ("age", 1, true),
+        ("type", 1, float_type),
+    ];
+    let fits = c.attributes.len() == layout.len()
+        && c.attributes.iter().zip(&layout).all(|(a, &(n, k, f))| {
+            a.name == n && a.components == k && matches!(a.values, Values::Float(_)) == f
+        });
+    if !fits {
+        c.attributes.clear();
+        for (name, components, float) in layout {
+            c.attributes.push(Attribute {
+                name: name.to_owned(),
+                components,
+                values: if float {
+                    Values::Float(Vec::new())
+                } else {
+                    Values::Int(Vec::new())
+                },
+            });
+        }
+    }
+    c.positions.clear();
+    c.positions
+        .extend(bubbles.positions().iter().map(|p| (*p * inv).to_array()));
+    let types = || bubbles.foams().iter().map(|&f| i64::from(f));
+    let [a_vel, a_rad, a_id, a_age, a_type] = &mut c.attributes[..] else {
+        unreachable!("the layout has five attributes")
     };
-    c.push_float(
-        vel,
-        3,
+    refill_floats(
+        a_vel,
         bubbles
             .velocities()
             .iter()
-            .flat_map(|v| (*v * inv).to_array())
-            .collect(),
+            .flat_map(|v| (*v * inv).to_array()),
     );
-    c.push_float(rad, 1, bubbles.radii().iter().map(|r| r * inv).collect());
-    c.push_int(id, 1, bubbles.ids().iter().map(|&i| i as i64).collect());
-    c.push_float("age", 1, bubbles.ages().to_vec());
-    // 0: a bubble, 1: a foam point (`--foam`), as whitewater tools mark them.
-    // RealFlow's records have no integer channel to spare: a float there.
-    let types = bubbles.foams().iter().map(|&f| i64::from(f));
-    if format == Format::RealFlow {
-        c.push_float("type", 1, types.map(|t| t as f32).collect());
+    refill_floats(a_rad, bubbles.radii().iter().map(|r| r * inv));
+    refill_ints(a_id, bubbles.ids().iter().map(|&i| i as i64));
+    refill_floats(a_age, bubbles.ages().iter().copied());
+    if float_type {
+        refill_floats(a_type, types().map(|t| t as f32));
     } else {
-        c.push_int("type", 1, types.collect());
+        refill_ints(a_type, types());
     }
-    c
+}
+
+/// Replaces a float attribute's values, in its own vector.
+fn refill_floats(a: &mut Attribute, values: impl Iterator<Item = f32>) {
+    match &mut a.values {
+        Values::Float(v) => {
+            v.clear();
+            v.extend(values);
+        }
+        Values::Int(_) => a.values = Values::Float(values.collect()),
+    }
+}
+
+/// Replaces an integer attribute's values, in its own vector.
+fn refill_ints(a: &mut Attribute, values: impl Iterator<Item = i64>) {
+    match &mut a.values {
+        Values::Int(v) => {
+            v.clear();
+            v.extend(values);
+        }
+        Values::Float(_) => a.values = Values::Int(values.collect()),
+    }
 }
 
 /// A change of up axis between tools.

@@ -225,6 +225,17 @@ fn put_str(out: &mut Vec<u8>, s: &str) -> Result<(), EncodeError> {
 /// # Errors
 /// Counts or integers beyond BGEO's 32-bit fields.
 pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
+    let mut out = Vec::new();
+    encode_into(cloud, &mut out)?;
+    Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), a buffer kept from one frame to
+/// the next.
+///
+/// # Errors
+/// As [`encode`].
+pub fn encode_into(cloud: &PointCloud, out: &mut Vec<u8>) -> Result<(), EncodeError> {
     let n = i32::try_from(cloud.len()).map_err(|_| EncodeError::TooMany {
         what: "points",
         count: cloud.len(),
@@ -236,14 +247,15 @@ pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
         format: "BGEO",
     })?;
     let words: usize = 4 + cloud.attributes.iter().map(|a| a.components).sum::<usize>();
-    let mut out = Vec::with_capacity(64 + 32 * cloud.attributes.len() + cloud.len() * 4 * words);
+    out.clear();
+    out.reserve(64 + 32 * cloud.attributes.len() + cloud.len() * 4 * words);
     out.extend_from_slice(MAGIC);
     out.push(b'V');
     for v in [5, n, 0, 0, 0, n_attrs, 0, 0, 0] {
         out.extend_from_slice(&i32::to_be_bytes(v));
     }
     for a in &cloud.attributes {
-        put_str(&mut out, &a.name)?;
+        put_str(out, &a.name)?;
         let size = u16::try_from(a.components)
             .map_err(|_| EncodeError::attribute(&a.name, "has too many components"))?;
         out.extend_from_slice(&size.to_be_bytes());
@@ -279,5 +291,5 @@ pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
         }
     }
     out.extend_from_slice(&[0x00, 0xff]);
-    Ok(out)
+    Ok(())
 }

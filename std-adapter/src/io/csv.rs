@@ -161,37 +161,46 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
 /// Encodes a cloud as CSV (with a header) or XYZ (a `#` header comment).
 #[must_use]
 pub fn encode(cloud: &PointCloud, d: Dialect) -> String {
-    use std::fmt::Write as _;
+    let mut out = Vec::new();
+    encode_into(cloud, d, &mut out);
+    // Numbers and the attributes' names (strings): always UTF-8.
+    String::from_utf8(out).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
+}
+
+/// [`encode`] into `out` (cleared first), a buffer kept from one frame to
+/// the next.
+pub fn encode_into(cloud: &PointCloud, d: Dialect, out: &mut Vec<u8>) {
+    use std::io::Write as _;
     let sep = if d == Dialect::Csv { "," } else { " " };
     let mut names = vec!["x".to_owned(), "y".to_owned(), "z".to_owned()];
     for a in &cloud.attributes {
         names.extend(super::component_names(a));
     }
-    let mut s = String::with_capacity(cloud.len() * 16 * names.len());
+    out.clear();
+    out.reserve(cloud.len() * 16 * names.len());
     if d == Dialect::Xyz {
-        s.push_str("# ");
+        out.extend_from_slice(b"# ");
     }
-    s.push_str(&names.join(sep));
-    s.push('\n');
+    out.extend_from_slice(names.join(sep).as_bytes());
+    out.push(b'\n');
     for i in 0..cloud.len() {
         let p = cloud.positions[i];
-        let _ = write!(s, "{:?}{sep}{:?}{sep}{:?}", p[0], p[1], p[2]);
+        let _ = write!(out, "{:?}{sep}{:?}{sep}{:?}", p[0], p[1], p[2]);
         for a in &cloud.attributes {
             let k = a.components;
             match &a.values {
                 Values::Float(v) => {
                     for x in &v[i * k..(i + 1) * k] {
-                        let _ = write!(s, "{sep}{x:?}");
+                        let _ = write!(out, "{sep}{x:?}");
                     }
                 }
                 Values::Int(v) => {
                     for x in &v[i * k..(i + 1) * k] {
-                        let _ = write!(s, "{sep}{x}");
+                        let _ = write!(out, "{sep}{x}");
                     }
                 }
             }
         }
-        s.push('\n');
+        out.push(b'\n');
     }
-    s
 }

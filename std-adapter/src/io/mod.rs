@@ -6,7 +6,6 @@
 //! and the byte offset or line where it went wrong.
 
 use std::fs;
-use std::io::Write;
 use std::path::Path;
 
 pub mod bgeo;
@@ -331,28 +330,113 @@ pub fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
 /// When the cloud cannot be expressed in the format (for example an id out
 /// of the format's integer range).
 pub fn encode(format: Format, cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
-    cloud.check()?;
-    match format {
-        Format::Bgeo { gzip } => {
-            let plain = bgeo::encode(cloud)?;
-            if !gzip {
-                return Ok(plain);
-            }
-            let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
-            let compress = |e: std::io::Error| EncodeError::Compress(e.to_string());
-            enc.write_all(&plain).map_err(compress)?;
-            enc.finish().map_err(compress)
-        }
-        Format::Vtk { binary } => vtk::encode(cloud, binary),
-        Format::Ply { encoding } => ply::encode(cloud, encoding),
-        Format::Pdc => pdc::encode(cloud),
-        Format::RealFlow => realflow::encode(cloud),
-        Format::Csv => Ok(csv::encode(cloud, csv::Dialect::Csv).into_bytes()),
-        Format::Xyz => Ok(csv::encode(cloud, csv::Dialect::Xyz).into_bytes()),
-        Format::Uni => Err(EncodeError::Unsupported(
-            "aerate reads Mantaflow .uni particles but does not write them".into(),
-        )),
+    let mut e = Encoder::default();
+    e.encode_into_out(format, cloud)?;
+    Ok(std::mem::take(&mut e.out))
+}
+
+/// An encoder that keeps its buffers from one frame to the next: the
+/// encoded bytes, BGEO's bytes before gzip and the deflate state. Encodes
+/// as [`encode`] does, byte for byte; after the first frames it allocates
+/// only when a frame outgrows the ones before (the BGEO, PLY, VTK, PDC,
+/// RealFlow and CSV bodies are written straight into its buffer).
+#[derive(Default)]
+pub struct Encoder {
+    out: Vec<u8>,
+    plain: Vec<u8>,
+    deflate: Option<flate2::Compress>,
+}
+
+impl std::fmt::Debug for Encoder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Encoder")
+            .field("out", &self.out.len())
+            .field("plain", &self.plain.len())
+            .finish_non_exhaustive()
     }
+}
+
+impl Encoder {
+    /// Encodes a cloud in `format`; the bytes live until the next call.
+    ///
+    /// # Errors
+    /// As [`encode`].
+    pub fn encode(&mut self, format: Format, cloud: &PointCloud) -> Result<&[u8], EncodeError> {
+        self.encode_into_out(format, cloud)?;
+        Ok(&self.out)
+    }
+
+    fn encode_into_out(&mut self, format: Format, cloud: &PointCloud) -> Result<(), EncodeError> {
+        cloud.check()?;
+        let out = &mut self.out;
+        match format {
+            Format::Bgeo { gzip: false } => bgeo::encode_into(cloud, out),
+            Format::Bgeo { gzip: true } => {
+                bgeo::encode_into(cloud, &mut self.plain)?;
+                gzip_into(&self.plain, out, &mut self.deflate)
+            }
+            Format::Vtk { binary } => vtk::encode_into(cloud, binary, out),
+            Format::Ply { encoding } => ply::encode_into(cloud, encoding, out),
+            Format::Pdc => pdc::encode_into(cloud, out),
+            Format::RealFlow => realflow::encode_into(cloud, out),
+            Format::Csv => {
+                csv::encode_into(cloud, csv::Dialect::Csv, out);
+                Ok(())
+            }
+            Format::Xyz => {
+                csv::encode_into(cloud, csv::Dialect::Xyz, out);
+                Ok(())
+            }
+            Format::Uni => Err(EncodeError::Unsupported(
+                "aerate reads Mantaflow .uni particles but does not write them".into(),
+            )),
+        }
+    }
+}
+
+/// Gzips `plain` into `out` (cleared first) with a deflate state kept
+/// across calls: the bytes `flate2::write::GzEncoder` writes at
+/// `Compression::fast()` (no name, no time, "unknown" system), without its
+/// allocations.
+fn gzip_into(
+    plain: &[u8],
+    out: &mut Vec<u8>,
+    deflate: &mut Option<flate2::Compress>,
+) -> Result<(), EncodeError> {
+    let z =
+        deflate.get_or_insert_with(|| flate2::Compress::new(flate2::Compression::fast(), false));
+    z.reset();
+    out.clear();
+    out.reserve(plain.len() / 2 + 64);
+    // Magic, deflate, no flags, no time, "fastest" (as flate2 marks level 1),
+    // unknown system.
+    out.extend_from_slice(&[0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 4, 255]);
+    // As flate2's writer: the data without flushing, then the finish on no
+    // more input (its own last, empty block), so the bytes are the same.
+    loop {
+        let read = usize::try_from(z.total_in()).unwrap_or(plain.len());
+        let rest = plain.get(read..).unwrap_or_default();
+        let flush = if rest.is_empty() {
+            flate2::FlushCompress::Finish
+        } else {
+            flate2::FlushCompress::None
+        };
+        if out.len() == out.capacity() {
+            out.reserve(out.capacity() / 2 + 4096);
+        }
+        let status = z
+            .compress_vec(rest, out, flush)
+            .map_err(|e| EncodeError::Compress(e.to_string()))?;
+        if status == flate2::Status::StreamEnd {
+            break;
+        }
+    }
+    let mut crc = flate2::Crc::new();
+    crc.update(plain);
+    out.extend_from_slice(&crc.sum().to_le_bytes());
+    // ISIZE: the length modulo 2^32.
+    out.extend_from_slice(&(plain.len() as u32).to_le_bytes());
+    Ok(())
 }
 
 /// Writes a cloud: to a temporary file in the same directory, flushed, then
@@ -490,9 +574,36 @@ mod tests {
     }
 
     fn gzip(bytes: &[u8]) -> Vec<u8> {
+        use std::io::Write as _;
         let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
         e.write_all(bytes).unwrap();
         e.finish().unwrap()
+    }
+
+    #[test]
+    fn the_kept_deflate_state_writes_what_flate2s_gzip_writer_writes() {
+        // One encoder for every size in turn (its state reset between), the
+        // sizes around the writer's 32 KiB buffer and a BGEO-like mix.
+        let mut deflate = None;
+        let mut out = Vec::new();
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for len in [0usize, 1, 100, 32 * 1024 - 1, 32 * 1024 + 1, 300_000, 5] {
+            let data: Vec<u8> = (0..len)
+                .map(|i| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    // Half noise, half runs: both kinds of deflate block.
+                    if (i / 4096) % 2 == 0 {
+                        x as u8
+                    } else {
+                        (i / 64) as u8
+                    }
+                })
+                .collect();
+            gzip_into(&data, &mut out, &mut deflate).unwrap();
+            assert_eq!(out, gzip(&data), "{len} bytes");
+        }
     }
 
     #[test]

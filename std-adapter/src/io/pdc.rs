@@ -119,17 +119,29 @@ fn put_name(out: &mut Vec<u8>, name: &str, ty: i32) {
 /// # Errors
 /// Attributes of 2 or more than 3 components, integers beyond 32 bits.
 pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
+    let mut out = Vec::new();
+    encode_into(cloud, &mut out)?;
+    Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), a buffer kept from one frame to
+/// the next.
+///
+/// # Errors
+/// As [`encode`].
+pub fn encode_into(cloud: &PointCloud, out: &mut Vec<u8>) -> Result<(), EncodeError> {
     let n = i32::try_from(cloud.len()).map_err(|_| EncodeError::TooMany {
         what: "points",
         count: cloud.len(),
         format: "PDC",
     })?;
-    let mut out = Vec::with_capacity(64 + cloud.len() * 24 * (1 + cloud.attributes.len()));
+    out.clear();
+    out.reserve(64 + cloud.len() * 24 * (1 + cloud.attributes.len()));
     out.extend_from_slice(MAGIC);
     for v in [1i32, 1, 0, 0, n, 1 + cloud.attributes.len() as i32] {
         out.extend_from_slice(&v.to_be_bytes());
     }
-    put_name(&mut out, "position", 5);
+    put_name(out, "position", 5);
     for p in &cloud.positions {
         for c in p {
             out.extend_from_slice(&f64::from(*c).to_be_bytes());
@@ -138,13 +150,13 @@ pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
     for a in &cloud.attributes {
         match (&a.values, a.components) {
             (Values::Float(v), 1 | 3) => {
-                put_name(&mut out, &a.name, if a.components == 3 { 5 } else { 3 });
+                put_name(out, &a.name, if a.components == 3 { 5 } else { 3 });
                 for x in v {
                     out.extend_from_slice(&f64::from(*x).to_be_bytes());
                 }
             }
             (Values::Int(v), 1) => {
-                put_name(&mut out, &a.name, 1);
+                put_name(out, &a.name, 1);
                 for &x in v {
                     let x = i32::try_from(x).map_err(|_| EncodeError::int_too_wide(&a.name, x))?;
                     out.extend_from_slice(&x.to_be_bytes());
@@ -158,5 +170,5 @@ pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
             }
         }
     }
-    Ok(out)
+    Ok(())
 }

@@ -507,8 +507,26 @@ impl Column<'_> {
 /// # Errors
 /// Integers beyond 32 bits.
 pub fn encode(cloud: &PointCloud, encoding: Encoding) -> Result<Vec<u8>, EncodeError> {
+    let mut out = Vec::new();
+    encode_into(cloud, encoding, &mut out)?;
+    Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), a buffer kept from one frame to
+/// the next.
+///
+/// # Errors
+/// As [`encode`].
+pub fn encode_into(
+    cloud: &PointCloud,
+    encoding: Encoding,
+    out: &mut Vec<u8>,
+) -> Result<(), EncodeError> {
     use std::fmt::Write as _;
-    let mut head = format!(
+    use std::io::Write as _;
+    out.clear();
+    let _ = write!(
+        out,
         "ply\nformat {} 1.0\ncomment written by aerate\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
         encoding.keyword(),
         cloud.len()
@@ -519,11 +537,14 @@ pub fn encode(cloud: &PointCloud, encoding: Encoding) -> Result<Vec<u8>, EncodeE
             Values::Int(_) => "int",
         };
         for n in super::component_names(a) {
-            let _ = writeln!(head, "property {ty} {n}");
+            let _ = writeln!(out, "property {ty} {n}");
         }
     }
-    head.push_str("end_header\n");
-    let mut out = head.into_bytes();
+    out.extend_from_slice(b"end_header\n");
+    let words = 3 + cloud.attributes.iter().map(|a| a.components).sum::<usize>();
+    if encoding != Encoding::Ascii {
+        out.reserve(cloud.len() * 4 * words);
+    }
     let big = encoding == Encoding::BinaryBigEndian;
     let mut line = String::new();
     for i in 0..cloud.len() {
@@ -547,14 +568,14 @@ pub fn encode(cloud: &PointCloud, encoding: Encoding) -> Result<Vec<u8>, EncodeE
             first = false;
         };
         for c in p {
-            put_f(&mut out, &mut line, c);
+            put_f(out, &mut line, c);
         }
         for a in &cloud.attributes {
             let k = a.components;
             match &a.values {
                 Values::Float(v) => {
                     for &x in &v[i * k..(i + 1) * k] {
-                        put_f(&mut out, &mut line, x);
+                        put_f(out, &mut line, x);
                     }
                 }
                 Values::Int(v) => {
@@ -580,7 +601,7 @@ pub fn encode(cloud: &PointCloud, encoding: Encoding) -> Result<Vec<u8>, EncodeE
             out.extend_from_slice(line.as_bytes());
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -131,12 +131,24 @@ pub fn channel(name: &str) -> Option<(usize, usize, bool)> {
 /// # Errors
 /// An attribute with no matching channel, ids beyond 32 bits.
 pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
+    let mut out = Vec::new();
+    encode_into(cloud, &mut out)?;
+    Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), a buffer kept from one frame to
+/// the next.
+///
+/// # Errors
+/// As [`encode`].
+pub fn encode_into(cloud: &PointCloud, out: &mut Vec<u8>) -> Result<(), EncodeError> {
     let n = i32::try_from(cloud.len()).map_err(|_| EncodeError::TooMany {
         what: "points",
         count: cloud.len(),
         format: "RealFlow BIN",
     })?;
-    let mut out = Vec::with_capacity(HEADER + cloud.len() * RECORD + 6);
+    out.clear();
+    out.reserve(HEADER + cloud.len() * RECORD + 6);
     out.extend_from_slice(&MAGIC.to_le_bytes());
     let mut name = [0u8; 250];
     name[..6].copy_from_slice(b"aerate");
@@ -205,5 +217,5 @@ pub fn encode(cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
     }
     // No per-particle extra data, no RealFlow 4 and 5 extra blocks.
     out.extend_from_slice(&[0, 0, 0, 0, 0, 0]);
-    Ok(out)
+    Ok(())
 }

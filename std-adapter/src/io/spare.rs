@@ -10,7 +10,7 @@ use crate::water::Water;
 
 /// Most vectors of one kind kept (a frame needs a positions vector and a
 /// few attribute vectors).
-const KEEP: usize = 6;
+const KEEP: usize = 12;
 
 /// Vectors whose memory a decoder may reuse (their contents are not kept).
 #[derive(Debug, Default)]
@@ -20,17 +20,20 @@ pub struct Spare {
     ints: Vec<Vec<i64>>,
 }
 
-/// An empty vector with room for `n` values: the spare one of the most room
-/// if it has enough, else a new one.
+/// An empty vector with room for `n` values: the spare one of the least
+/// room that has enough (so a frame's small columns leave its large
+/// vectors to what needs them), else a new one.
 fn take<T>(spares: &mut Vec<Vec<T>>, n: usize) -> Vec<T> {
-    let best = (0..spares.len()).max_by_key(|&k| spares[k].capacity());
+    let best = (0..spares.len())
+        .filter(|&k| spares[k].capacity() >= n)
+        .min_by_key(|&k| spares[k].capacity());
     match best {
-        Some(k) if spares[k].capacity() >= n => {
+        Some(k) => {
             let mut v = spares.swap_remove(k);
             v.clear();
             v
         }
-        _ => Vec::with_capacity(n),
+        None => Vec::with_capacity(n),
     }
 }
 
@@ -61,6 +64,24 @@ impl Spare {
     /// An empty float vector with room for `n`.
     pub fn floats(&mut self, n: usize) -> Vec<f32> {
         take(&mut self.floats, n)
+    }
+
+    /// An empty vector of `n` 3-vectors' room, from a spare float vector
+    /// whose room is a whole number of them (as a water's velocities give
+    /// back), else a new one.
+    pub fn vectors(&mut self, n: usize) -> Vec<Vec3> {
+        let f = take(&mut self.floats, n.saturating_mul(3));
+        match bytemuck::allocation::try_cast_vec::<f32, Vec3>(f) {
+            Ok(v) if v.capacity() >= n => v,
+            Ok(v) => {
+                keep(&mut self.floats, bytemuck::allocation::cast_vec(v));
+                Vec::with_capacity(n)
+            }
+            Err((_, f)) => {
+                keep(&mut self.floats, f);
+                Vec::with_capacity(n)
+            }
+        }
     }
 
     /// An empty integer vector with room for `n`.

@@ -487,16 +487,26 @@ fn push(
 /// # Errors
 /// Integers beyond 32 bits.
 pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> {
-    use std::fmt::Write as _;
+    let mut out = Vec::new();
+    encode_into(cloud, binary, &mut out)?;
+    Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), a buffer kept from one frame to
+/// the next.
+///
+/// # Errors
+/// As [`encode`].
+pub fn encode_into(cloud: &PointCloud, binary: bool, out: &mut Vec<u8>) -> Result<(), EncodeError> {
+    use std::io::Write as _;
     let n = cloud.len();
-    let mut out: Vec<u8> = Vec::with_capacity(256 + n * 32);
-    let mut head = String::new();
+    out.clear();
+    out.reserve(256 + n * 32);
     let _ = write!(
-        head,
+        out,
         "# vtk DataFile Version 3.0\naerate particles\n{}\nDATASET UNSTRUCTURED_GRID\nPOINTS {n} float\n",
         if binary { "BINARY" } else { "ASCII" }
     );
-    out.extend_from_slice(head.as_bytes());
     // An empty array gets no line of its own in ASCII (meshio's reader takes
     // a blank line inside a FIELD block for a missing array), and its newline
     // in binary (meshio's binary reader skips one after every data block).
@@ -505,43 +515,36 @@ pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> 
         if vals.peek().is_none() && !binary {
             return;
         }
-        if binary {
-            for v in vals {
+        for (i, v) in vals.enumerate() {
+            if binary {
                 out.extend_from_slice(&v.to_be_bytes());
-            }
-        } else {
-            let mut s = String::new();
-            for (i, v) in vals.enumerate() {
+            } else {
                 if i > 0 {
-                    s.push(if i % per_line == 0 { '\n' } else { ' ' });
+                    out.push(if i % per_line == 0 { b'\n' } else { b' ' });
                 }
-                let _ = write!(s, "{v:?}");
+                let _ = write!(out, "{v:?}");
             }
-            out.extend_from_slice(s.as_bytes());
         }
         out.push(b'\n');
     };
-    let ints = |out: &mut Vec<u8>, vals: &[i32], per_line: usize| {
-        if vals.is_empty() && !binary {
+    let ints = |out: &mut Vec<u8>, vals: &mut dyn Iterator<Item = i32>, per_line: usize| {
+        let mut vals = vals.peekable();
+        if vals.peek().is_none() && !binary {
             return;
         }
-        if binary {
-            for v in vals {
+        for (i, v) in vals.enumerate() {
+            if binary {
                 out.extend_from_slice(&v.to_be_bytes());
-            }
-        } else {
-            let mut s = String::new();
-            for (i, v) in vals.iter().enumerate() {
+            } else {
                 if i > 0 {
-                    s.push(if i % per_line == 0 { '\n' } else { ' ' });
+                    out.push(if i % per_line == 0 { b'\n' } else { b' ' });
                 }
-                let _ = write!(s, "{v}");
+                let _ = write!(out, "{v}");
             }
-            out.extend_from_slice(s.as_bytes());
         }
         out.push(b'\n');
     };
-    floats(&mut out, &mut cloud.positions.iter().flatten().copied(), 3);
+    floats(out, &mut cloud.positions.iter().flatten().copied(), 3);
     let n32 = i32::try_from(n).map_err(|_| EncodeError::TooMany {
         what: "points",
         count: n,
@@ -549,15 +552,14 @@ pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> 
     })?;
     // One vertex cell per point (type 1, VTK_VERTEX). An empty frame still
     // has its (empty) CELLS and CELL_TYPES: meshio requires them.
-    out.extend_from_slice(format!("CELLS {n} {}\n", 2 * n).as_bytes());
-    let cells: Vec<i32> = (0..n32).flat_map(|i| [1, i]).collect();
-    ints(&mut out, &cells, 2);
-    out.extend_from_slice(format!("CELL_TYPES {n}\n").as_bytes());
-    ints(&mut out, &vec![1; n], 1);
+    let _ = writeln!(out, "CELLS {n} {}", 2 * n);
+    ints(out, &mut (0..n32).flat_map(|i| [1, i]), 2);
+    let _ = writeln!(out, "CELL_TYPES {n}");
+    ints(out, &mut std::iter::repeat_n(1, n), 1);
     if cloud.attributes.is_empty() {
-        return Ok(out);
+        return Ok(());
     }
-    out.extend_from_slice(format!("POINT_DATA {n}\n").as_bytes());
+    let _ = writeln!(out, "POINT_DATA {n}");
     for a in &cloud.attributes {
         if a.name.chars().any(char::is_whitespace) || a.name.is_empty() {
             return Err(EncodeError::attribute(
@@ -577,13 +579,13 @@ pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> 
     if let Some(i) = vectors {
         let a = &cloud.attributes[i];
         if let Values::Float(v) = &a.values {
-            out.extend_from_slice(format!("VECTORS {} float\n", a.name).as_bytes());
-            floats(&mut out, &mut v.iter().copied(), 3);
+            let _ = writeln!(out, "VECTORS {} float", a.name);
+            floats(out, &mut v.iter().copied(), 3);
         }
     }
     let fields = cloud.attributes.len() - usize::from(vectors.is_some());
     if fields > 0 {
-        out.extend_from_slice(format!("FIELD FieldData {fields}\n").as_bytes());
+        let _ = writeln!(out, "FIELD FieldData {fields}");
     }
     for (i, a) in cloud.attributes.iter().enumerate() {
         if Some(i) == vectors {
@@ -591,20 +593,17 @@ pub fn encode(cloud: &PointCloud, binary: bool) -> Result<Vec<u8>, EncodeError> 
         }
         match &a.values {
             Values::Float(v) => {
-                out.extend_from_slice(
-                    format!("{} {} {n} float\n", a.name, a.components).as_bytes(),
-                );
-                floats(&mut out, &mut v.iter().copied(), a.components);
+                let _ = writeln!(out, "{} {} {n} float", a.name, a.components);
+                floats(out, &mut v.iter().copied(), a.components);
             }
             Values::Int(v) => {
-                out.extend_from_slice(format!("{} {} {n} int\n", a.name, a.components).as_bytes());
-                let v32: Vec<i32> = v
-                    .iter()
-                    .map(|&x| i32::try_from(x).map_err(|_| EncodeError::int_too_wide(&a.name, x)))
-                    .collect::<Result<_, _>>()?;
-                ints(&mut out, &v32, a.components);
+                if let Some(&x) = v.iter().find(|&&x| i32::try_from(x).is_err()) {
+                    return Err(EncodeError::int_too_wide(&a.name, x));
+                }
+                let _ = writeln!(out, "{} {} {n} int", a.name, a.components);
+                ints(out, &mut v.iter().map(|&x| x as i32), a.components);
             }
         }
     }
-    Ok(out)
+    Ok(())
 }

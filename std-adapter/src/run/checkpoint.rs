@@ -30,48 +30,99 @@ fn checksum(bytes: &[u8]) -> u64 {
 /// Bytes per bubble in a checkpoint: 8 f32 bit patterns, the id, the foam flag.
 const BUBBLE_RECORD_BYTES: usize = 41;
 
+/// Encodes a checkpoint into `out` (cleared first): the header's words,
+/// the bubbles, the input hashes, the checksum. One writer for the run's
+/// state ([`encode_run`]) and for a [`Checkpoint`] value.
+#[allow(clippy::too_many_arguments)]
+fn encode_parts(
+    out: &mut Vec<u8>,
+    fingerprint: u64,
+    last_frame: i64,
+    sim_frame: u64,
+    next_id: u64,
+    t: &Totals,
+    bubbles: impl ExactSizeIterator<Item = Bubble>,
+    inputs: &[u64],
+) {
+    out.clear();
+    out.reserve(128 + bubbles.len() * BUBBLE_RECORD_BYTES + 8 * inputs.len());
+    out.extend_from_slice(CHECKPOINT_MAGIC);
+    for v in [
+        fingerprint,
+        last_frame as u64,
+        sim_frame,
+        next_id,
+        t.emitted,
+        t.culled_out_of_bounds,
+        t.culled_isolated,
+        t.burst,
+        t.peak_alive,
+        t.skipped,
+        t.merged,
+        t.foamed,
+        t.foam_expired,
+        bubbles.len() as u64,
+    ] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for x in bubbles {
+        for f in x
+            .position
+            .to_array()
+            .into_iter()
+            .chain(x.velocity.to_array())
+            .chain([x.radius, x.age])
+        {
+            out.extend_from_slice(&f.to_bits().to_le_bytes());
+        }
+        out.extend_from_slice(&x.id.to_le_bytes());
+        out.push(u8::from(x.foam));
+    }
+    out.extend_from_slice(&(inputs.len() as u64).to_le_bytes());
+    for h in inputs {
+        out.extend_from_slice(&h.to_le_bytes());
+    }
+    let sum = checksum(out);
+    out.extend_from_slice(&sum.to_le_bytes());
+}
+
+/// The checkpoint of a run after `last_frame`, encoded straight from the
+/// engine's state into `out` (a buffer kept across frames: no copy of the
+/// bubbles or the hashes is made).
+pub(super) fn encode_run(
+    out: &mut Vec<u8>,
+    fingerprint: u64,
+    last_frame: i64,
+    sim: &BubbleSim,
+    totals: &Totals,
+    inputs: &[u64],
+) {
+    encode_parts(
+        out,
+        fingerprint,
+        last_frame,
+        sim.frame(),
+        sim.next_id(),
+        totals,
+        sim.bubbles().iter(),
+        inputs,
+    );
+}
+
 impl Checkpoint {
+    #[cfg(test)]
     pub(super) fn encode(&self) -> Vec<u8> {
-        let mut b = Vec::with_capacity(128 + self.bubbles.len() * BUBBLE_RECORD_BYTES);
-        b.extend_from_slice(CHECKPOINT_MAGIC);
-        let t = &self.totals;
-        for v in [
+        let mut b = Vec::new();
+        encode_parts(
+            &mut b,
             self.fingerprint,
-            self.last_frame as u64,
+            self.last_frame,
             self.sim_frame,
             self.next_id,
-            t.emitted,
-            t.culled_out_of_bounds,
-            t.culled_isolated,
-            t.burst,
-            t.peak_alive,
-            t.skipped,
-            t.merged,
-            t.foamed,
-            t.foam_expired,
-            self.bubbles.len() as u64,
-        ] {
-            b.extend_from_slice(&v.to_le_bytes());
-        }
-        for x in &self.bubbles {
-            for f in x
-                .position
-                .to_array()
-                .into_iter()
-                .chain(x.velocity.to_array())
-                .chain([x.radius, x.age])
-            {
-                b.extend_from_slice(&f.to_bits().to_le_bytes());
-            }
-            b.extend_from_slice(&x.id.to_le_bytes());
-            b.push(u8::from(x.foam));
-        }
-        b.extend_from_slice(&(self.inputs.len() as u64).to_le_bytes());
-        for h in &self.inputs {
-            b.extend_from_slice(&h.to_le_bytes());
-        }
-        let sum = checksum(&b);
-        b.extend_from_slice(&sum.to_le_bytes());
+            &self.totals,
+            self.bubbles.iter().copied(),
+            &self.inputs,
+        );
         b
     }
 

@@ -33,7 +33,7 @@ pub(crate) use readers::READERS;
 use plan::{Plan, plan};
 use readers::{Readers, with_neighbours};
 use stepper::Stepper;
-use writer::{Job, writer};
+use writer::{Job, SPENT_KEPT, Spent, writer};
 
 use crate::io;
 use crate::parallel::ParallelClassifier;
@@ -126,7 +126,7 @@ pub(crate) fn read_water_with(
         };
         io::uni::to_world(&mut cloud, &domain);
     }
-    let (water, rest) = water_and_rest(cloud, units.scale);
+    let (water, rest) = water_and_rest(cloud, units.scale, &mut buffers.spare);
     buffers.spare.give_cloud(rest);
     Ok((water, hash))
 }
@@ -243,10 +243,11 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     let prefetched = std::mem::take(&mut plan.prefetched);
     let readers = Readers::start(&plan.frames, load_from, plan.units, prefetched)?;
     let (job_tx, job_rx) = sync_channel::<Job>(2);
+    let (spent_tx, spent_rx) = sync_channel::<Spent>(SPENT_KEPT);
     let (format, checkpoint_path) = (plan.format, plan.checkpoint.clone());
     let writer = thread::Builder::new()
         .name("aerate-write".into())
-        .spawn(move || writer(format, checkpoint_path, stats_file, job_rx))
+        .spawn(move || writer(format, checkpoint_path, stats_file, job_rx, spent_tx))
         .map_err(|source| RunError::Thread {
             what: "the writer thread",
             source,
@@ -258,6 +259,10 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         totals,
         prev_frame: last_done,
         jobs: job_tx,
+        spent: spent_rx,
+        clouds: Vec::with_capacity(SPENT_KEPT),
+        checkpoints: Vec::with_capacity(SPENT_KEPT),
+        made: (0, 0),
         bar: progress_bar(args.quiet, plan.frames.len() - start),
         most_births: None,
         inputs,

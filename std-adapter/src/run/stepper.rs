@@ -2,18 +2,19 @@
 //! asked, the step, the totals, the checkpoint bytes, and the job for the
 //! writer.
 
-use std::sync::mpsc::SyncSender;
+use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Instant;
 
 use aerate_core::{BubbleSim, WaterFrame};
 
-use super::checkpoint::Checkpoint;
+use super::checkpoint::encode_run;
 use super::plan::Plan;
-use super::writer::Job;
+use super::writer::{Job, Spent};
 use super::{RunError, Totals};
+use crate::io::PointCloud;
 use crate::parallel::ParallelClassifier;
-use crate::stats::stats_row;
-use crate::water::{Water, bubble_cloud, derive_velocity};
+use crate::stats::stats_row_into;
+use crate::water::{Water, bubble_cloud_into, derive_velocity};
 
 /// Steps the frames of a plan in order.
 pub(super) struct Stepper<'a> {
@@ -24,6 +25,14 @@ pub(super) struct Stepper<'a> {
     /// The last frame stepped (its number), for `dt`.
     pub(super) prev_frame: Option<i64>,
     pub(super) jobs: SyncSender<Job>,
+    /// The jobs' buffers, back from the writer and the committer.
+    pub(super) spent: Receiver<Spent>,
+    /// Buffers back and not used yet: clouds, and checkpoint bytes with a
+    /// stats row.
+    pub(super) clouds: Vec<PointCloud>,
+    pub(super) checkpoints: Vec<(Vec<u8>, String)>,
+    /// Clouds and checkpoint buffers made so far (at most [`JOB_BUFFERS`]).
+    pub(super) made: (usize, usize),
     pub(super) bar: indicatif::ProgressBar,
     /// The frame where bubbles were born in the largest share of the water
     /// voxels, and that share (for the warning that the cell is too small).
@@ -38,7 +47,44 @@ pub(super) struct Stepper<'a> {
     pub(super) progress: Option<super::Progress>,
 }
 
+/// Sets of job buffers (a cloud, the checkpoint's bytes and a stats row)
+/// at most: more frames than this in the writer's hands and the stepping
+/// thread waits for one to come back. So a run makes this many and no more,
+/// however the threads' timing falls.
+pub(super) const JOB_BUFFERS: usize = 8;
+
 impl Stepper<'_> {
+    /// Buffers for the next job: ones given back, new ones while fewer than
+    /// [`JOB_BUFFERS`] exist, else the next one the writer gives back.
+    fn job_buffers(&mut self) -> Result<(PointCloud, Vec<u8>, String), RunError> {
+        loop {
+            while let Ok(back) = self.spent.try_recv() {
+                self.clouds.extend(back.cloud);
+                self.checkpoints.extend(back.checkpoint);
+            }
+            if self.clouds.is_empty() && self.made.0 < JOB_BUFFERS {
+                self.made.0 += 1;
+                self.clouds.push(PointCloud::default());
+            }
+            if self.checkpoints.is_empty() && self.made.1 < JOB_BUFFERS {
+                self.made.1 += 1;
+                self.checkpoints.push(Default::default());
+            }
+            if !self.clouds.is_empty()
+                && !self.checkpoints.is_empty()
+                && let (Some(cloud), Some((bytes, row))) =
+                    (self.clouds.pop(), self.checkpoints.pop())
+            {
+                return Ok((cloud, bytes, row));
+            }
+            // All in the writer's hands: wait for one (the writer gone, its
+            // error is the run's).
+            let back = self.spent.recv().map_err(|_| RunError::WriterStopped)?;
+            self.clouds.extend(back.cloud);
+            self.checkpoints.extend(back.checkpoint);
+        }
+    }
+
     /// Steps frame `i` of the plan; `before` and `after` are its
     /// neighbours, for velocities to derive.
     pub(super) fn step(
@@ -120,31 +166,36 @@ impl Stepper<'_> {
                 self.most_births = Some((f.frame, share));
             }
         }
+        let (mut cloud, mut checkpoint, mut stats_row) = self.job_buffers()?;
         let sim = &self.sim;
-        let cp = Checkpoint {
-            fingerprint: plan.fingerprint,
-            last_frame: f.frame,
-            sim_frame: sim.frame(),
-            next_id: sim.next_id(),
-            totals: self.totals,
-            bubbles: sim.bubbles().iter().collect(),
-            inputs: self.inputs.clone(),
-        };
+        bubble_cloud_into(sim.bubbles(), plan.format, plan.scale, &mut cloud);
+        encode_run(
+            &mut checkpoint,
+            plan.fingerprint,
+            f.frame,
+            sim,
+            &self.totals,
+            &self.inputs,
+        );
+        if plan.stats.is_some() {
+            stats_row_into(&mut stats_row, f.frame, t(i), &s, ms);
+        } else {
+            stats_row.clear();
+        }
         let job = Job {
             frame: f.frame,
             path: plan.out.path(f.frame),
-            cloud: bubble_cloud(sim.bubbles(), plan.format, plan.scale),
-            checkpoint: cp.encode(),
-            stats_row: plan
-                .stats
-                .as_ref()
-                .map(|_| stats_row(f.frame, t(i), &s, ms)),
+            cloud,
+            checkpoint,
+            stats_row,
         };
         if self.jobs.send(job).is_err() {
             return Err(RunError::WriterStopped);
         }
-        self.bar
-            .set_message(format!("{} ({} bubbles)", f.frame, s.alive));
+        if !self.bar.is_hidden() {
+            self.bar
+                .set_message(format!("{} ({} bubbles)", f.frame, s.alive));
+        }
         self.bar.inc(1);
         if let Some(p) = &self.progress {
             let tick = super::Tick {
