@@ -151,6 +151,7 @@ fn a_run_allocates_nothing_per_frame_that_grows_with_the_frame() {
                 encoding: io::ply::Encoding::BinaryLittleEndian,
             },
         ),
+        ("vtk", Format::Vtk { binary: true }),
     ] {
         let dir = root.join(ext);
         sequence(&dir, WARM + MEASURED, ext, format);

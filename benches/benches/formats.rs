@@ -134,6 +134,19 @@ fn formats(c: &mut Criterion) {
     }
     write.finish();
 
+    // The same, through one `io::Encoder` kept across frames, as `aerate run`
+    // writes (its buffers and, for gzip, its deflate state reused).
+    let mut kept = c.benchmark_group("write-kept");
+    for (name, f) in FORMATS {
+        let size = io::encode(f, &cloud).expect("encodes").len();
+        kept.throughput(Throughput::Bytes(size as u64));
+        let mut encoder = io::Encoder::default();
+        kept.bench_function(BenchmarkId::new(name, cloud.len()), |b| {
+            b.iter(|| black_box(encoder.encode(f, &cloud).expect("encodes").len()));
+        });
+    }
+    kept.finish();
+
     // The hash of each input frame's bytes that `aerate run` keeps for
     // `--resume` (against reading the same bytes, above).
     let mut hash = c.benchmark_group("content-hash");

@@ -79,19 +79,23 @@ pub fn write_pending(path: &Path, bytes: &[u8]) -> Result<Pending, IoError> {
         at: None,
         message,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-        _ => PathBuf::from("."),
-    };
     let name = path
         .file_name()
-        .ok_or_else(|| fail("not a file name".into()))?
-        .to_string_lossy()
-        .into_owned();
+        .ok_or_else(|| fail("not a file name".into()))?;
     // Unique within the process too: several writes may be pending at once.
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(".{name}{TEMPORARY}{}-{n}", std::process::id()));
+    // `.{name}.tmp-{pid}-{n}` next to it, built in one string (a run writes
+    // two files a frame).
+    let mut file = std::ffi::OsString::with_capacity(name.len() + 48);
+    file.push(".");
+    file.push(name);
+    file.push(TEMPORARY);
+    {
+        use std::fmt::Write as _;
+        let _ = write!(file, "{}-{n}", std::process::id());
+    }
+    let tmp = path.with_file_name(file);
     let mut pending = Pending {
         file: None,
         tmp,

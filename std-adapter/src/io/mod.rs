@@ -219,7 +219,7 @@ fn parse_with(
             return Ok((Format::Bgeo { gzip: false }, bgeo::parse_with(raw, spare)?));
         }
         Format::Vtk { .. } => {
-            let (binary, c) = vtk::parse(raw)?;
+            let (binary, c) = vtk::parse_with(raw, spare)?;
             return Ok((Format::Vtk { binary }, c));
         }
         Format::Ply { .. } => {

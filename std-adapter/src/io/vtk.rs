@@ -6,7 +6,7 @@
 
 use super::EncodeError;
 use super::number::parse_float;
-use super::{Attribute, ParseError, PointCloud, Values};
+use super::{Attribute, ParseError, PointCloud, Spare, Values};
 
 /// A cursor over a legacy VTK file: header lines are text, data is text
 /// tokens (ASCII) or raw big-endian values (BINARY).
@@ -135,26 +135,11 @@ impl<'a> Cursor<'a> {
         self.check_room(n, t)?;
         let mut out = Vec::with_capacity(n);
         if self.binary {
-            let bytes = &self.data[self.pos..self.pos + n * t.size()];
-            for b in bytes.chunks_exact(t.size()) {
-                out.push(match t {
-                    Scalar::U8 => f64::from(b[0]),
-                    Scalar::I8 => f64::from(b[0] as i8),
-                    Scalar::U16 => f64::from(u16::from_be_bytes([b[0], b[1]])),
-                    Scalar::I16 => f64::from(i16::from_be_bytes([b[0], b[1]])),
-                    Scalar::U32 => f64::from(u32::from_be_bytes([b[0], b[1], b[2], b[3]])),
-                    Scalar::I32 => f64::from(i32::from_be_bytes([b[0], b[1], b[2], b[3]])),
-                    Scalar::F32 => f64::from(f32::from_be_bytes([b[0], b[1], b[2], b[3]])),
-                    Scalar::U64 => u64::from_be_bytes(b.try_into().unwrap_or_default()) as f64,
-                    Scalar::I64 => i64::from_be_bytes(b.try_into().unwrap_or_default()) as f64,
-                    Scalar::F64 => f64::from_be_bytes(b.try_into().unwrap_or_default()),
-                });
-            }
-            self.pos += n * t.size();
-            // The writer ends a binary block with a newline.
-            if self.data.get(self.pos) == Some(&b'\n') {
-                self.pos += 1;
-            }
+            out.extend(
+                self.binary_block(n, t)
+                    .chunks_exact(t.size())
+                    .map(|b| binary_f64(b, t)),
+            );
         } else {
             for _ in 0..n {
                 let at = self.pos;
@@ -184,6 +169,83 @@ impl<'a> Cursor<'a> {
         Ok(out)
     }
 
+    /// The bytes of `n` binary values of `t` (room checked), and the cursor
+    /// past them and the newline the writer ends a block with.
+    fn binary_block(&mut self, n: usize, t: Scalar) -> &'a [u8] {
+        let data: &'a [u8] = self.data;
+        let end = (self.pos + n * t.size()).min(data.len());
+        let bytes = &data[self.pos..end];
+        self.pos = end;
+        if data.get(self.pos) == Some(&b'\n') {
+            self.pos += 1;
+        }
+        bytes
+    }
+
+    /// `n` values of `t` as f32, in a vector from `spare` (room checked
+    /// first): binary floats straight from their bytes, everything else as
+    /// [`Cursor::values`] reads it, then narrowed.
+    fn floats(&mut self, n: usize, t: Scalar, spare: &mut Spare) -> Result<Vec<f32>, ParseError> {
+        self.check_room(n, t)?;
+        let mut out = spare.floats(n);
+        self.floats_into(n, t, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Cursor::floats`] into `out` (room checked by the caller).
+    fn floats_into(&mut self, n: usize, t: Scalar, out: &mut Vec<f32>) -> Result<(), ParseError> {
+        if self.binary {
+            let b = self.binary_block(n, t);
+            match t {
+                Scalar::F32 => out.extend(
+                    b.chunks_exact(4)
+                        .map(|b| f32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+                ),
+                _ => out.extend(b.chunks_exact(t.size()).map(|b| binary_f64(b, t) as f32)),
+            }
+        } else {
+            out.extend(self.values(n, t)?.into_iter().map(|x| x as f32));
+        }
+        Ok(())
+    }
+
+    /// `n` values of `t` as integers, in a vector from `spare` (room checked
+    /// first): binary integers up to 32 bits straight from their bytes,
+    /// everything else as [`Cursor::values`] reads it (so 64-bit ones round
+    /// as before).
+    fn ints(&mut self, n: usize, t: Scalar, spare: &mut Spare) -> Result<Vec<i64>, ParseError> {
+        self.check_room(n, t)?;
+        let mut out = spare.ints(n);
+        if self.binary {
+            let b = self.binary_block(n, t);
+            match t {
+                Scalar::I32 => out.extend(
+                    b.chunks_exact(4)
+                        .map(|b| i64::from(i32::from_be_bytes([b[0], b[1], b[2], b[3]]))),
+                ),
+                _ => out.extend(b.chunks_exact(t.size()).map(|b| binary_f64(b, t) as i64)),
+            }
+        } else {
+            out.extend(self.values(n, t)?.into_iter().map(|x| x as i64));
+        }
+        Ok(out)
+    }
+
+    /// `n` values of `t` as the cloud keeps them (floats for the float
+    /// types, integers for the others), in a vector from `spare`.
+    fn kept_values(
+        &mut self,
+        n: usize,
+        t: Scalar,
+        spare: &mut Spare,
+    ) -> Result<Values, ParseError> {
+        Ok(if t.is_float() {
+            Values::Float(self.floats(n, t, spare)?)
+        } else {
+            Values::Int(self.ints(n, t, spare)?)
+        })
+    }
+
     fn skip_values(&mut self, n: usize, t: Scalar) -> Result<(), ParseError> {
         if self.binary {
             self.check_room(n, t)?;
@@ -195,6 +257,23 @@ impl<'a> Cursor<'a> {
         } else {
             self.values(n, t).map(|_| ())
         }
+    }
+}
+
+/// One binary (big-endian) value of `t` as f64: exact for every integer type
+/// up to 2^53 and for both float types.
+fn binary_f64(b: &[u8], t: Scalar) -> f64 {
+    match t {
+        Scalar::U8 => f64::from(b[0]),
+        Scalar::I8 => f64::from(b[0] as i8),
+        Scalar::U16 => f64::from(u16::from_be_bytes([b[0], b[1]])),
+        Scalar::I16 => f64::from(i16::from_be_bytes([b[0], b[1]])),
+        Scalar::U32 => f64::from(u32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+        Scalar::I32 => f64::from(i32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+        Scalar::F32 => f64::from(f32::from_be_bytes([b[0], b[1], b[2], b[3]])),
+        Scalar::U64 => u64::from_be_bytes(b.try_into().unwrap_or_default()) as f64,
+        Scalar::I64 => i64::from_be_bytes(b.try_into().unwrap_or_default()) as f64,
+        Scalar::F64 => f64::from_be_bytes(b.try_into().unwrap_or_default()),
     }
 }
 
@@ -220,6 +299,15 @@ fn scalar(words: &[&str], i: usize, at: usize) -> Result<Scalar, ParseError> {
 /// # Errors
 /// Bad header, unsupported dataset, truncated or inconsistent blocks.
 pub fn parse(data: &[u8]) -> Result<(bool, PointCloud), ParseError> {
+    parse_with(data, &mut Spare::default())
+}
+
+/// [`parse`], decoding into vectors from `spare` (a reader's, kept from one
+/// frame to the next).
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(data: &[u8], spare: &mut Spare) -> Result<(bool, PointCloud), ParseError> {
     let mut c = Cursor {
         data,
         pos: 0,
@@ -240,11 +328,17 @@ pub fn parse(data: &[u8]) -> Result<(bool, PointCloud), ParseError> {
             "POINTS" => {
                 let n = count(&w, 1, at, "POINTS")?;
                 let t = scalar(&w, 2, at)?;
-                let v = c.values(n.saturating_mul(3), t)?;
-                cloud.positions = v
-                    .chunks_exact(3)
-                    .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
-                    .collect();
+                // Into a spare positions vector (the water gives those
+                // back), seen as its floats.
+                let n3 = n.saturating_mul(3);
+                c.check_room(n3, t)?;
+                let mut v: Vec<f32> = bytemuck::allocation::cast_vec(spare.points(n));
+                c.floats_into(n3, t, &mut v)?;
+                cloud.positions = match bytemuck::allocation::try_cast_vec::<f32, [f32; 3]>(v) {
+                    Ok(p) => p,
+                    // Only if the vector grew to a capacity not a multiple of 3.
+                    Err((_, v)) => v.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect(),
+                };
                 have_points = true;
             }
             "VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" | "CELLS" => {
@@ -280,9 +374,17 @@ pub fn parse(data: &[u8]) -> Result<(bool, PointCloud), ParseError> {
                         format!("{key} before POINT_DATA or CELL_DATA"),
                     ));
                 };
-                attribute(&mut c, &w, &key, at, section, (&mut cloud, &mut names))?;
+                attribute(
+                    &mut c,
+                    &w,
+                    &key,
+                    at,
+                    section,
+                    (&mut cloud, &mut names),
+                    spare,
+                )?;
             }
-            "FIELD" => field(&mut c, &w, at, section, (&mut cloud, &mut names))?,
+            "FIELD" => field(&mut c, &w, at, section, (&mut cloud, &mut names), spare)?,
             "METADATA" => {
                 // Skip to the blank line that ends the block.
                 while c.pos < c.data.len() && !c.line()?.trim().is_empty() {}
@@ -393,6 +495,7 @@ fn attribute(
     at: usize,
     (is_points, rows): (bool, usize),
     (cloud, names): (&mut PointCloud, &mut std::collections::HashSet<String>),
+    spare: &mut Spare,
 ) -> Result<(), ParseError> {
     let name = w.get(1).copied().unwrap_or("").to_owned();
     let (comps, t) = match key {
@@ -416,15 +519,12 @@ fn attribute(
             c.pos = save;
         }
     }
-    let v = c.values(rows.saturating_mul(comps), t)?;
+    let n = rows.saturating_mul(comps);
     if is_points {
-        push(
-            (cloud, names),
-            name,
-            comps,
-            Values::from_f64(v, t.is_float()),
-            at,
-        )?;
+        let v = c.kept_values(n, t, spare)?;
+        push((cloud, names), name, comps, v, at)?;
+    } else {
+        c.skip_values(n, t)?;
     }
     Ok(())
 }
@@ -436,6 +536,7 @@ fn field(
     at: usize,
     section: Option<(bool, usize)>,
     (cloud, names): (&mut PointCloud, &mut std::collections::HashSet<String>),
+    spare: &mut Spare,
 ) -> Result<(), ParseError> {
     let arrays = count(w, 2, at, "FIELD")?;
     for _ in 0..arrays {
@@ -445,15 +546,12 @@ fn field(
         let comps = count(&h, 1, at, "a FIELD array's components")?;
         let tuples = count(&h, 2, at, "a FIELD array's tuples")?;
         let t = scalar(&h, 3, at)?;
-        let v = c.values(comps.saturating_mul(tuples), t)?;
+        let n = comps.saturating_mul(tuples);
         if section.is_some_and(|(p, _)| p) && tuples == cloud.len() {
-            push(
-                (cloud, names),
-                name,
-                comps,
-                Values::from_f64(v, t.is_float()),
-                at,
-            )?;
+            let v = c.kept_values(n, t, spare)?;
+            push((cloud, names), name, comps, v, at)?;
+        } else {
+            c.skip_values(n, t)?;
         }
     }
     Ok(())
