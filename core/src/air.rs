@@ -41,6 +41,9 @@ const ENCLOSED: u8 = 4;
 const CLAIMED: u8 = 8;
 /// An enclosed voxel already grouped into its pocket.
 const SEEN: u8 = 16;
+/// A wall voxel, or the box's border layer (outside the box: no flood
+/// enters it, so the floods need no bounds checks).
+const BLOCKED: u8 = 32;
 
 /// Fewest voxels the air box may hold, whatever the water; beyond this and
 /// [`AIR_CELLS_PER_WATER`] slots per water voxel a frame is too sparse for
@@ -64,11 +67,19 @@ const BLOCK: [[i64; 3]; 27] = {
     b
 };
 
-/// One frame's box of voxel states.
+/// One frame's box of voxel states, stored with a border layer one voxel
+/// thick on each axis that is not flattened (marked [`BLOCKED`]), so that a
+/// voxel's face neighbours are always at `slot ± stride`.
 #[derive(Clone, Debug, Default)]
 struct AirBox {
+    /// The box's lowest key (of its voxels, the border not counted).
     lo: IVec3,
+    /// Its voxels on each axis (the border not counted).
     dim: [i64; 3],
+    /// The border's thickness on each axis: 1, or 0 on a flattened one.
+    pad: [i64; 3],
+    /// Slot strides of the stored (bordered) box.
+    strides: [i64; 3],
     state: Vec<u8>,
     on: bool,
 }
@@ -79,53 +90,55 @@ impl AirBox {
         if !self.on {
             return None;
         }
-        let (x, y, z) = (
+        let c = [
             i64::from(key.x) - i64::from(self.lo.x),
             i64::from(key.y) - i64::from(self.lo.y),
             i64::from(key.z) - i64::from(self.lo.z),
-        );
-        let [nx, ny, nz] = self.dim;
-        if x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz {
+        ];
+        if (0..3).any(|a| c[a] < 0 || c[a] >= self.dim[a]) {
             return None;
         }
-        Some(((z * ny + y) * nx + x) as usize)
+        Some(self.slot_at(c))
     }
 
-    /// The face neighbours inside the box of the voxel at `slot` (whose key
-    /// is `key`), with their keys; a flattened 2D axis has none. Up to 6,
-    /// the unused ones `None`.
+    /// The slot of the voxel at `c` from the box's lowest voxel (which may
+    /// be -1 or `dim` on an axis with a border: the border's slots).
     #[inline]
-    fn face_neighbours(
-        &self,
-        slot: usize,
-        key: CellKey,
-        flat: Option<usize>,
-    ) -> [Option<(usize, CellKey)>; 6] {
-        let strides = [1i64, self.dim[0], self.dim[0] * self.dim[1]];
-        let mut out = [None; 6];
-        for axis in 0..3 {
-            if Some(axis) == flat {
-                continue;
-            }
-            let k = i64::from(icomp(key, axis)) - i64::from(icomp(self.lo, axis));
-            for (j, side) in [-1i64, 1].into_iter().enumerate() {
-                if k + side < 0 || k + side >= self.dim[axis] {
-                    continue;
-                }
-                let mut nk = key;
-                set_icomp(&mut nk, axis, icomp(key, axis) + side as i32);
-                out[2 * axis + j] = Some(((slot as i64 + side * strides[axis]) as usize, nk));
-            }
-        }
-        out
+    fn slot_at(&self, c: [i64; 3]) -> usize {
+        ((c[0] + self.pad[0]) * self.strides[0]
+            + (c[1] + self.pad[1]) * self.strides[1]
+            + (c[2] + self.pad[2]) * self.strides[2]) as usize
     }
 
     #[inline]
     fn key(&self, slot: usize) -> CellKey {
-        let [nx, ny, _] = self.dim;
+        // The stored box's voxels on x and y.
+        let nx = self.strides[1].max(1);
+        let ny = (self.strides[2] / nx).max(1);
         let s = slot as i64;
         let (x, y, z) = (s % nx, (s / nx) % ny, s / (nx * ny));
-        self.lo + IVec3::new(x as i32, y as i32, z as i32)
+        self.lo
+            + IVec3::new(
+                (x - self.pad[0]) as i32,
+                (y - self.pad[1]) as i32,
+                (z - self.pad[2]) as i32,
+            )
+    }
+
+    /// The slot offsets of the face neighbours (none along a flattened
+    /// axis): 6, or 4 in 2D, the rest 0 (the voxel itself).
+    fn face_offsets(&self, flat: Option<usize>) -> ([isize; 6], usize) {
+        let mut out = [0isize; 6];
+        let mut n = 0;
+        for axis in 0..3 {
+            if Some(axis) == flat {
+                continue;
+            }
+            out[n] = -(self.strides[axis] as isize);
+            out[n + 1] = self.strides[axis] as isize;
+            n += 2;
+        }
+        (out, n)
     }
 }
 
@@ -342,12 +355,33 @@ impl Air {
         if volume > limit {
             return false;
         }
+        let flat = self.flat;
         let b = &mut self.cur;
         b.lo = blo;
         b.dim = dim;
+        b.pad = [0, 1, 2].map(|a| i64::from(Some(a) != flat));
+        let stored = [0, 1, 2].map(|a| dim[a] + 2 * b.pad[a]);
+        b.strides = [1, stored[0], stored[0] * stored[1]];
         b.state.clear();
-        b.state.resize(volume as usize, 0);
-        b.on = true;
+        b.state
+            .resize((stored[0] * stored[1] * stored[2]) as usize, BLOCKED);
+        // The box's own voxels: dry, or wall.
+        let walls = self.inside.is_some();
+        for z in 0..dim[2] {
+            for y in 0..dim[1] {
+                let row = self.cur.slot_at([0, y, z]);
+                let len = dim[0] as usize;
+                if !walls {
+                    self.cur.state[row..row + len].fill(0);
+                    continue;
+                }
+                for x in 0..len {
+                    let key = blo + IVec3::new(x as i32, y as i32, z as i32);
+                    self.cur.state[row + x] = if self.is_wall(key) { BLOCKED } else { 0 };
+                }
+            }
+        }
+        self.cur.on = true;
         true
     }
 
@@ -355,12 +389,10 @@ impl Air {
     /// their particles' spheres reach (the grid's reach bits, computed as it
     /// binned the particles).
     fn mark_water(&mut self, grid: &Grid) {
-        let [nx, ny, _] = self.cur.dim;
         let n = self.cur.dim;
-        let strides = [1i64, nx, nx * ny];
+        let strides = self.cur.strides;
         let deltas = BLOCK.map(|o| o[0] * strides[0] + o[1] * strides[1] + o[2] * strides[2]);
         let lo = self.cur.lo;
-        let state = &mut self.cur.state;
         let reach = grid.water_reach();
         for (i, &k) in grid.water_keys().iter().enumerate() {
             let c = [
@@ -369,41 +401,48 @@ impl Air {
                 i64::from(k.z) - i64::from(lo.z),
             ];
             let in_box = (0..3).all(|a| c[a] >= 0 && c[a] < n[a]);
-            let slot = c[0] * strides[0] + c[1] * strides[1] + c[2] * strides[2];
-            if in_box {
-                state[slot as usize] = WATER;
-            }
             let mut bits = reach.get(i).copied().unwrap_or(0);
-            if bits == 0 {
+            if in_box {
+                let slot = self.cur.slot_at(c) as i64;
+                self.cur.state[slot as usize] = WATER;
+                // Every neighbour of a voxel of the box is in the stored box
+                // (its border included); the border stays blocked.
+                while bits != 0 {
+                    let bit = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let t = (slot + deltas[bit]) as usize;
+                    if self.cur.state[t] != BLOCKED || self.in_box(t) {
+                        self.cur.state[t] = WATER;
+                    }
+                }
                 continue;
             }
-            // Away from the box's faces every neighbour is in it.
-            let interior = (0..3).all(|a| c[a] >= 1 && c[a] + 1 < n[a]);
             while bits != 0 {
                 let bit = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if interior {
-                    state[(slot + deltas[bit]) as usize] = WATER;
-                    continue;
-                }
                 let o = BLOCK[bit];
                 let t = [c[0] + o[0], c[1] + o[1], c[2] + o[2]];
                 if (0..3).all(|a| t[a] >= 0 && t[a] < n[a]) {
-                    state[(t[0] * strides[0] + t[1] * strides[1] + t[2] * strides[2]) as usize] =
-                        WATER;
+                    let t = self.cur.slot_at(t);
+                    self.cur.state[t] = WATER;
                 }
             }
         }
     }
 
+    /// True when the stored slot is one of the box's voxels (not its
+    /// border).
+    fn in_box(&self, slot: usize) -> bool {
+        let key = self.cur.key(slot);
+        self.cur.slot(key) == Some(slot)
+    }
+
     /// Floods the open air from the box's outer faces.
     fn flood(&mut self) {
-        let [nx, ny, _] = self.cur.dim;
         self.stack.clear();
         // Seeds: the dry, non-wall voxels on the outer faces (not those of
         // a flattened 2D axis, which has one layer).
         let dim = self.cur.dim;
-        let strides = [1i64, nx, nx * ny];
         for axis in 0..3 {
             if Some(axis) == self.flat {
                 continue;
@@ -412,33 +451,30 @@ impl Air {
             for side in [0, dim[axis] - 1] {
                 for i in 0..dim[a] {
                     for j in 0..dim[b] {
-                        let s = side * strides[axis] + i * strides[a] + j * strides[b];
-                        self.seed(s as usize);
+                        let mut c = [0i64; 3];
+                        c[axis] = side;
+                        c[a] = i;
+                        c[b] = j;
+                        let s = self.cur.slot_at(c);
+                        if self.cur.state[s] == 0 {
+                            self.cur.state[s] = OPEN;
+                            self.stack.push(s);
+                        }
                     }
                 }
             }
         }
+        // Walls and the border are blocked: a dry voxel is state 0.
+        let (offsets, n) = self.cur.face_offsets(self.flat);
+        let state = &mut self.cur.state;
         while let Some(s) = self.stack.pop() {
-            let key = self.cur.key(s);
-            for (t, nk) in self
-                .cur
-                .face_neighbours(s, key, self.flat)
-                .into_iter()
-                .flatten()
-            {
-                if self.cur.state[t] == 0 && !self.is_wall(nk) {
-                    self.cur.state[t] = OPEN;
+            for &d in &offsets[..n] {
+                let t = s.wrapping_add_signed(d);
+                if state[t] == 0 {
+                    state[t] = OPEN;
                     self.stack.push(t);
                 }
             }
-        }
-    }
-
-    #[inline]
-    fn seed(&mut self, slot: usize) {
-        if self.cur.state[slot] == 0 && !self.is_wall(self.cur.key(slot)) {
-            self.cur.state[slot] = OPEN;
-            self.stack.push(slot);
         }
     }
 
@@ -449,17 +485,16 @@ impl Air {
     /// whatever the frame rate; one that just closed traps all its air.
     fn find_enclosed(&mut self) {
         self.component.clear();
+        // Walls and the border are blocked: what is still 0 is enclosed.
         for s in 0..self.cur.state.len() {
             if self.cur.state[s] != 0 {
-                continue;
-            }
-            if self.is_wall(self.cur.key(s)) {
                 continue;
             }
             self.cur.state[s] = ENCLOSED;
             self.component.push(s);
             self.enclosed += 1;
         }
+        let (offsets, n) = self.cur.face_offsets(self.flat);
         let enclosed = core::mem::take(&mut self.component);
         for &start in &enclosed {
             if self.cur.state[start] != ENCLOSED {
@@ -481,12 +516,8 @@ impl Air {
                     new = false;
                 }
                 self.sites.push(key);
-                for (t, _) in self
-                    .cur
-                    .face_neighbours(s, key, self.flat)
-                    .into_iter()
-                    .flatten()
-                {
+                for &d in &offsets[..n] {
+                    let t = s.wrapping_add_signed(d);
                     if self.cur.state[t] == ENCLOSED {
                         self.cur.state[t] = ENCLOSED | SEEN;
                         self.stack.push(t);
