@@ -406,7 +406,9 @@ impl Air {
                 let slot = self.cur.slot_at(c) as i64;
                 self.cur.state[slot as usize] = WATER;
                 // Every neighbour of a voxel of the box is in the stored box
-                // (its border included); the border stays blocked.
+                // (its border included; a flattened 2D axis has no border,
+                // and the reach table never reaches along it); the border
+                // stays blocked.
                 while bits != 0 {
                     let bit = bits.trailing_zeros() as usize;
                     bits &= bits - 1;

@@ -116,10 +116,14 @@ pub(crate) fn water_and_rest(
     };
     let velocities = velocities.unwrap_or_else(|| {
         let mut v = spare.vectors(cloud.len());
-        if !scaled_velocity_into(&cloud, scale, &mut v) {
-            v.clear();
+        if scaled_velocity_into(&cloud, scale, &mut v) {
+            v
+        } else {
+            // No velocity (it is derived later, or missing): the vector
+            // stays spare.
+            spare.give_vectors(v);
+            Vec::new()
         }
-        v
     });
     let points = std::mem::take(&mut cloud.positions);
     let positions = match bytemuck::allocation::try_cast_vec::<[f32; 3], Vec3>(points) {

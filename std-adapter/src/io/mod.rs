@@ -331,7 +331,7 @@ pub fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
 /// of the format's integer range).
 pub fn encode(format: Format, cloud: &PointCloud) -> Result<Vec<u8>, EncodeError> {
     let mut e = Encoder::default();
-    e.encode_into_out(format, cloud)?;
+    e.encode_in_place(format, cloud)?;
     Ok(std::mem::take(&mut e.out))
 }
 
@@ -362,11 +362,11 @@ impl Encoder {
     /// # Errors
     /// As [`encode`].
     pub fn encode(&mut self, format: Format, cloud: &PointCloud) -> Result<&[u8], EncodeError> {
-        self.encode_into_out(format, cloud)?;
+        self.encode_in_place(format, cloud)?;
         Ok(&self.out)
     }
 
-    fn encode_into_out(&mut self, format: Format, cloud: &PointCloud) -> Result<(), EncodeError> {
+    fn encode_in_place(&mut self, format: Format, cloud: &PointCloud) -> Result<(), EncodeError> {
         cloud.check()?;
         let out = &mut self.out;
         match format {

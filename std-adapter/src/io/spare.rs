@@ -84,6 +84,13 @@ impl Spare {
         }
     }
 
+    /// Keeps the memory of a vector of 3-vectors (as floats).
+    pub fn give_vectors(&mut self, v: Vec<Vec3>) {
+        if let Ok(f) = bytemuck::allocation::try_cast_vec::<Vec3, f32>(v) {
+            keep(&mut self.floats, f);
+        }
+    }
+
     /// An empty integer vector with room for `n`.
     pub fn ints(&mut self, n: usize) -> Vec<i64> {
         take(&mut self.ints, n)
@@ -106,9 +113,7 @@ impl Spare {
         if let Ok(p) = bytemuck::allocation::try_cast_vec::<Vec3, [f32; 3]>(water.positions) {
             keep(&mut self.points, p);
         }
-        if let Ok(v) = bytemuck::allocation::try_cast_vec::<Vec3, f32>(water.velocities) {
-            keep(&mut self.floats, v);
-        }
+        self.give_vectors(water.velocities);
         if let Some(ids) = water.ids
             && let Ok(v) = bytemuck::allocation::try_cast_vec::<u64, i64>(ids)
         {
