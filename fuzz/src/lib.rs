@@ -166,7 +166,7 @@ pub fn water(particles: &[Particle], cell: f32) -> (Vec<Vec3>, Vec<Vec3>) {
 
 /// The generated scene of `knobs.scene` at frame `k` (empty without one).
 fn scene(knobs: &Knobs, cell: f32, k: usize) -> aerate_tests::scenes::Water {
-    use aerate_tests::scenes::{Cavity, Water, cavity_pool, pool_of, sheet_of, splash_of};
+    use aerate_tests::scenes::{Water, closing_cavity_of, pool_of, sheet_of, splash_of};
     let Some((kind, size, seed)) = knobs.scene else {
         return Water::default();
     };
@@ -176,23 +176,7 @@ fn scene(knobs: &Knobs, cell: f32, k: usize) -> aerate_tests::scenes::Water {
         0 => pool_of(seed, n, spacing),
         1 => splash_of(seed, n, spacing),
         2 => sheet_of(seed, n, spacing),
-        _ => {
-            let side = spacing * 12.0;
-            let c = Cavity {
-                centre: Vec3::new(0.5, 0.4, 0.5) * side,
-                radius: 0.25 * side,
-                chimney: 0.1 * side,
-                close: 0.05,
-                collapse: 0.3,
-            };
-            cavity_pool(
-                Vec3::new(side, 0.8 * side, side),
-                spacing,
-                Vec3::ZERO,
-                &[c],
-                k as f32 / 24.0,
-            )
-        }
+        _ => closing_cavity_of(spacing, k as f32 / 24.0),
     };
     // A little fall each frame, so the water moves between frames.
     let drop = Vec3::new(0.0, 0.1 * spacing * k as f32, 0.0);

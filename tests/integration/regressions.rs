@@ -3,7 +3,7 @@
 
 use aerate_core::{Aabb, BubbleSim, Dimension, Params, Shape, UpAxis, Vec3, WaterFrame};
 use aerate_tests::invariants::check_step;
-use aerate_tests::scenes::{Cavity, cavity_pool};
+use aerate_tests::scenes::closing_cavity_of;
 
 /// fuzz/regressions/emit/crash-ba48...: in 2D z-up with a cell of 1.16 m, a
 /// particle at z = -5.4e8 m made the voxel below it an emission site, but an
@@ -71,26 +71,11 @@ fn fuzz_emit_trapped_bubble_by_a_glass_wall_reached_into_it() {
         seed: u64::MAX,
         ..Params::default()
     };
-    // The fuzz lib's closing cavity, at half a voxel's spacing.
-    let spacing = 0.5 * cell;
-    let side = spacing * 12.0;
-    let cavity = Cavity {
-        centre: Vec3::new(0.5, 0.4, 0.5) * side,
-        radius: 0.25 * side,
-        chimney: 0.1 * side,
-        close: 0.05,
-        collapse: 0.3,
-    };
     let mut sim = BubbleSim::new(params).unwrap();
     let mut emitted = 0;
     for k in 0..2 {
-        let w = cavity_pool(
-            Vec3::new(side, 0.8 * side, side),
-            spacing,
-            Vec3::ZERO,
-            &[cavity],
-            k as f32 / 24.0,
-        );
+        // The fuzz lib's closing cavity, at half a voxel's spacing.
+        let w = closing_cavity_of(0.5 * cell, k as f32 / 24.0);
         let frame = WaterFrame::try_new(&w.positions, &w.velocities).unwrap();
         let s = sim.step(&frame, 1.0 / 24.0).unwrap();
         emitted += s.emitted;

@@ -299,6 +299,28 @@ impl Cavity {
     }
 }
 
+/// A pool 12 spacings wide with one cavity whose chimney closes at 0.05 s
+/// and which water fills at 0.3 s, at time `t` (s): the fuzz targets'
+/// closing cavity (and their regression tests').
+#[must_use]
+pub fn closing_cavity_of(spacing: f32, t: f32) -> Water {
+    let side = spacing * 12.0;
+    let c = Cavity {
+        centre: Vec3::new(0.5, 0.4, 0.5) * side,
+        radius: 0.25 * side,
+        chimney: 0.1 * side,
+        close: 0.05,
+        collapse: 0.3,
+    };
+    cavity_pool(
+        Vec3::new(side, 0.8 * side, side),
+        spacing,
+        Vec3::ZERO,
+        &[c],
+        t,
+    )
+}
+
 /// A pool `size` (m) on y = 0, sampled on a jittered lattice of `spacing`,
 /// moving at `drift` (m/s; the particles move with it and wrap around in x
 /// and z, so the pool stays in place), with `cavities`, at time `t` (s).
