@@ -1,8 +1,10 @@
 //! `aerate run` in its steady state allocates nothing that grows with the
 //! frame: what the whole process allocates (every thread: the readers, the
-//! stepping thread, the writer and the committer) over 40 more frames of the
-//! same run stays within a few small allocations a frame (file names), not
-//! the frame's particles or bubbles.
+//! stepping thread, the writer and the committer) over 100 more frames of
+//! the same run stays within a few small allocations a frame (file and
+//! attribute names), not the frame's particles or bubbles, whatever the
+//! input format (each one `aerate` writes; Mantaflow's `.uni`, which it only
+//! reads, is not covered).
 //!
 //! Its own test binary, so that the counter, global to the process, sees
 //! only this test.
@@ -143,25 +145,38 @@ fn counted(dir: &Path, ext: &str, out: &Path, threads: usize) -> [u64; 4] {
 #[test]
 fn a_run_allocates_nothing_per_frame_that_grows_with_the_frame() {
     let root = std::env::temp_dir().join(format!("aerate-run-alloc-{}", std::process::id()));
-    for (ext, format) in [
-        ("bgeo", Format::Bgeo { gzip: false }),
+    for (name, ext, format) in [
+        ("bgeo", "bgeo", Format::Bgeo { gzip: false }),
         (
+            "binary ply",
             "ply",
             Format::Ply {
                 encoding: io::ply::Encoding::BinaryLittleEndian,
             },
         ),
-        ("vtk", Format::Vtk { binary: true }),
+        ("vtk", "vtk", Format::Vtk { binary: true }),
+        ("ascii vtk", "vtk", Format::Vtk { binary: false }),
+        ("pdc", "pdc", Format::Pdc),
+        ("realflow", "bin", Format::RealFlow),
+        ("csv", "csv", Format::Csv),
+        ("xyz", "xyz", Format::Xyz),
+        (
+            "ascii ply",
+            "ply",
+            Format::Ply {
+                encoding: io::ply::Encoding::Ascii,
+            },
+        ),
     ] {
-        let dir = root.join(ext);
+        let dir = root.join(name.replace(' ', "-"));
         sequence(&dir, WARM + MEASURED, ext, format);
         for threads in [1, 2] {
-            let out = root.join(format!("out-{ext}-{threads}"));
+            let out = root.join(format!("out-{}-{threads}", name.replace(' ', "-")));
             let [n, bytes, large, alive] = counted(&dir, ext, &out, threads);
             let per_frame = n as f64 / MEASURED as f64;
             let bytes_per_frame = bytes as f64 / MEASURED as f64;
             eprintln!(
-                "{ext}, {threads} thread(s), {MEASURED} frames: {per_frame:.1} allocations and {bytes_per_frame:.0} bytes a frame, {large} of {LARGE_BYTES} bytes or more ({alive} bubbles)"
+                "{name}, {threads} thread(s), {MEASURED} frames: {per_frame:.1} allocations and {bytes_per_frame:.0} bytes a frame, {large} of {LARGE_BYTES} bytes or more ({alive} bubbles)"
             );
             assert_eq!(alive, CAP as u64, "the scene fills the cap in the warm-up");
             // A vector of the bubbles' or the particles' values made anew
@@ -171,14 +186,14 @@ fn a_run_allocates_nothing_per_frame_that_grows_with_the_frame() {
             // threads' timing first puts that many frames in flight.
             assert!(
                 large <= 30,
-                "{ext}, {threads} thread(s): {large} large allocations in {MEASURED} frames"
+                "{name}, {threads} thread(s): {large} large allocations in {MEASURED} frames"
             );
             // The rest: file names (the input's, the output's, the
             // checkpoint's and their temporary names) and the header's
             // attribute names.
             assert!(
                 per_frame < 64.0,
-                "{ext}, {threads} thread(s): {per_frame:.1} allocations a frame"
+                "{name}, {threads} thread(s): {per_frame:.1} allocations a frame"
             );
         }
     }

@@ -277,8 +277,9 @@ fn real(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("real");
     group.sample_size(20);
-    // Frame 40 of the dam break, after 39 frames of history.
-    let mut sim = aerate_benches::sim_for(&frames[0]);
+    // Frame 40 of the dam break, after 39 frames of history, in the
+    // container `aerate run` finds (the water's box over the sequence).
+    let mut sim = aerate_benches::sim_for_sequence(&frames);
     for w in &frames[..39] {
         sim.step(&frame(w), DT).expect("valid dt");
     }

@@ -124,6 +124,22 @@ fn formats(c: &mut Criterion) {
     );
     read.finish();
 
+    // Reading as `aerate run` does, frame after frame: into buffers kept
+    // from one call to the next, the cloud's vectors given back after.
+    let mut kept = c.benchmark_group("read-kept");
+    for (name, f) in FORMATS {
+        let bytes = io::encode(f, &cloud).expect("encodes");
+        let mut buffers = io::ReadBuffers::default();
+        kept.throughput(Throughput::Bytes(bytes.len() as u64));
+        kept.bench_with_input(BenchmarkId::new(name, cloud.len()), &bytes, |b, bytes| {
+            b.iter(|| {
+                let (_, c) = io::parse_kept(f, bytes, &mut buffers).expect("parses");
+                buffers.spare.give_cloud(black_box(c));
+            });
+        });
+    }
+    kept.finish();
+
     let mut write = c.benchmark_group("write");
     for (name, f) in FORMATS {
         let size = io::encode(f, &cloud).expect("encodes").len();

@@ -111,15 +111,23 @@ pub fn sph_a_frames() -> Option<Vec<Water>> {
     Some(out)
 }
 
-/// Engine parameters for a real frame: from its measured spacing, in the
-/// water's box.
+/// Engine parameters for a real sequence, as `aerate run` derives them: the
+/// spacing measured on the first frame, the container the box of the water
+/// over 16 evenly spaced frames padded by half a spacing. (The first
+/// frame's box alone would keep the dam break's water column as the
+/// container, and no bubble would be born.)
+///
+/// # Panics
+/// With no frames, or no spacing measurable on the first.
 #[must_use]
-pub fn sim_for(water: &Water) -> BubbleSim {
-    let spacing = aerate_core::estimate_spacing(&water.positions).unwrap_or(SPACING);
+pub fn sim_for_sequence(frames: &[Water]) -> BubbleSim {
+    let spacing = aerate_core::estimate_spacing(&frames[0].positions).expect("a spacing");
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-    for p in &water.positions {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
+    for k in aerate::sequence::evenly_spaced(frames.len(), 16) {
+        for p in &frames[k].positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
     }
     let params = Params {
         bounds: Some(Aabb::new(lo - 0.5 * spacing, hi + 0.5 * spacing)),

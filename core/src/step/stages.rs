@@ -44,4 +44,16 @@ impl BubbleSim {
     pub fn bench_velocities(&mut self, dt: f32) {
         self.velocities_stage(dt);
     }
+
+    /// Stage 3a alone ([`crate::Params::merge`]): merges overlapping
+    /// bubbles; returns the merges.
+    pub fn bench_merge(&mut self) -> u64 {
+        self.merge_stage()
+    }
+
+    /// Stage 5b alone ([`crate::Params::separate`]): pushes the bubbles
+    /// apart, the last `fresh` of them just emitted.
+    pub fn bench_separate(&mut self, dt: f32, fresh: usize) {
+        self.separate_stage(dt, fresh);
+    }
 }

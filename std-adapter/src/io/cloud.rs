@@ -199,30 +199,46 @@ pub fn component_names(a: &Attribute) -> Vec<String> {
 
 /// A cloud from per-column f64 values (text tables, PLY vertices): the
 /// columns at `xyz` are the positions, every other column a scalar
-/// attribute named by `columns` (name, stored as float).
+/// attribute named by `columns` (name, stored as float). Its vectors come
+/// from `spare` where it has them, and the columns go back to it.
 pub(crate) fn cloud_from_columns(
-    mut cols: Vec<Vec<f64>>,
+    cols: Vec<Vec<f64>>,
     columns: &[(String, bool)],
     xyz: [usize; 3],
+    spare: &mut super::Spare,
 ) -> PointCloud {
     let [ix, iy, iz] = xyz;
     let n = cols.first().map_or(0, Vec::len);
-    let positions = (0..n)
-        .map(|i| [cols[ix][i] as f32, cols[iy][i] as f32, cols[iz][i] as f32])
-        .collect();
+    let mut positions = spare.points(n);
+    positions.extend(
+        cols[ix]
+            .iter()
+            .zip(&cols[iy])
+            .zip(&cols[iz])
+            .map(|((&x, &y), &z)| [x as f32, y as f32, z as f32]),
+    );
     let mut cloud = PointCloud {
         positions,
         attributes: Vec::new(),
     };
-    for (k, (name, float)) in columns.iter().enumerate() {
-        if xyz.contains(&k) {
-            continue;
+    for (k, (col, (name, float))) in cols.into_iter().zip(columns).enumerate() {
+        if !xyz.contains(&k) {
+            let values = if *float {
+                let mut v = spare.floats(col.len());
+                v.extend(col.iter().map(|&x| x as f32));
+                Values::Float(v)
+            } else {
+                let mut v = spare.ints(col.len());
+                v.extend(col.iter().map(|&x| x as i64));
+                Values::Int(v)
+            };
+            cloud.attributes.push(Attribute {
+                name: name.clone(),
+                components: 1,
+                values,
+            });
         }
-        cloud.attributes.push(Attribute {
-            name: name.clone(),
-            components: 1,
-            values: Values::from_f64(std::mem::take(&mut cols[k]), *float),
-        });
+        spare.give_doubles(col);
     }
     cloud
 }

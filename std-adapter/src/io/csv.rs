@@ -6,7 +6,7 @@
 //! integers. Lines starting with `#` (after the XYZ header) are comments.
 
 use super::number::parse_float;
-use super::{ParseError, PointCloud, Values};
+use super::{ParseError, PointCloud, Spare, Values};
 
 /// Which text dialect.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -17,14 +17,24 @@ pub enum Dialect {
     Xyz,
 }
 
+/// The fields of a line: comma-separated and trimmed (CSV), or separated
+/// by whitespace or commas (XYZ).
+fn fields(line: &str, d: Dialect) -> impl Iterator<Item = &str> {
+    let (csv, xyz) = match d {
+        Dialect::Csv => (Some(line.split(',').map(str::trim)), None),
+        Dialect::Xyz => (
+            None,
+            Some(
+                line.split(|c: char| c.is_ascii_whitespace() || c == ',')
+                    .filter(|s| !s.is_empty()),
+            ),
+        ),
+    };
+    csv.into_iter().flatten().chain(xyz.into_iter().flatten())
+}
+
 fn split(line: &str, d: Dialect) -> Vec<&str> {
-    match d {
-        Dialect::Csv => line.split(',').map(str::trim).collect(),
-        Dialect::Xyz => line
-            .split(|c: char| c.is_ascii_whitespace() || c == ',')
-            .filter(|s| !s.is_empty())
-            .collect(),
-    }
+    fields(line, d).collect()
 }
 
 /// Parses a CSV or XYZ file.
@@ -33,6 +43,15 @@ fn split(line: &str, d: Dialect) -> Vec<&str> {
 /// Missing position columns, a row with the wrong number of fields, a
 /// field that is not a number; each names its line.
 pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
+    parse_with(data, d, &mut Spare::default())
+}
+
+/// [`parse`], the columns parsed into vectors from `spare` where it has
+/// them (and given back), the cloud's too.
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(data: &[u8], d: Dialect, spare: &mut Spare) -> Result<PointCloud, ParseError> {
     let text = std::str::from_utf8(data).map_err(|e| {
         let line = data[..e.valid_up_to()]
             .iter()
@@ -80,38 +99,46 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
         .into_iter()
         .chain(lines.filter(|(_, l)| !l.is_empty() && !l.starts_with('#')));
     let mut width = header.as_ref().map(Vec::len);
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); width.unwrap_or(0)];
-    let mut int_col: Vec<bool> = vec![true; width.unwrap_or(0)];
+    // Room for as many rows as the text has lines, so the columns do not
+    // grow (a pass over the bytes: cheap next to parsing the numbers).
+    let lines_in = text.bytes().filter(|&b| b == b'\n').count() + 1;
+    let mut cols: Vec<Vec<f64>> = Vec::new();
+    let mut int_col: Vec<bool> = Vec::new();
+    if let Some(w) = width {
+        cols.extend((0..w).map(|_| spare.doubles(lines_in)));
+        int_col = vec![true; w];
+    }
+    let give_back = |cols: Vec<Vec<f64>>, spare: &mut Spare| {
+        for c in cols {
+            spare.give_doubles(c);
+        }
+    };
     for (n, l) in rows_iter {
-        let f = split(l, d);
-        let w = *width.get_or_insert(f.len());
-        if f.len() != w {
+        let found = fields(l, d).count();
+        let w = *width.get_or_insert(found);
+        if found != w {
+            give_back(cols, spare);
             return Err(ParseError::at_line(
                 n,
-                format!("{} fields, expected {w}", f.len()),
+                format!("{found} fields, expected {w}"),
             ));
         }
         if cols.is_empty() {
-            cols = vec![Vec::new(); w];
+            cols.extend((0..w).map(|_| spare.doubles(lines_in)));
             int_col = vec![true; w];
         }
-        if f.len() > cols.len() {
-            return Err(ParseError::at_line(
-                n,
-                format!("{} fields, expected {}", f.len(), cols.len()),
-            ));
-        }
-        for (k, tok) in f.iter().enumerate() {
-            let v = parse_float(tok).ok_or_else(|| {
-                ParseError::at_line(
+        for (k, tok) in fields(l, d).enumerate() {
+            let Some(v) = parse_float(tok) else {
+                give_back(cols, spare);
+                return Err(ParseError::at_line(
                     n,
                     format!(
                         "field {} `{}` is not a number",
                         k + 1,
                         super::number::excerpt(tok)
                     ),
-                )
-            })?;
+                ));
+            };
             if int_col[k] && tok.parse::<i64>().is_err() {
                 int_col[k] = false;
             }
@@ -154,7 +181,7 @@ pub fn parse(data: &[u8], d: Dialect) -> Result<PointCloud, ParseError> {
         .enumerate()
         .map(|(k, name)| (name.clone(), !int_col[k] || cols[k].is_empty()))
         .collect();
-    let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz]);
+    let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz], spare);
     Ok(cloud)
 }
 

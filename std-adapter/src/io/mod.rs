@@ -64,8 +64,23 @@ pub fn read_hashed(path: &Path) -> Result<(Format, PointCloud, u64), IoError> {
 pub struct ReadBuffers {
     raw: Vec<u8>,
     inflated: Vec<u8>,
-    /// Vectors the next cloud may be decoded into (BGEO, binary PLY).
+    /// Vectors the next cloud may be decoded into (every format but
+    /// Mantaflow's `.uni`).
     pub spare: Spare,
+}
+
+/// [`parse`] through `buffers`: a gzip BGEO inflated into their inflated
+/// bytes, the cloud decoded into their spare vectors (which a caller that
+/// reads frame after frame fills again with [`Spare::give_cloud`]).
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_kept(
+    format: Format,
+    raw: &[u8],
+    buffers: &mut ReadBuffers,
+) -> Result<(Format, PointCloud), ParseError> {
+    parse_with(format, raw, &mut buffers.inflated, &mut buffers.spare)
 }
 
 /// [`read_hashed`] into `buffers` (whatever they held before).
@@ -203,8 +218,8 @@ pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseEr
     parse_with(format, raw, &mut Vec::new(), &mut Spare::default())
 }
 
-/// [`parse`], a gzip BGEO inflated into `inflated`, and BGEO and binary PLY
-/// decoded into vectors from `spare` where it has them.
+/// [`parse`], a gzip BGEO inflated into `inflated`, and every format but
+/// Mantaflow's decoded into vectors from `spare` where it has them.
 fn parse_with(
     format: Format,
     raw: &[u8],
@@ -228,10 +243,10 @@ fn parse_with(
             let (encoding, c) = ply::parse_with(raw, spare)?;
             return Ok((Format::Ply { encoding }, c));
         }
-        Format::Pdc => pdc::parse(raw)?,
-        Format::RealFlow => realflow::parse(raw)?,
-        Format::Csv => csv::parse(raw, csv::Dialect::Csv)?,
-        Format::Xyz => csv::parse(raw, csv::Dialect::Xyz)?,
+        Format::Pdc => pdc::parse_with(raw, spare)?,
+        Format::RealFlow => realflow::parse_with(raw, spare)?,
+        Format::Csv => csv::parse_with(raw, csv::Dialect::Csv, spare)?,
+        Format::Xyz => csv::parse_with(raw, csv::Dialect::Xyz, spare)?,
         Format::Uni => uni::cloud(uni::parse(&gunzip_uni(raw)?)?)?,
     };
     Ok((format, cloud))

@@ -4,7 +4,7 @@
 
 use super::EncodeError;
 use super::bytes::Reader;
-use super::{Attribute, ParseError, PointCloud, Values};
+use super::{Attribute, ParseError, PointCloud, Spare, Values};
 
 const MAGIC: &[u8; 4] = b"PDC ";
 
@@ -13,6 +13,14 @@ const MAGIC: &[u8; 4] = b"PDC ";
 /// # Errors
 /// Wrong magic, unknown attribute types, truncation, counts the file cannot hold.
 pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
+    parse_with(data, &mut Spare::default())
+}
+
+/// [`parse`], decoding into vectors from `spare` where it has them.
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(data: &[u8], spare: &mut Spare) -> Result<PointCloud, ParseError> {
     let mut r = Reader::new(data);
     let magic = r.take(4, "the magic")?;
     if magic != MAGIC {
@@ -73,29 +81,31 @@ pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
                 format!("attribute `{name}` appears twice"),
             ));
         }
-        let values = if int {
-            Values::Int(
+        let double =
+            |b: &[u8]| f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f32;
+        if !int && name == "position" && comps == 3 {
+            let mut p = spare.points(rows);
+            p.extend(
                 bytes
-                    .chunks_exact(4)
-                    .map(|b| i64::from(i32::from_be_bytes([b[0], b[1], b[2], b[3]])))
-                    .collect(),
-            )
-        } else {
-            Values::Float(
-                bytes
-                    .chunks_exact(8)
-                    .map(|b| {
-                        f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f32
-                    })
-                    .collect(),
-            )
-        };
-        if name == "position" && comps == 3 {
-            if let Values::Float(v) = values {
-                positions = Some(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect());
-            }
+                    .chunks_exact(24)
+                    .map(|b| [double(&b[..8]), double(&b[8..16]), double(&b[16..])]),
+            );
+            positions = Some(p);
             continue;
         }
+        let values = if int {
+            let mut v = spare.ints(rows);
+            v.extend(
+                bytes
+                    .chunks_exact(4)
+                    .map(|b| i64::from(i32::from_be_bytes([b[0], b[1], b[2], b[3]]))),
+            );
+            Values::Int(v)
+        } else {
+            let mut v = spare.floats(rows * comps);
+            v.extend(bytes.chunks_exact(8).map(double));
+            Values::Float(v)
+        };
         cloud.attributes.push(Attribute {
             name,
             components: comps,

@@ -357,8 +357,25 @@ fn read_vertices(
     if let Some(cloud) = read_fixed_rows(r, el, &scalars, [ix, iy, iz], spare) {
         return Ok(cloud);
     }
-    let mut cols: Vec<Vec<f64>> = scalars.iter().map(|_| Vec::with_capacity(n)).collect();
-    for _ in 0..n {
+    let mut cols: Vec<Vec<f64>> = scalars.iter().map(|_| spare.doubles(n)).collect();
+    if let Err(e) = read_rows(r, el, &mut cols) {
+        for c in cols {
+            spare.give_doubles(c);
+        }
+        return Err(e);
+    }
+    let columns: Vec<(String, bool)> = scalars
+        .iter()
+        .map(|(name, t)| ((*name).to_owned(), t.is_float()))
+        .collect();
+    let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz], spare);
+    Ok(cloud)
+}
+
+/// The general path: each vertex's scalar properties, one value at a time
+/// (ASCII, lists, or a file cut short), into `cols`.
+fn read_rows(r: &mut Body<'_>, el: &Element, cols: &mut [Vec<f64>]) -> Result<(), ParseError> {
+    for _ in 0..el.count {
         let mut k = 0;
         for p in &el.props {
             match p {
@@ -379,12 +396,7 @@ fn read_vertices(
             }
         }
     }
-    let columns: Vec<(String, bool)> = scalars
-        .iter()
-        .map(|(name, t)| ((*name).to_owned(), t.is_float()))
-        .collect();
-    let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz]);
-    Ok(cloud)
+    Ok(())
 }
 
 /// Binary vertices of scalar properties only (every row the same size),

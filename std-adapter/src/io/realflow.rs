@@ -7,7 +7,7 @@
 
 use super::EncodeError;
 use super::bytes::Reader;
-use super::{Attribute, ParseError, PointCloud, Values};
+use super::{Attribute, ParseError, PointCloud, Spare, Values};
 
 const MAGIC: i32 = 0x00FA_BADA;
 const HEADER: usize = 356;
@@ -18,6 +18,14 @@ const RECORD: usize = 110;
 /// # Errors
 /// Wrong magic, truncation, counts the file cannot hold.
 pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
+    parse_with(data, &mut Spare::default())
+}
+
+/// [`parse`], decoding into vectors from `spare` where it has them.
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(data: &[u8], spare: &mut Spare) -> Result<PointCloud, ParseError> {
     let mut r = Reader::new(data);
     let magic = r.i32_le("the magic")?;
     if magic != MAGIC {
@@ -43,11 +51,13 @@ pub fn parse(data: &[u8]) -> Result<PointCloud, ParseError> {
     let body = r.take(n * RECORD, "the particles")?;
     let f = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
     let i = |b: &[u8], o: usize| i32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
-    let mut positions = Vec::with_capacity(n);
-    let mut vec_cols: [Vec<f32>; 5] = Default::default(); // velocity force vorticity normal uvw
-    let mut scal: [Vec<f32>; 7] = Default::default(); // age isolationTime viscosity density pressure mass temperature
-    let mut neighbors = Vec::with_capacity(n);
-    let mut ids = Vec::with_capacity(n);
+    let mut positions = spare.points(n);
+    // velocity force vorticity normal uvw
+    let mut vec_cols: [Vec<f32>; 5] = core::array::from_fn(|_| spare.floats(3 * n));
+    // age isolationTime viscosity density pressure mass temperature
+    let mut scal: [Vec<f32>; 7] = core::array::from_fn(|_| spare.floats(n));
+    let mut neighbors = spare.ints(n);
+    let mut ids = spare.ints(n);
     for rec in body.chunks_exact(RECORD) {
         positions.push([f(rec, 0), f(rec, 4), f(rec, 8)]);
         for (k, base) in [12usize, 24, 36, 48].into_iter().enumerate() {

@@ -18,6 +18,8 @@ pub struct Spare {
     points: Vec<Vec<[f32; 3]>>,
     floats: Vec<Vec<f32>>,
     ints: Vec<Vec<i64>>,
+    /// The text readers' columns, parsed as f64 before they are stored.
+    doubles: Vec<Vec<f64>>,
 }
 
 /// An empty vector with room for `n` values: the spare one of the least
@@ -89,6 +91,16 @@ impl Spare {
         if let Ok(f) = bytemuck::allocation::try_cast_vec::<Vec3, f32>(v) {
             keep(&mut self.floats, f);
         }
+    }
+
+    /// An empty f64 vector with room for `n` (a text reader's column).
+    pub fn doubles(&mut self, n: usize) -> Vec<f64> {
+        take(&mut self.doubles, n)
+    }
+
+    /// Keeps the memory of a text reader's column.
+    pub fn give_doubles(&mut self, v: Vec<f64>) {
+        keep(&mut self.doubles, v);
     }
 
     /// An empty integer vector with room for `n`.

@@ -129,44 +129,40 @@ impl<'a> Cursor<'a> {
         Ok(())
     }
 
-    /// Reads `n` values of type `t` as f64 (exact for every integer type up
-    /// to 2^53 and for both float types).
-    fn values(&mut self, n: usize, t: Scalar) -> Result<Vec<f64>, ParseError> {
-        self.check_room(n, t)?;
-        let mut out = Vec::with_capacity(n);
-        if self.binary {
-            out.extend(
-                self.binary_block(n, t)
-                    .chunks_exact(t.size())
-                    .map(|b| binary_f64(b, t)),
-            );
-        } else {
-            for _ in 0..n {
-                let at = self.pos;
-                let tok = self.token()?;
-                let v: f64 = if t.is_float() {
-                    parse_float(tok)
-                } else {
-                    tok.parse::<i64>().ok().map(|v| v as f64)
-                }
-                .ok_or_else(|| {
-                    ParseError::at_byte(
-                        at,
-                        format!("`{}` is not a number", super::number::excerpt(tok)),
-                    )
-                })?;
-                out.push(v);
+    /// Reads `n` ASCII values of type `t`, each as f64 (exact for every
+    /// integer type up to 2^53 and for both float types) into `push`, and
+    /// moves to the start of the next line.
+    fn ascii_values(
+        &mut self,
+        n: usize,
+        t: Scalar,
+        mut push: impl FnMut(f64),
+    ) -> Result<(), ParseError> {
+        for _ in 0..n {
+            let at = self.pos;
+            let tok = self.token()?;
+            let v: f64 = if t.is_float() {
+                parse_float(tok)
+            } else {
+                tok.parse::<i64>().ok().map(|v| v as f64)
             }
-            // Move to the start of the next line (an empty block may have no
-            // line: the next header follows at once).
-            if n > 0 {
-                while self.pos < self.data.len() && self.data[self.pos] != b'\n' {
-                    self.pos += 1;
-                }
-                self.pos = (self.pos + 1).min(self.data.len());
-            }
+            .ok_or_else(|| {
+                ParseError::at_byte(
+                    at,
+                    format!("`{}` is not a number", super::number::excerpt(tok)),
+                )
+            })?;
+            push(v);
         }
-        Ok(out)
+        // Move to the start of the next line (an empty block may have no
+        // line: the next header follows at once).
+        if n > 0 {
+            while self.pos < self.data.len() && self.data[self.pos] != b'\n' {
+                self.pos += 1;
+            }
+            self.pos = (self.pos + 1).min(self.data.len());
+        }
+        Ok(())
     }
 
     /// The bytes of `n` binary values of `t` (room checked), and the cursor
@@ -183,8 +179,8 @@ impl<'a> Cursor<'a> {
     }
 
     /// `n` values of `t` as f32, in a vector from `spare` (room checked
-    /// first): binary floats straight from their bytes, everything else as
-    /// [`Cursor::values`] reads it, then narrowed.
+    /// first): binary floats straight from their bytes, everything else
+    /// through f64 ([`binary_f64`], [`Cursor::ascii_values`]), then narrowed.
     fn floats(&mut self, n: usize, t: Scalar, spare: &mut Spare) -> Result<Vec<f32>, ParseError> {
         self.check_room(n, t)?;
         let mut out = spare.floats(n);
@@ -192,7 +188,8 @@ impl<'a> Cursor<'a> {
         Ok(out)
     }
 
-    /// [`Cursor::floats`] into `out` (room checked by the caller).
+    /// [`Cursor::floats`] into `out` (room checked by the caller), ASCII
+    /// values parsed straight into it.
     fn floats_into(&mut self, n: usize, t: Scalar, out: &mut Vec<f32>) -> Result<(), ParseError> {
         if self.binary {
             let b = self.binary_block(n, t);
@@ -204,15 +201,15 @@ impl<'a> Cursor<'a> {
                 _ => out.extend(b.chunks_exact(t.size()).map(|b| binary_f64(b, t) as f32)),
             }
         } else {
-            out.extend(self.values(n, t)?.into_iter().map(|x| x as f32));
+            self.ascii_values(n, t, |x| out.push(x as f32))?;
         }
         Ok(())
     }
 
     /// `n` values of `t` as integers, in a vector from `spare` (room checked
     /// first): binary integers up to 32 bits straight from their bytes,
-    /// everything else as [`Cursor::values`] reads it (so 64-bit ones round
-    /// as before).
+    /// everything else through f64 ([`binary_f64`], [`Cursor::ascii_values`]),
+    /// so 64-bit ones round as before.
     fn ints(&mut self, n: usize, t: Scalar, spare: &mut Spare) -> Result<Vec<i64>, ParseError> {
         self.check_room(n, t)?;
         let mut out = spare.ints(n);
@@ -226,7 +223,7 @@ impl<'a> Cursor<'a> {
                 _ => out.extend(b.chunks_exact(t.size()).map(|b| binary_f64(b, t) as i64)),
             }
         } else {
-            out.extend(self.values(n, t)?.into_iter().map(|x| x as i64));
+            self.ascii_values(n, t, |x| out.push(x as i64))?;
         }
         Ok(out)
     }
@@ -255,7 +252,8 @@ impl<'a> Cursor<'a> {
             }
             Ok(())
         } else {
-            self.values(n, t).map(|_| ())
+            self.check_room(n, t)?;
+            self.ascii_values(n, t, |_| {})
         }
     }
 }

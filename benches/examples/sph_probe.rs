@@ -1,0 +1,78 @@
+//! Times each stage of a step over the dam break (`../shared/data/sph-a`),
+//! with `aerate run`'s parameters ([`aerate_benches::sim_for_sequence`]):
+//! each frame's stages run in turn on a clone of the state before its
+//! step, and the stages' times are summed over the frames (`frames` lists
+//! each frame's bubbles and pushing apart). A quick look while working;
+//! the recorded figures come from the criterion benches.
+//! `cargo run --release -p aerate-benches --features examples --example sph_probe [frames]`
+use aerate_core::{BubbleSim, WaterFrame};
+use std::time::Instant;
+
+fn main() {
+    let Some(frames) = aerate_benches::sph_a_frames() else {
+        eprintln!("../shared/data/sph-a is absent");
+        return;
+    };
+    let mut sim = aerate_benches::sim_for_sequence(&frames);
+    let names = [
+        "classify",
+        "air",
+        "advance",
+        "sort",
+        "merge",
+        "cull",
+        "emit",
+        "velocities",
+        "separate",
+    ];
+    let mut t = [0.0f64; 9];
+    let mut step = 0.0;
+    let dt = 0.04;
+    for w in &frames {
+        let f = WaterFrame::try_new(&w.positions, &w.velocities).expect("same lengths");
+        let mut c = sim.clone();
+        let mut lap = |run: &mut dyn FnMut(&mut BubbleSim)| {
+            let s = Instant::now();
+            run(&mut c);
+            s.elapsed().as_secs_f64()
+        };
+        let mut emitted = 0;
+        let laps = [
+            lap(&mut |s| s.bench_classify(&f)),
+            lap(&mut |s| s.bench_air()),
+            lap(&mut |s| s.bench_advance(dt)),
+            lap(&mut |s| s.bench_sort()),
+            lap(&mut |s| {
+                s.bench_merge();
+            }),
+            lap(&mut |s| {
+                s.bench_cull(dt);
+            }),
+            lap(&mut |s| emitted = s.bench_emit() as usize),
+            lap(&mut |s| s.bench_velocities(dt)),
+            lap(&mut |s| s.bench_separate(dt, emitted)),
+        ];
+        for (t, l) in t.iter_mut().zip(laps) {
+            *t += l;
+        }
+        if std::env::args().any(|a| a == "frames") {
+            println!(
+                "frame alive {} separate {:.3} ms",
+                sim.bubbles().len(),
+                laps[8] * 1e3
+            );
+        }
+        let s = Instant::now();
+        sim.step(&f, dt).expect("valid dt");
+        step += s.elapsed().as_secs_f64();
+    }
+    let n = frames.len() as f64;
+    for (name, t) in names.iter().zip(t) {
+        println!("{name:10} {:.3} ms", t * 1e3 / n);
+    }
+    println!(
+        "step       {:.3} ms ({} bubbles at the end)",
+        step * 1e3 / n,
+        sim.bubbles().len()
+    );
+}
