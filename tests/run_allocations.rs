@@ -147,6 +147,7 @@ fn a_run_allocates_nothing_per_frame_that_grows_with_the_frame() {
     let root = std::env::temp_dir().join(format!("aerate-run-alloc-{}", std::process::id()));
     for (name, ext, format) in [
         ("bgeo", "bgeo", Format::Bgeo { gzip: false }),
+        ("gzip bgeo", "bgeo.gz", Format::Bgeo { gzip: true }),
         (
             "binary ply",
             "ply",

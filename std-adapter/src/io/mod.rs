@@ -13,6 +13,7 @@ mod bytes;
 pub mod csv;
 mod encode;
 mod encode_error;
+mod gunzip;
 mod number;
 pub mod pdc;
 pub mod ply;
@@ -63,7 +64,10 @@ pub fn read_hashed(path: &Path) -> Result<(Format, PointCloud, u64), IoError> {
 #[derive(Debug, Default)]
 pub struct ReadBuffers {
     raw: Vec<u8>,
+    /// A gzip BGEO's inflated bytes (a store whose length is its high-water
+    /// mark: see [`gunzip::Stream::read`]), and the inflater.
     inflated: Vec<u8>,
+    gunzip: gunzip::Gunzip,
     /// Vectors the next cloud may be decoded into (every format but
     /// Mantaflow's `.uni`).
     pub spare: Spare,
@@ -80,7 +84,12 @@ pub fn parse_kept(
     raw: &[u8],
     buffers: &mut ReadBuffers,
 ) -> Result<(Format, PointCloud), ParseError> {
-    parse_with(format, raw, &mut buffers.inflated, &mut buffers.spare)
+    parse_with(
+        format,
+        raw,
+        (&mut buffers.inflated, &mut buffers.gunzip),
+        &mut buffers.spare,
+    )
 }
 
 /// [`read_hashed`] into `buffers` (whatever they held before).
@@ -94,8 +103,13 @@ pub fn read_hashed_with(
     let format = load_into(path, &mut buffers.raw)?;
     let raw = &buffers.raw;
     let hash = content_hash(raw);
-    let (format, cloud) = parse_with(format, raw, &mut buffers.inflated, &mut buffers.spare)
-        .map_err(|e| e.in_file(path))?;
+    let (format, cloud) = parse_with(
+        format,
+        raw,
+        (&mut buffers.inflated, &mut buffers.gunzip),
+        &mut buffers.spare,
+    )
+    .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
         return read_uni_velocity(path, cloud, hash);
     }
@@ -215,22 +229,29 @@ const UNKNOWN_EXTENSION: &str =
 /// # Errors
 /// A [`ParseError`] with the byte offset or line.
 pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseError> {
-    parse_with(format, raw, &mut Vec::new(), &mut Spare::default())
+    let mut inflater = gunzip::Gunzip::default();
+    parse_with(
+        format,
+        raw,
+        (&mut Vec::new(), &mut inflater),
+        &mut Spare::default(),
+    )
 }
 
-/// [`parse`], a gzip BGEO inflated into `inflated`, and every format but
-/// Mantaflow's decoded into vectors from `spare` where it has them.
+/// [`parse`], a gzip BGEO inflated into `inflated` by its inflater, and
+/// every format but Mantaflow's decoded into vectors from `spare` where it
+/// has them.
 fn parse_with(
     format: Format,
     raw: &[u8],
-    inflated: &mut Vec<u8>,
+    (inflated, inflater): (&mut Vec<u8>, &mut gunzip::Gunzip),
     spare: &mut Spare,
 ) -> Result<(Format, PointCloud), ParseError> {
     let cloud = match format {
         Format::Bgeo { .. } => {
             if raw.starts_with(&GZIP_MAGIC) {
-                gunzip_bgeo_into(raw, inflated)?;
-                let cloud = bgeo::parse_with(inflated, spare)?;
+                let n = gunzip_bgeo_into(raw, inflater, inflated)?;
+                let cloud = bgeo::parse_with(&inflated[..n], spare)?;
                 return Ok((Format::Bgeo { gzip: true }, cloud));
             }
             return Ok((Format::Bgeo { gzip: false }, bgeo::parse_with(raw, spare)?));
@@ -294,37 +315,36 @@ const BGEO_TABLE_MAX: usize = 16 << 20;
 /// for, and not a byte more (Houdini's blocks after the points are not read).
 /// So a stream that inflates to gigabytes of zeros stops at its first
 /// megabytes, and a huge point count must be matched by the file itself.
-/// The inflated bytes go to `out` (whatever it held before).
+/// The inflated bytes go to `out[..n]` (a store kept from frame to frame:
+/// see [`gunzip::Stream::read`]), `n` returned.
 ///
 /// # Errors
 /// A damaged stream.
-fn gunzip_bgeo_into(raw: &[u8], out: &mut Vec<u8>) -> Result<(), ParseError> {
-    use std::io::Read;
-    let damaged = |e: std::io::Error| ParseError::new(format!("gzip stream is damaged: {e}"));
-    let mut stream = flate2::read::MultiGzDecoder::new(raw);
-    out.clear();
-    out.reserve(raw.len().saturating_mul(3).min(1 << 30));
+fn gunzip_bgeo_into(
+    raw: &[u8],
+    inflater: &mut gunzip::Gunzip,
+    out: &mut Vec<u8>,
+) -> Result<usize, ParseError> {
+    let mut stream = inflater.stream(raw);
+    let mut len = 0;
     // Until the header and the table are in, in doubling steps.
     let mut want = 1usize << 16;
     let needed = loop {
-        let have = out.len();
-        (&mut stream)
-            .take((want - have) as u64)
-            .read_to_end(out)
-            .map_err(damaged)?;
-        if let Some(n) = bgeo::needed_bytes(out) {
+        let more = (want - len) as u64;
+        stream.read(out, &mut len, more)?;
+        if let Some(n) = bgeo::needed_bytes(&out[..len]) {
             break n;
         }
-        if out.len() < want || want >= BGEO_TABLE_MAX {
+        if len < want || want >= BGEO_TABLE_MAX {
             // The stream ended, or no header came: the parser says what
             // is wrong with what there is.
-            return Ok(());
+            return Ok(len);
         }
         want *= 2;
     };
-    let rest = needed.saturating_sub(out.len() as u64).min(GUNZIP_MAX);
-    (&mut stream).take(rest).read_to_end(out).map_err(damaged)?;
-    Ok(())
+    let rest = needed.saturating_sub(len as u64).min(GUNZIP_MAX);
+    stream.read(out, &mut len, rest)?;
+    Ok(len)
 }
 
 /// Decompresses a (possibly multi-member) gzip stream, up to 16 GiB.
@@ -332,12 +352,12 @@ fn gunzip_bgeo_into(raw: &[u8], out: &mut Vec<u8>) -> Result<(), ParseError> {
 /// # Errors
 /// A damaged stream.
 pub fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
-    use std::io::Read;
-    let mut out = Vec::with_capacity(raw.len().saturating_mul(3));
-    flate2::read::MultiGzDecoder::new(raw)
-        .take(GUNZIP_MAX)
-        .read_to_end(&mut out)
-        .map_err(|e| ParseError::new(format!("gzip stream is damaged: {e}")))?;
+    let mut out = Vec::new();
+    let mut len = 0;
+    gunzip::Gunzip::default()
+        .stream(raw)
+        .read(&mut out, &mut len, GUNZIP_MAX)?;
+    out.truncate(len);
     Ok(out)
 }
 
@@ -515,7 +535,8 @@ mod tests {
         let bomb = gzip(&vec![0u8; 256 << 20]);
         assert!(bomb.len() < 4 << 20, "{}", bomb.len());
         let mut inflated = Vec::new();
-        gunzip_bgeo_into(&bomb, &mut inflated).unwrap();
+        let n = gunzip_bgeo_into(&bomb, &mut gunzip::Gunzip::default(), &mut inflated).unwrap();
+        assert!(n <= BGEO_TABLE_MAX, "{n}");
         assert!(inflated.len() <= BGEO_TABLE_MAX, "{}", inflated.len());
         let e = parse(Format::Bgeo { gzip: true }, &bomb).unwrap_err();
         assert!(e.to_string().contains("not a BGEO file"), "{e}");
@@ -530,8 +551,10 @@ mod tests {
         let whole = plain.len();
         plain.extend(std::iter::repeat_n(0u8, 64 << 20));
         let z = gzip(&plain);
-        gunzip_bgeo_into(&z, &mut inflated).unwrap();
+        let mut inflated = Vec::new();
+        let n = gunzip_bgeo_into(&z, &mut gunzip::Gunzip::default(), &mut inflated).unwrap();
         // (The first 64 KiB are inflated at once, to read the header.)
+        assert!(n <= whole.max(1 << 16), "{n} of {whole}");
         assert!(
             inflated.len() <= whole.max(1 << 16),
             "{} of {whole}",
