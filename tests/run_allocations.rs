@@ -3,8 +3,8 @@
 //! stepping thread, the writer and the committer) over 100 more frames of
 //! the same run stays within a few small allocations a frame (file and
 //! attribute names), not the frame's particles or bubbles, whatever the
-//! input format (each one `aerate` writes; Mantaflow's `.uni`, which it only
-//! reads, is not covered).
+//! input format (each one `aerate` writes, and Mantaflow's `.uni` with its
+//! velocity file beside it).
 //!
 //! Its own test binary, so that the counter, global to the process, sees
 //! only this test.
@@ -83,8 +83,45 @@ fn sequence(dir: &Path, frames: usize, ext: &str, format: Format) {
                 .collect(),
         );
         c.push_int("id", 1, (0..c.len() as i64).collect());
-        io::write(&dir.join(format!("w_{k:04}.{ext}")), format, &c).unwrap();
+        if format == Format::Uni {
+            write_uni(dir, k, &c);
+        } else {
+            io::write(&dir.join(format!("w_{k:04}.{ext}")), format, &c).unwrap();
+        }
     }
+}
+
+/// The edge (m) of the cube a Mantaflow domain fills, from the origin, and
+/// its grid resolution on each axis.
+const UNI_DOMAIN: f32 = 2.0;
+const UNI_RES: i32 = 64;
+
+/// A frame as Blender's fluid cache holds it: `pp_####.uni` (positions in
+/// grid cells and a flag) and `pVel_####.uni` beside it (cells per
+/// Mantaflow time unit, 2.5 a second), uncompressed (the gzip path is BGEO's).
+fn write_uni(dir: &Path, k: usize, c: &PointCloud) {
+    let cell = UNI_DOMAIN / UNI_RES as f32;
+    let Some(io::Attribute {
+        values: io::Values::Float(v),
+        ..
+    }) = c.attribute("v")
+    else {
+        panic!("the velocity")
+    };
+    let (mut sys, mut vel) = (Vec::new(), Vec::new());
+    for (p, v) in c.positions.iter().zip(v.chunks_exact(3)) {
+        for a in 0..3 {
+            assert!(p[a] < UNI_DOMAIN, "inside the domain");
+            sys.extend_from_slice(&(p[a] / cell).to_le_bytes());
+            vel.extend_from_slice(&(v[a] / cell / 2.5).to_le_bytes());
+        }
+        sys.extend_from_slice(&0i32.to_le_bytes());
+    }
+    let (n, res) = (c.len() as i32, [UNI_RES; 3]);
+    let pp = io::uni::encode_raw(io::uni::SYSTEM, res, n, 0, 16, &sys);
+    let pv = io::uni::encode_raw(io::uni::DATA, res, n, 1, 12, &vel);
+    std::fs::write(dir.join(format!("pp_{k:04}.uni")), pp).unwrap();
+    std::fs::write(dir.join(format!("pVel_{k:04}.uni")), pv).unwrap();
 }
 
 /// Bubbles at most: the scene reaches it within the warm-up, so the
@@ -99,12 +136,22 @@ const MEASURED: usize = 100;
 /// Allocations and bytes over the last `MEASURED` frames of a run, and the
 /// bubbles alive when the measure began.
 fn counted(dir: &Path, ext: &str, out: &Path, threads: usize) -> [u64; 4] {
+    let (input, uni_domain) = if ext == "uni" {
+        let d = UNI_DOMAIN;
+        (
+            format!("{}/pp_####.uni", dir.display()),
+            Some(format!("0,0,0,{d},{d},{d}")),
+        )
+    } else {
+        (format!("{}/w_####.{ext}", dir.display()), None)
+    };
     use std::sync::{Arc, Mutex};
     let at_warm = Arc::new(Mutex::new([0u64; 4]));
     let seen = Arc::clone(&at_warm);
     let args = RunArgs {
         settings: Settings {
-            input: Some(format!("{}/w_####.{ext}", dir.display())),
+            input: Some(input),
+            uni_domain,
             output: Some(format!("{}/b_####.bgeo", out.display())),
             frames: Some(format!("1-{}", WARM + MEASURED)),
             threads: Some(threads),
@@ -168,6 +215,7 @@ fn a_run_allocates_nothing_per_frame_that_grows_with_the_frame() {
                 encoding: io::ply::Encoding::Ascii,
             },
         ),
+        ("mantaflow", "uni", Format::Uni),
     ] {
         let dir = root.join(name.replace(' ', "-"));
         sequence(&dir, WARM + MEASURED, ext, format);

@@ -68,8 +68,11 @@ pub struct ReadBuffers {
     /// mark: see [`gunzip::Stream::read`]), and the inflater.
     inflated: Vec<u8>,
     gunzip: gunzip::Gunzip,
-    /// Vectors the next cloud may be decoded into (every format but
-    /// Mantaflow's `.uni`).
+    /// A Mantaflow cache's velocity file beside its particles
+    /// (`pVel_####.uni`): its bytes and its inflated bytes.
+    side: Vec<u8>,
+    side_inflated: Vec<u8>,
+    /// Vectors the next cloud may be decoded into.
     pub spare: Spare,
 }
 
@@ -111,31 +114,36 @@ pub fn read_hashed_with(
     )
     .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
-        return read_uni_velocity(path, cloud, hash);
+        return read_uni_velocity(path, cloud, hash, buffers);
     }
     Ok((format, cloud, hash))
 }
 
 /// A Mantaflow particle system with its velocities, when Blender's
-/// `pVel_####.uni` lies beside its `pp_####.uni` (the hash then covers both).
+/// `pVel_####.uni` lies beside its `pp_####.uni` (the hash then covers both),
+/// read through `buffers` as the particles were.
 fn read_uni_velocity(
     path: &Path,
     cloud: PointCloud,
     hash: u64,
+    buffers: &mut ReadBuffers,
 ) -> Result<(Format, PointCloud, u64), IoError> {
     let Some(vpath) = uni::velocity_sibling(path).filter(|p| p.exists()) else {
         return Ok((Format::Uni, cloud, hash));
     };
-    let raw = fs::read(&vpath).map_err(|e| IoError {
-        path: vpath.clone(),
-        at: None,
-        message: format!("cannot read: {e}"),
-    })?;
-    let data = gunzip_uni(&raw).map_err(|e| e.in_file(&vpath))?;
-    let velocity = uni::parse(&data).map_err(|e| e.in_file(&vpath))?;
+    let ReadBuffers {
+        side,
+        side_inflated,
+        gunzip,
+        spare,
+        ..
+    } = buffers;
+    load_into(&vpath, side)?;
+    let data = uni_bytes(side, gunzip, side_inflated).map_err(|e| e.in_file(&vpath))?;
+    let velocity = uni::parse_with(data, spare).map_err(|e| e.in_file(&vpath))?;
     let mut cloud = cloud;
     uni::attach_velocity(&mut cloud, velocity).map_err(|e| e.in_file(&vpath))?;
-    let hash = hash ^ content_hash(&raw).rotate_left(1);
+    let hash = hash ^ content_hash(side).rotate_left(1);
     Ok((Format::Uni, cloud, hash))
 }
 
@@ -268,39 +276,37 @@ fn parse_with(
         Format::RealFlow => realflow::parse_with(raw, spare)?,
         Format::Csv => csv::parse_with(raw, csv::Dialect::Csv, spare)?,
         Format::Xyz => csv::parse_with(raw, csv::Dialect::Xyz, spare)?,
-        Format::Uni => uni::cloud(uni::parse(&gunzip_uni(raw)?)?)?,
+        Format::Uni => uni::cloud(uni::parse_with(uni_bytes(raw, inflater, inflated)?, spare)?)?,
     };
     Ok((format, cloud))
 }
 
-/// Inflates a Mantaflow `.uni` file (gzip, or plain) no further than its
-/// header says it holds: the header, then the particle count times the
-/// bytes per element, so a count is matched by the file itself.
+/// A Mantaflow `.uni` file's bytes: plain as they are, or gzip inflated
+/// into `out` no further than its header says it holds: the header, then
+/// the particle count times the bytes per element, so a count is matched by
+/// the file itself.
 ///
 /// # Errors
 /// A damaged stream.
-fn gunzip_uni(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
-    use std::io::Read;
+fn uni_bytes<'a>(
+    raw: &'a [u8],
+    inflater: &mut gunzip::Gunzip,
+    out: &'a mut Vec<u8>,
+) -> Result<&'a [u8], ParseError> {
     if !raw.starts_with(&GZIP_MAGIC) {
-        return Ok(raw.to_vec());
+        return Ok(raw);
     }
-    let damaged = |e: std::io::Error| ParseError::new(format!("gzip stream is damaged: {e}"));
-    let mut stream = flate2::read::MultiGzDecoder::new(raw);
-    let mut out = Vec::with_capacity(uni::HEADER);
-    (&mut stream)
-        .take(uni::HEADER as u64)
-        .read_to_end(&mut out)
-        .map_err(damaged)?;
+    let mut stream = inflater.stream(raw);
+    let mut len = 0;
+    stream.read(out, &mut len, uni::HEADER as u64)?;
     let word = |k: usize| {
-        out.get(4 + 4 * k..8 + 4 * k)
+        out[..len]
+            .get(4 + 4 * k..8 + 4 * k)
             .map_or(0, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     };
     let body = u64::try_from(word(0)).unwrap_or(0) * u64::try_from(word(5)).unwrap_or(0);
-    (&mut stream)
-        .take(body.min(GUNZIP_MAX))
-        .read_to_end(&mut out)
-        .map_err(damaged)?;
-    Ok(out)
+    stream.read(out, &mut len, body.min(GUNZIP_MAX))?;
+    Ok(&out[..len])
 }
 
 /// Largest decompressed size we accept (bytes): 16 GiB.

@@ -19,7 +19,7 @@
 //! Read-only: aerate writes its bubbles in the formats renderers read.
 
 use super::bytes::Reader;
-use super::{ParseError, PointCloud};
+use super::{ParseError, PointCloud, Spare};
 
 /// The magic of the particle system (positions and flags).
 pub const SYSTEM: &[u8; 4] = b"PB02";
@@ -64,6 +64,14 @@ pub enum Uni {
 /// element size the magic does not allow), or fewer bytes than the count
 /// needs; each at its byte offset.
 pub fn parse(data: &[u8]) -> Result<Uni, ParseError> {
+    parse_with(data, &mut Spare::default())
+}
+
+/// [`parse`], decoding into vectors from `spare` where it has them.
+///
+/// # Errors
+/// As [`parse`].
+pub fn parse_with(data: &[u8], spare: &mut Spare) -> Result<Uni, ParseError> {
     let mut r = Reader::new(data);
     let magic: [u8; 4] = r
         .take(4, "the magic")?
@@ -131,8 +139,8 @@ pub fn parse(data: &[u8]) -> Result<Uni, ParseError> {
     };
     Ok(match (&magic, size) {
         (m, _) if m == SYSTEM => {
-            let mut positions = Vec::with_capacity(n);
-            let mut flags = Vec::with_capacity(n);
+            let mut positions = spare.points(n);
+            let mut flags = spare.ints(n);
             for e in body.chunks_exact(16) {
                 positions.push(vec3(e));
                 flags.push(i64::from(i32::from_le_bytes([e[12], e[13], e[14], e[15]])));
@@ -143,17 +151,19 @@ pub fn parse(data: &[u8]) -> Result<Uni, ParseError> {
                 flags,
             }
         }
-        (_, 12) => Uni::Vectors {
-            res,
-            values: body.chunks_exact(12).map(vec3).collect(),
-        },
-        _ => Uni::Scalars {
-            res,
-            values: body
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                .collect(),
-        },
+        (_, 12) => {
+            let mut values: Vec<[f32; 3]> = bytemuck::allocation::cast_vec(spare.vectors(n));
+            values.extend(body.chunks_exact(12).map(vec3));
+            Uni::Vectors { res, values }
+        }
+        _ => {
+            let mut values = spare.floats(n);
+            values.extend(
+                body.chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            );
+            Uni::Scalars { res, values }
+        }
     })
 }
 
@@ -201,7 +211,8 @@ pub fn attach_velocity(c: &mut PointCloud, velocity: Uni) -> Result<(), ParseErr
             ),
         ));
     }
-    c.push_float("velocity", 3, values.into_iter().flatten().collect());
+    // The same memory, seen as floats.
+    c.push_float("velocity", 3, bytemuck::allocation::cast_vec(values));
     Ok(())
 }
 
