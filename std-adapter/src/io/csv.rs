@@ -114,35 +114,52 @@ pub fn parse_with(data: &[u8], d: Dialect, spare: &mut Spare) -> Result<PointClo
         }
     };
     for (n, l) in rows_iter {
-        let found = fields(l, d).count();
-        let w = *width.get_or_insert(found);
-        if found != w {
-            give_back(cols, spare);
-            return Err(ParseError::at_line(
-                n,
-                format!("{found} fields, expected {w}"),
-            ));
-        }
+        let w = match width {
+            Some(w) => w,
+            None => *width.insert(fields(l, d).count()),
+        };
         if cols.is_empty() {
             cols.extend((0..w).map(|_| spare.doubles(lines_in)));
             int_col = vec![true; w];
         }
-        for (k, tok) in fields(l, d).enumerate() {
+        // One pass over the fields; a row of the wrong width is told as
+        // such, before any field that is not a number.
+        let mut k = 0;
+        let mut bad = None;
+        let mut more = false;
+        for tok in fields(l, d) {
+            if k == w {
+                more = true;
+                break;
+            }
             let Some(v) = parse_float(tok) else {
-                give_back(cols, spare);
-                return Err(ParseError::at_line(
-                    n,
-                    format!(
-                        "field {} `{}` is not a number",
-                        k + 1,
-                        super::number::excerpt(tok)
-                    ),
-                ));
+                bad = Some((k, tok));
+                break;
             };
             if int_col[k] && tok.parse::<i64>().is_err() {
                 int_col[k] = false;
             }
             cols[k].push(v);
+            k += 1;
+        }
+        if bad.is_some() || more || k != w {
+            let found = fields(l, d).count();
+            give_back(cols, spare);
+            if found != w {
+                return Err(ParseError::at_line(
+                    n,
+                    format!("{found} fields, expected {w}"),
+                ));
+            }
+            let (k, tok) = bad.unwrap_or((0, ""));
+            return Err(ParseError::at_line(
+                n,
+                format!(
+                    "field {} `{}` is not a number",
+                    k + 1,
+                    super::number::excerpt(tok)
+                ),
+            ));
         }
     }
     let width = width.unwrap_or(0);
@@ -229,5 +246,31 @@ pub fn encode_into(cloud: &PointCloud, d: Dialect, out: &mut Vec<u8>) {
             }
         }
         out.push(b'\n');
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_row_is_told_by_its_width_first_then_by_its_field() {
+        let err = |text: &str, d| parse(text.as_bytes(), d).unwrap_err().to_string();
+        let csv = "x,y,z,id\n0,1,2,3\n";
+        for (rows, want) in [
+            ("0,1,2,3,4", "line 3: 5 fields, expected 4"),
+            ("0,1,x,3,4", "line 3: 5 fields, expected 4"),
+            ("0,1,2", "line 3: 3 fields, expected 4"),
+            ("0,x,2", "line 3: 3 fields, expected 4"),
+            ("0,1,2,x", "line 3: field 4 `x` is not a number"),
+        ] {
+            let e = err(&format!("{csv}{rows}\n"), Dialect::Csv);
+            assert!(e.contains(want), "{rows}: {e}");
+        }
+        let e = err("0 1 2\n0 1\n", Dialect::Xyz);
+        assert!(e.contains("line 2: 2 fields, expected 3"), "{e}");
+        let c = parse(b"0 1 2 7\n3 4 5 8\n", Dialect::Xyz).unwrap();
+        assert_eq!(c.positions, vec![[0.0, 1.0, 2.0], [3.0, 4.0, 5.0]]);
+        assert_eq!(c.ints(&["vx"]).map(|(_, v)| v.to_vec()), Some(vec![7, 8]));
     }
 }

@@ -84,11 +84,14 @@ pub fn parse_with(data: &[u8], spare: &mut Spare) -> Result<PointCloud, ParseErr
         let double =
             |b: &[u8]| f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f32;
         if !int && name == "position" && comps == 3 {
+            // Whole rows of three doubles, so each is read at a fixed
+            // offset (no bounds check a value).
+            let (triples, _) = bytes.as_chunks::<24>();
             let mut p = spare.points(rows);
             p.extend(
-                bytes
-                    .chunks_exact(24)
-                    .map(|b| [double(&b[..8]), double(&b[8..16]), double(&b[16..])]),
+                triples
+                    .iter()
+                    .map(|b| [be_f64(b, 0), be_f64(b, 8), be_f64(b, 16)]),
             );
             positions = Some(p);
             continue;
@@ -115,6 +118,14 @@ pub fn parse_with(data: &[u8], spare: &mut Spare) -> Result<PointCloud, ParseErr
     cloud.positions =
         positions.ok_or_else(|| ParseError::new("PDC file has no `position` vector array"))?;
     Ok(cloud)
+}
+
+/// The big-endian double at `at` of a row of three, as f32.
+#[inline]
+fn be_f64(b: &[u8; 24], at: usize) -> f32 {
+    let mut x = [0u8; 8];
+    x.copy_from_slice(&b[at..at + 8]);
+    f64::from_be_bytes(x) as f32
 }
 
 fn put_name(out: &mut Vec<u8>, name: &str, ty: i32) {
