@@ -8,9 +8,11 @@ use aerate_core::Vec3;
 use super::{PointCloud, Values};
 use crate::water::Water;
 
-/// Most vectors of one kind kept (a frame needs a positions vector and a
-/// few attribute vectors).
-const KEEP: usize = 12;
+/// Most vectors of one kind kept: a frame needs a positions vector and its
+/// attributes' (RealFlow has 12 float channels, a CSV from Houdini may have
+/// dozens of columns); beyond this many, a frame's extra columns are new
+/// vectors. Kept vectors cost nothing until used.
+const KEEP: usize = 32;
 
 /// Vectors whose memory a decoder may reuse (their contents are not kept).
 #[derive(Debug, Default)]
@@ -159,14 +161,10 @@ mod tests {
             attributes: Vec::new(),
         });
         assert!(s.points(11).capacity() >= 11);
-        for k in 0..20 {
+        for k in 0..KEEP + 8 {
             keep(&mut s.floats, vec![0.0f32; k + 1]);
         }
         assert_eq!(s.floats.len(), KEEP);
-        assert!(
-            s.floats
-                .iter()
-                .all(|v| v.capacity() > 20 - KEEP && v.is_empty())
-        );
+        assert!(s.floats.iter().all(|v| v.capacity() > 8 && v.is_empty()));
     }
 }
