@@ -21,17 +21,6 @@ impl Values {
         }
     }
 
-    /// Values parsed as f64 (exact for 32-bit floats and integers up to
-    /// 2^53), stored as floats or as integers.
-    #[must_use]
-    pub fn from_f64(v: Vec<f64>, float: bool) -> Self {
-        if float {
-            Values::Float(v.into_iter().map(|x| x as f32).collect())
-        } else {
-            Values::Int(v.into_iter().map(|x| x as i64).collect())
-        }
-    }
-
     /// The type name, for `inspect`.
     #[must_use]
     pub fn type_name(&self) -> &'static str {
