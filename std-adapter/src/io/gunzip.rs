@@ -190,11 +190,12 @@ impl<'a> Stream<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use std::io::{Read as _, Write as _};
 
-    fn gzip(bytes: &[u8]) -> Vec<u8> {
+    /// `bytes` through flate2's gzip writer.
+    pub(in crate::io) fn gzip(bytes: &[u8]) -> Vec<u8> {
         let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
         e.write_all(bytes).unwrap();
         e.finish().unwrap()
@@ -221,7 +222,8 @@ mod tests {
         }
     }
 
-    fn data(len: usize, seed: u64) -> Vec<u8> {
+    /// `len` bytes, half noise, half runs (both kinds of deflate block).
+    pub(in crate::io) fn data(len: usize, seed: u64) -> Vec<u8> {
         let mut x = seed | 1;
         (0..len)
             .map(|i| {

@@ -383,6 +383,7 @@ pub fn write(path: &Path, format: Format, cloud: &PointCloud) -> Result<(), IoEr
 
 #[cfg(test)]
 mod tests {
+    use super::gunzip::tests::{data, gzip};
     use super::*;
 
     fn hidden_files(dir: &Path) -> usize {
@@ -501,34 +502,14 @@ mod tests {
         assert_ne!(content_hash(&zeros), z, "trailing zeros count");
     }
 
-    fn gzip(bytes: &[u8]) -> Vec<u8> {
-        use std::io::Write as _;
-        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
-        e.write_all(bytes).unwrap();
-        e.finish().unwrap()
-    }
-
     #[test]
     fn the_kept_deflate_state_writes_what_flate2s_gzip_writer_writes() {
         // One encoder for every size in turn (its state reset between), the
         // sizes around the writer's 32 KiB buffer and a BGEO-like mix.
         let mut deflate = None;
         let mut out = Vec::new();
-        let mut x = 0x2545_f491_4f6c_dd1du64;
         for len in [0usize, 1, 100, 32 * 1024 - 1, 32 * 1024 + 1, 300_000, 5] {
-            let data: Vec<u8> = (0..len)
-                .map(|i| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    // Half noise, half runs: both kinds of deflate block.
-                    if (i / 4096) % 2 == 0 {
-                        x as u8
-                    } else {
-                        (i / 64) as u8
-                    }
-                })
-                .collect();
+            let data = data(len, len as u64);
             encode::gzip_into(&data, &mut out, &mut deflate).unwrap();
             assert_eq!(out, gzip(&data), "{len} bytes");
         }
