@@ -1,16 +1,23 @@
 //! Times each stage of a step over the dam break (`../shared/data/sph-a`),
-//! with `aerate run`'s parameters ([`aerate_benches::sim_for_sequence`]):
-//! each frame's stages run in turn on a clone of the state before its
-//! step, and the stages' times are summed over the frames (`frames` lists
-//! each frame's bubbles and pushing apart). A quick look while working;
-//! the recorded figures come from the criterion benches.
-//! `cargo run --release -p aerate-benches --features examples --example sph_probe [frames]`
+//! or over the sequence a `####` pattern names (frames from 1 on, read
+//! until one is missing), with `aerate run`'s parameters
+//! ([`aerate_benches::sim_for_sequence`]): each frame's stages run in turn
+//! on a clone of the state before its step, and the stages' times are
+//! summed over the frames (`frames` lists each frame's bubbles and pushing
+//! apart). A quick look while working; the recorded figures come from the
+//! criterion benches.
+//! `cargo run --release -p aerate-benches --features examples --example sph_probe [frames] [PATTERN]`
 use aerate_core::{BubbleSim, WaterFrame};
 use std::time::Instant;
 
 fn main() {
-    let Some(frames) = aerate_benches::sph_a_frames() else {
-        eprintln!("../shared/data/sph-a is absent");
+    let pattern = std::env::args().skip(1).find(|a| a.contains("####"));
+    let frames = match &pattern {
+        Some(p) => aerate_benches::frames_of(p),
+        None => aerate_benches::sph_a_frames(),
+    };
+    let Some(frames) = frames.filter(|f| !f.is_empty()) else {
+        eprintln!("no frames: ../shared/data/sph-a is absent, or the pattern names none");
         return;
     };
     let mut sim = aerate_benches::sim_for_sequence(&frames);
@@ -27,6 +34,7 @@ fn main() {
     ];
     let mut t = [0.0f64; 9];
     let mut step = 0.0;
+    let mut all_rounds = 0u64;
     let dt = 0.04;
     for w in &frames {
         let f = WaterFrame::try_new(&w.positions, &w.velocities).expect("same lengths");
@@ -36,7 +44,7 @@ fn main() {
             run(&mut c);
             s.elapsed().as_secs_f64()
         };
-        let mut emitted = 0;
+        let (mut emitted, mut rounds) = (0, 0);
         let laps = [
             lap(&mut |s| s.bench_classify(&f)),
             lap(&mut |s| s.bench_air()),
@@ -50,14 +58,15 @@ fn main() {
             }),
             lap(&mut |s| emitted = s.bench_emit() as usize),
             lap(&mut |s| s.bench_velocities(dt)),
-            lap(&mut |s| s.bench_separate(dt, emitted)),
+            lap(&mut |s| rounds = s.bench_separate(dt, emitted)),
         ];
+        all_rounds += u64::from(rounds);
         for (t, l) in t.iter_mut().zip(laps) {
             *t += l;
         }
         if std::env::args().any(|a| a == "frames") {
             println!(
-                "frame alive {} separate {:.3} ms",
+                "frame alive {} separate {:.3} ms, {rounds} rounds",
                 sim.bubbles().len(),
                 laps[8] * 1e3
             );
@@ -71,7 +80,7 @@ fn main() {
         println!("{name:10} {:.3} ms", t * 1e3 / n);
     }
     println!(
-        "step       {:.3} ms ({} bubbles at the end)",
+        "step       {:.3} ms ({} bubbles at the end, {all_rounds} rounds of pushing apart in all)",
         step * 1e3 / n,
         sim.bubbles().len()
     );

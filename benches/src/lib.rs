@@ -111,6 +111,32 @@ pub fn sph_a_frames() -> Option<Vec<Water>> {
     Some(out)
 }
 
+/// The frames a `####` pattern names, from 1 on until one is missing (the
+/// water's positions and velocities, zero when the file has none), or
+/// `None` when a frame fails to read.
+#[must_use]
+pub fn frames_of(pattern: &str) -> Option<Vec<Water>> {
+    let mut out = Vec::new();
+    for f in 1.. {
+        let path = pattern.replace("####", &format!("{f:04}"));
+        if !std::path::Path::new(&path).exists() {
+            break;
+        }
+        let (_, cloud) = aerate::io::read(std::path::Path::new(&path)).ok()?;
+        let w = aerate::water::water_of(&cloud, 1.0);
+        let velocities = if w.velocities.len() == w.positions.len() {
+            w.velocities
+        } else {
+            vec![Vec3::ZERO; w.positions.len()]
+        };
+        out.push(Water {
+            positions: w.positions,
+            velocities,
+        });
+    }
+    Some(out)
+}
+
 /// Engine parameters for a real sequence, as `aerate run` derives them: the
 /// spacing measured on the first frame, the container the box of the water
 /// over 16 evenly spaced frames padded by half a spacing. (The first

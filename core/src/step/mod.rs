@@ -180,7 +180,7 @@ impl BubbleSim {
         let culled = self.cull_stage(dt);
         let emitted = self.emit_stage();
         self.velocities_stage(dt);
-        self.separate_stage(dt, emitted.emitted as usize);
+        let _ = self.separate_stage(dt, emitted.emitted as usize);
         self.frame += 1;
         Ok(StepStats {
             frame,
@@ -234,10 +234,11 @@ impl BubbleSim {
     }
 
     /// Pushes the bubbles' next positions apart through their velocities,
-    /// if `Params::separate` (after this step's merges, if `Params::merge`).
-    fn separate_stage(&mut self, dt: f32, fresh: usize) {
+    /// if `Params::separate` (after this step's merges, if `Params::merge`);
+    /// returns the rounds run.
+    fn separate_stage(&mut self, dt: f32, fresh: usize) -> u32 {
         if !self.params.separate {
-            return;
+            return 0;
         }
         let contact = self.grid.container().filter(|_| self.params.contact);
         separate(
@@ -249,7 +250,7 @@ impl BubbleSim {
             (dt, fresh),
             &mut self.separate,
             self.sort.dest_mut(),
-        );
+        )
     }
 
     /// True with [`Emission::Trapped`].

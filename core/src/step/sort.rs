@@ -45,6 +45,9 @@ impl BubbleSim {
         starts.clear();
         starts.resize(buckets + 1, 0);
         dest.clear();
+        // Room for this store at once (pushing would grow it to the next
+        // power of two: 5.2 B a bubble at 50k, against 4).
+        dest.reserve(n);
         let mut descents = 0usize;
         let mut last = 0;
         for &p in self.bubbles.positions() {

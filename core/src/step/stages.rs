@@ -52,8 +52,8 @@ impl BubbleSim {
     }
 
     /// Stage 5b alone ([`crate::Params::separate`]): pushes the bubbles
-    /// apart, the last `fresh` of them just emitted.
-    pub fn bench_separate(&mut self, dt: f32, fresh: usize) {
-        self.separate_stage(dt, fresh);
+    /// apart, the last `fresh` of them just emitted; returns the rounds run.
+    pub fn bench_separate(&mut self, dt: f32, fresh: usize) -> u32 {
+        self.separate_stage(dt, fresh)
     }
 }

@@ -23,6 +23,23 @@ pub(super) struct Checkpoint {
 
 const CHECKPOINT_MAGIC: &[u8; 16] = b"aerate-resume-v3";
 
+/// The start of every version's magic, before the version.
+const MAGIC_STEM: &[u8] = b"aerate-resume-";
+
+/// This version of the format, as the magic ends.
+pub(super) const FORMAT: &str = "v3";
+
+/// The version of a checkpoint of another format version than this one
+/// (its magic's `v` and digits), if `data` starts as one does.
+fn other_version(data: &[u8]) -> Option<String> {
+    let rest = data.strip_prefix(MAGIC_STEM)?;
+    let version = rest.get(..CHECKPOINT_MAGIC.len() - MAGIC_STEM.len())?;
+    let digits = version.strip_prefix(b"v")?;
+    let ok = !digits.is_empty() && digits.iter().all(u8::is_ascii_digit);
+    (ok && !data.starts_with(CHECKPOINT_MAGIC))
+        .then(|| String::from_utf8_lossy(version).into_owned())
+}
+
 /// The checksum that ends a checkpoint.
 fn checksum(bytes: &[u8]) -> u64 {
     crate::io::content_hash(bytes)
@@ -126,6 +143,8 @@ impl Checkpoint {
         b
     }
 
+    /// The checkpoint in `data`, or `None` when it is cut, damaged (its
+    /// checksum), or not of this format.
     pub(super) fn decode(data: &[u8]) -> Option<Self> {
         let (data, sum) = data.split_at_checked(data.len().checked_sub(8)?)?;
         if checksum(data).to_le_bytes() != sum {
@@ -256,6 +275,12 @@ pub(super) fn resume(
 ) -> Result<(Totals, i64, Vec<u64>), RunError> {
     let path = || plan.checkpoint.clone();
     let data = fs::read(&plan.checkpoint).map_err(|_| RunError::NoCheckpoint { path: path() })?;
+    if let Some(found) = other_version(&data) {
+        return Err(RunError::CheckpointVersion {
+            path: path(),
+            found,
+        });
+    }
     let cp =
         Checkpoint::decode(&data).ok_or_else(|| RunError::DamagedCheckpoint { path: path() })?;
     // The frames already stepped must be the same files, byte for byte:
@@ -341,6 +366,20 @@ mod tests {
         assert_eq!(back, cp);
         // -0.0 and the smallest normal survive as bits.
         assert_eq!(back.bubbles[0].velocity.z.to_bits(), (-0.0f32).to_bits());
+    }
+
+    #[test]
+    fn a_checkpoint_of_another_version_is_named_as_such() {
+        let mut bytes = sample().encode();
+        assert_eq!(other_version(&bytes), None);
+        bytes[15] = b'2';
+        assert_eq!(other_version(&bytes).as_deref(), Some("v2"));
+        assert!(Checkpoint::decode(&bytes).is_none());
+        // Not a version: damaged, not older.
+        bytes[15] = b'x';
+        assert_eq!(other_version(&bytes), None);
+        assert_eq!(other_version(b"aerate-resume-v"), None);
+        assert_eq!(other_version(b"something else entirely"), None);
     }
 
     #[test]

@@ -103,6 +103,14 @@ pub enum RunError {
         /// The checkpoint file.
         path: PathBuf,
     },
+    /// The checkpoint is of another format version (written by another
+    /// version of aerate, whose engine state differs from this one's).
+    CheckpointVersion {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// Its format version, as written (e.g. `v2`).
+        found: String,
+    },
     /// The settings or the frame list differ from the checkpoint's.
     Changed,
     /// The checkpoint decodes, but holds a state no run of these settings
@@ -246,6 +254,9 @@ impl RunError {
             RunError::Panicked { .. } => "report this as a bug",
             RunError::NoCheckpoint { .. } => "run without --resume to start from the first frame",
             RunError::DamagedCheckpoint { .. } => "run without --resume to start over",
+            RunError::CheckpointVersion { .. } => {
+                "finish the run with the aerate that began it, or run without --resume to start over"
+            }
             RunError::Changed => {
                 "resume with exactly the same command, or run without --resume to start over"
             }
@@ -329,6 +340,12 @@ impl fmt::Display for RunError {
             RunError::DamagedCheckpoint { path } => {
                 write!(f, "{}: damaged checkpoint", path.display())
             }
+            RunError::CheckpointVersion { path, found } => write!(
+                f,
+                "{}: checkpoint of format {found}, from another version of aerate (this one reads {})",
+                path.display(),
+                super::checkpoint::FORMAT
+            ),
             RunError::Changed => write!(
                 f,
                 "the settings or the input frames changed since the checkpoint"
@@ -423,6 +440,10 @@ mod tests {
             RunError::WriterStopped,
             RunError::Interrupted { last: Some(40) },
             RunError::Interrupted { last: None },
+            RunError::CheckpointVersion {
+                path: "o/.b_.bgeo.aerate-resume".into(),
+                found: "v2".into(),
+            },
         ];
         for e in &errors {
             let text = e.to_string();

@@ -176,6 +176,38 @@ fn a_resume_refuses_input_frames_that_changed() {
 }
 
 #[test]
+fn a_checkpoint_of_another_aerate_is_named_not_called_damaged() {
+    let dir = tmp("resume-version");
+    let i = format!("{}/ParticleData_Fluid_{{}}.bgeo", fixture().display());
+    let o = format!("{}/b_####.bgeo", dir.display());
+    run_ok(&["run", "-q", "-i", &i, "-o", &o]);
+    let checkpoint = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with(".aerate-resume"))
+        .expect("a checkpoint");
+    // The magic's version, as an older aerate wrote it.
+    let mut bytes = std::fs::read(&checkpoint).unwrap();
+    assert!(bytes.starts_with(b"aerate-resume-v"));
+    let ours = bytes[15];
+    bytes[15] = b'1';
+    std::fs::write(&checkpoint, &bytes).unwrap();
+    let e = run_err(&["run", "-q", "-i", &i, "-o", &o, "--resume"]);
+    assert!(
+        e.contains("format v1") && e.contains("another version of aerate"),
+        "{e}"
+    );
+    assert!(!e.contains("damaged") && e.contains("hint:"), "{e}");
+    // Damaged elsewhere, it is damaged.
+    bytes[15] = ours;
+    let at = bytes.len() / 2;
+    bytes[at] ^= 0x40;
+    std::fs::write(&checkpoint, &bytes).unwrap();
+    let e = run_err(&["run", "-q", "-i", &i, "-o", &o, "--resume"]);
+    assert!(e.contains("damaged checkpoint"), "{e}");
+}
+
+#[test]
 fn two_outputs_in_one_folder_keep_two_checkpoints() {
     // `b_####.vtk` and `b_####.ply` side by side are two runs: each resumes
     // from its own checkpoint.
