@@ -365,24 +365,58 @@ impl Air {
         b.state.clear();
         b.state
             .resize((stored[0] * stored[1] * stored[2]) as usize, BLOCKED);
-        // The box's own voxels: dry, or wall.
-        let walls = self.inside.is_some();
+        // The box's own voxels: dry, or wall, a row along x at a time.
         for z in 0..dim[2] {
             for y in 0..dim[1] {
-                let row = self.cur.slot_at([0, y, z]);
-                let len = dim[0] as usize;
-                if !walls {
-                    self.cur.state[row..row + len].fill(0);
-                    continue;
-                }
-                for x in 0..len {
-                    let key = blo + IVec3::new(x as i32, y as i32, z as i32);
-                    self.cur.state[row + x] = if self.is_wall(key) { BLOCKED } else { 0 };
-                }
+                self.reset_row(y, z);
             }
         }
         self.cur.on = true;
         true
+    }
+
+    /// Sets the row along x of this frame's box at `(y, z)` (from its lowest
+    /// voxel) to dry voxels and walls, as [`Air::is_wall`] says. x is
+    /// never up nor flattened (up is y or z; 2D flattens the other
+    /// horizontal axis), so a row's keys share their other two: the row
+    /// is above the top, or beside the walls, or wall outside one run of
+    /// x. Only a cylinder's test is left to each voxel of the run.
+    fn reset_row(&mut self, y: i64, z: i64) {
+        let (blo, len) = (self.cur.lo, self.cur.dim[0]);
+        let row = self.cur.slot_at([0, y, z]);
+        // Out of the box for the row's time, so that `is_wall` can be asked.
+        let mut all = core::mem::take(&mut self.cur.state);
+        let state = &mut all[row..row + len as usize];
+        let first = blo + IVec3::new(0, y as i32, z as i32);
+        let wall = |x: usize| first + IVec3::new(x as i32, 0, 0);
+        match self.inside {
+            None => state.fill(0),
+            Some((_, hi)) if icomp(first, self.up) > icomp(hi, self.up) => state.fill(0),
+            Some((lo, hi)) => {
+                let beside = (1..3).any(|a| {
+                    Some(a) != self.flat
+                        && (icomp(first, a) < icomp(lo, a) || icomp(first, a) > icomp(hi, a))
+                });
+                // The run of x keys inside the walls, from the row's first voxel.
+                let from = (i64::from(lo.x) - i64::from(blo.x)).clamp(0, len) as usize;
+                let to = (i64::from(hi.x) - i64::from(blo.x) + 1).clamp(from as i64, len) as usize;
+                if beside {
+                    state.fill(BLOCKED);
+                } else {
+                    state[..from].fill(BLOCKED);
+                    state[to..].fill(BLOCKED);
+                    let round = self.container.is_some_and(|c| c.cylinder.is_some());
+                    for (x, s) in state.iter_mut().enumerate().take(to).skip(from) {
+                        *s = if round && self.is_wall(wall(x)) {
+                            BLOCKED
+                        } else {
+                            0
+                        };
+                    }
+                }
+            }
+        }
+        self.cur.state = all;
     }
 
     /// Marks the water: the grid's water voxels, and the neighbours that
@@ -469,12 +503,33 @@ impl Air {
         // Walls and the border are blocked: a dry voxel is state 0.
         let (offsets, n) = self.cur.face_offsets(self.flat);
         let state = &mut self.cur.state;
+        debug_assert!(self.flat != Some(0), "x is never flattened");
+        // A run at a time (a scanline fill, the same voxels as one voxel at
+        // a time): a seed's run of dry voxels along x (slot stride 1; the
+        // border stops it), then one seed for each run of dry voxels beside
+        // it on the other axes (`offsets` from 2 on: the first two are x's).
         while let Some(s) = self.stack.pop() {
-            for &d in &offsets[..n] {
-                let t = s.wrapping_add_signed(d);
-                if state[t] == 0 {
-                    state[t] = OPEN;
-                    self.stack.push(t);
+            // The seed is open (marked when it was pushed); its run ends at
+            // the first voxel each way that is not dry.
+            let from = state[..s]
+                .iter()
+                .rposition(|&v| v != 0)
+                .map_or(0, |i| i + 1);
+            let to = state[s + 1..]
+                .iter()
+                .position(|&v| v != 0)
+                .map_or(state.len(), |i| s + 1 + i);
+            state[from..to].fill(OPEN);
+            for &d in &offsets[2..n] {
+                let first = from.wrapping_add_signed(d);
+                let mut in_run = false;
+                for (i, v) in state[first..first + (to - from)].iter_mut().enumerate() {
+                    let dry = *v == 0;
+                    if dry && !in_run {
+                        *v = OPEN;
+                        self.stack.push(first + i);
+                    }
+                    in_run = dry;
                 }
             }
         }
