@@ -200,13 +200,15 @@ impl Grid {
     /// After the dense binning: decides whether the dense path stands, and
     /// finishes the grid (voxels in slot order, means, the box for next time).
     pub(super) fn conclude_dense(&mut self, binned: DensePart) -> Option<Skipped> {
-        // The choice of path depends on the binned particles alone (not on
-        // the box binned in): the grown key box of their voxels must hold at
-        // most 4 slots a particle.
-        let Some((lo, hi)) = self.occupied_box() else {
+        // The voxels in slot order first, which gives their key box (one
+        // pass over the slots, not two).
+        let Some((lo, hi)) = self.finish_dense() else {
             self.clear();
             return None;
         };
+        // The choice of path depends on the binned particles alone (not on
+        // the box binned in): the grown key box of their voxels must hold at
+        // most 4 slots a particle.
         let (_, dim) = grown_box(lo, hi, self.mapping.flat_axis);
         let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
         let limit = (binned.binned as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
@@ -215,7 +217,6 @@ impl Grid {
             return None;
         }
         self.water_cells = self.accs.len();
-        self.finish_dense();
         self.hint = Some((lo, hi));
         self.water_box = Some((lo, hi));
         Some(binned.skipped)
@@ -394,29 +395,11 @@ impl Grid {
         Some(out)
     }
 
-    /// The key box of the occupied slots of the dense index.
-    pub(super) fn occupied_box(&self) -> Option<(CellKey, CellKey)> {
-        let nx = self.dense_dim[0] as usize;
-        let ny = self.dense_dim[1];
-        let mut bounds: Option<(CellKey, CellKey)> = None;
-        for (row, entries) in self.dense.chunks_exact(nx).enumerate() {
-            let Some(first) = entries.iter().position(|&e| e != NO_CELL) else {
-                continue;
-            };
-            let last = entries.iter().rposition(|&e| e != NO_CELL).unwrap_or(first);
-            let row = row as i64;
-            let (y, z) = ((row % ny) as i32, (row / ny) as i32);
-            let a = self.dense_lo + IVec3::new(first as i32, y, z);
-            let b = self.dense_lo + IVec3::new(last as i32, y, z);
-            bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
-        }
-        bounds
-    }
-
     /// After the dense binning: renumbers the voxels in slot order (so that
     /// neighbours in space are neighbours in memory, whatever the particles'
-    /// order), records their keys, and computes the means.
-    pub(super) fn finish_dense(&mut self) {
+    /// order), records their keys, and computes the means; returns their key
+    /// box (`None` without voxels).
+    pub(super) fn finish_dense(&mut self) -> Option<(CellKey, CellKey)> {
         let quantum = self.quantum;
         let nx = self.dense_dim[0] as usize;
         let ny = self.dense_dim[1];
@@ -424,19 +407,41 @@ impl Grid {
         self.cells.clear();
         self.keys.clear();
         self.reach.clear();
+        // A sparse index (under a quarter of its slots holding water) is
+        // read eight slots at a time, and eight empty ones passed over
+        // together: their AND is `NO_CELL` only then (an entry is `NO_CELL`
+        // or an index below it; the bubble bits are not set yet).
+        let chunk = if 4 * self.accs.len() < self.dense.len() {
+            8
+        } else {
+            nx
+        };
+        let mut bounds: Option<(CellKey, CellKey)> = None;
         for (row, entries) in self.dense.chunks_exact_mut(nx).enumerate() {
             let row = row as i64;
             let (y, z) = ((row % ny) as i32, (row / ny) as i32);
-            for (x, entry) in entries.iter_mut().enumerate() {
-                if *entry == NO_CELL {
+            let first = self.keys.len();
+            for (c, part) in entries.chunks_mut(chunk).enumerate() {
+                if chunk < nx && part.iter().fold(NO_CELL, |m, &e| m & e) == NO_CELL {
                     continue;
                 }
-                let a = self.accs[*entry as usize];
-                *entry = self.cells.len() as u32;
-                self.cells.push(a.mean(quantum));
-                self.reach.push(a.reach);
-                self.keys.push(lo + IVec3::new(x as i32, y, z));
+                for (i, entry) in part.iter_mut().enumerate() {
+                    if *entry == NO_CELL {
+                        continue;
+                    }
+                    let a = self.accs[*entry as usize];
+                    *entry = self.cells.len() as u32;
+                    self.cells.push(a.mean(quantum));
+                    self.reach.push(a.reach);
+                    self.keys
+                        .push(lo + IVec3::new((chunk * c + i) as i32, y, z));
+                }
+            }
+            // The row's voxels run along x: its first and last bound it.
+            if let (Some(&a), Some(&b)) = (self.keys.get(first), self.keys.last()) {
+                bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
             }
         }
+        bounds
     }
 }
