@@ -149,6 +149,30 @@ fn written_bgeo_reads_back_with_an_independent_parser() {
     assert_eq!(&bytes[bytes.len() - 2..], &[0x00, 0xff]);
 }
 
+/// The BGEO reader decodes an attribute a column at a time, with a loop of
+/// its own for 1 to 4 words a point and a general one beyond: every width,
+/// of floats and of integers, reads back word for word.
+#[test]
+fn bgeo_attributes_of_every_width_read_back_exactly() {
+    let n = 9;
+    let mut c = PointCloud {
+        positions: (0..n)
+            .map(|i| [i as f32, -0.5 * i as f32, 1e3 + i as f32])
+            .collect(),
+        attributes: Vec::new(),
+    };
+    for k in 1..=6usize {
+        let floats = (0..n * k).map(|j| (j as f32 - 7.0) * 0.37).collect();
+        c.push_float(&format!("f{k}"), k, floats);
+        let ints = (0..n * k).map(|j| (j as i64 - 20) * 104_729).collect();
+        c.push_int(&format!("i{k}"), k, ints);
+    }
+    for f in [Format::Bgeo { gzip: false }, Format::Bgeo { gzip: true }] {
+        let (_, back) = io::parse(f, &io::encode(f, &c).unwrap()).unwrap();
+        assert_eq!(back, c, "{f:?}");
+    }
+}
+
 #[test]
 fn nan_values_pass_through_binary_formats() {
     let c = cloud(&[(

@@ -173,32 +173,36 @@ pub fn parse_with(data: &[u8], spare: &mut super::Spare) -> Result<PointCloud, P
     let n = r.check_count(points_at, "point count", i64::from(n_points), stride)?;
     let body = r.take(n * stride, "the points")?;
 
+    // A column at a time, each in a loop of its own over the points (the
+    // position's three words, then each attribute's), straight into the
+    // cloud's vectors.
+    let points = body.chunks_exact(stride);
     let mut cloud = PointCloud {
         positions: spare.points(n),
         attributes: Vec::with_capacity(table.len()),
     };
-    let mut columns: Vec<Values> = table
-        .iter()
-        .map(|(_, size, kind)| match kind {
-            Kind::Float => Values::Float(spare.floats(n * size)),
-            _ => Values::Int(spare.ints(n * size)),
-        })
-        .collect();
-    for point in body.chunks_exact(stride) {
-        cloud.positions.push([
-            f32_be(&point[0..4]),
-            f32_be(&point[4..8]),
-            f32_be(&point[8..12]),
-        ]);
-        let mut off = 16;
-        for ((_, size, _), col) in table.iter().zip(columns.iter_mut()) {
-            let words = &point[off..off + 4 * size];
-            match col {
-                Values::Float(v) => v.extend(words.chunks_exact(4).map(f32_be)),
-                Values::Int(v) => v.extend(words.chunks_exact(4).map(|w| i64::from(i32_be(w)))),
-            }
-            off += 4 * size;
-        }
+    cloud.positions.extend(
+        points
+            .clone()
+            .map(|p| [f32_be(&p[0..4]), f32_be(&p[4..8]), f32_be(&p[8..12])]),
+    );
+    let mut columns: Vec<Values> = Vec::with_capacity(table.len());
+    let mut off = 16;
+    for &(_, size, kind) in &table {
+        let at = off;
+        off += 4 * size;
+        let values = if kind == Kind::Float {
+            let mut v = spare.floats(n * size);
+            v.resize(n * size, 0.0);
+            decode_column(&mut v, points.clone(), at, size, f32_be);
+            Values::Float(v)
+        } else {
+            let mut v = spare.ints(n * size);
+            v.resize(n * size, 0);
+            decode_column(&mut v, points.clone(), at, size, |w| i64::from(i32_be(w)));
+            Values::Int(v)
+        };
+        columns.push(values);
     }
     for ((name, size, _), values) in table.into_iter().zip(columns) {
         cloud.attributes.push(Attribute {
@@ -208,6 +212,45 @@ pub fn parse_with(data: &[u8], spare: &mut super::Spare) -> Result<PointCloud, P
         });
     }
     Ok(cloud)
+}
+
+/// Decodes an attribute of `size` words at byte `at` of each point into
+/// `out` (`size` values a point, in point order), with `word`; the usual
+/// sizes (1 to 4) each in a loop of its own, so that a point's words are
+/// read with one bounds check.
+fn decode_column<T>(
+    out: &mut [T],
+    points: core::slice::ChunksExact<'_, u8>,
+    at: usize,
+    size: usize,
+    word: impl Fn(&[u8]) -> T,
+) {
+    fn fixed<const K: usize, T>(
+        out: &mut [T],
+        points: core::slice::ChunksExact<'_, u8>,
+        at: usize,
+        word: impl Fn(&[u8]) -> T,
+    ) {
+        for (o, p) in out.chunks_exact_mut(K).zip(points) {
+            let w = &p[at..at + 4 * K];
+            for k in 0..K {
+                o[k] = word(&w[4 * k..4 * k + 4]);
+            }
+        }
+    }
+    match size {
+        1 => fixed::<1, T>(out, points, at, word),
+        2 => fixed::<2, T>(out, points, at, word),
+        3 => fixed::<3, T>(out, points, at, word),
+        4 => fixed::<4, T>(out, points, at, word),
+        _ => {
+            for (o, p) in out.chunks_exact_mut(size).zip(points) {
+                for (v, w) in o.iter_mut().zip(p[at..at + 4 * size].chunks_exact(4)) {
+                    *v = word(w);
+                }
+            }
+        }
+    }
 }
 
 fn put_str(out: &mut Vec<u8>, s: &str) -> Result<(), EncodeError> {
