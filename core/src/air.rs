@@ -388,7 +388,7 @@ impl Air {
         let mut all = core::mem::take(&mut self.cur.state);
         let state = &mut all[row..row + len as usize];
         let first = blo + IVec3::new(0, y as i32, z as i32);
-        let wall = |x: usize| first + IVec3::new(x as i32, 0, 0);
+        let key_at = |x: usize| first + IVec3::new(x as i32, 0, 0);
         match self.inside {
             None => state.fill(0),
             Some((_, hi)) if icomp(first, self.up) > icomp(hi, self.up) => state.fill(0),
@@ -405,9 +405,9 @@ impl Air {
                 } else {
                     state[..from].fill(BLOCKED);
                     state[to..].fill(BLOCKED);
-                    let round = self.container.is_some_and(|c| c.cylinder.is_some());
+                    let cylinder = self.container.is_some_and(|c| c.cylinder.is_some());
                     for (x, s) in state.iter_mut().enumerate().take(to).skip(from) {
-                        *s = if round && self.is_wall(wall(x)) {
+                        *s = if cylinder && self.is_wall(key_at(x)) {
                             BLOCKED
                         } else {
                             0
