@@ -206,7 +206,17 @@ fn scaled_velocity_into(cloud: &PointCloud, scale: f32, out: &mut Vec<Vec3>) -> 
             && a.components == 3
         {
             match &a.values {
-                Values::Float(f) => out.extend(f.chunks_exact(3).map(|c| v(c[0], c[1], c[2]))),
+                // Floats, the usual case, in a loop of their own for each
+                // case of the scale.
+                Values::Float(f) if scale == 1.0 => {
+                    out.extend(f.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
+                }
+                Values::Float(f) => {
+                    out.extend(
+                        f.chunks_exact(3)
+                            .map(|c| Vec3::new(c[0], c[1], c[2]) * scale),
+                    );
+                }
                 Values::Int(i) => out.extend(
                     i.chunks_exact(3)
                         .map(|c| v(c[0] as f32, c[1] as f32, c[2] as f32)),
@@ -225,6 +235,17 @@ fn scaled_velocity_into(cloud: &PointCloud, scale: f32, out: &mut Vec<Vec3>) -> 
         let (Some(x), Some(y), Some(z)) = (column(x), column(y), column(z)) else {
             continue;
         };
+        // Three float columns, the usual case: zipped, in a loop of their
+        // own for each case of the scale (the same values as below).
+        if let (Values::Float(x), Values::Float(y), Values::Float(z)) = (x, y, z) {
+            let xyz = x.iter().zip(y).zip(z);
+            if scale == 1.0 {
+                out.extend(xyz.map(|((&a, &b), &c)| Vec3::new(a, b, c)));
+            } else {
+                out.extend(xyz.map(|((&a, &b), &c)| Vec3::new(a, b, c) * scale));
+            }
+            return true;
+        }
         let get = |c: &Values, i: usize| match c {
             Values::Float(f) => f[i],
             Values::Int(v) => v[i] as f32,
@@ -376,6 +397,60 @@ mod tests {
             k += 1;
         }
         assert_eq!(k, 4);
+    }
+
+    /// Each layout of velocity (a float or an integer vector, split float
+    /// or integer columns) gives each particle its own three values times
+    /// the scale, and at scale 1 the stored bits.
+    #[test]
+    fn velocities_are_each_particles_values_times_the_scale() {
+        let n = 5;
+        let raw = |i: usize| [0.3 * i as f32 - 1.0, 7.0 + i as f32, -0.125 * i as f32];
+        let floats: Vec<f32> = (0..n).flat_map(raw).collect();
+        let ints: Vec<i64> = (0..3 * n as i64).map(|j| j * 3 - 20).collect();
+        let cloud = |f: &dyn Fn(&mut PointCloud)| {
+            let mut c = PointCloud {
+                positions: vec![[0.0; 3]; n],
+                attributes: Vec::new(),
+            };
+            f(&mut c);
+            c
+        };
+        let layouts = [
+            cloud(&|c| c.push_float("v", 3, floats.clone())),
+            cloud(&|c| c.push_int("v", 3, ints.clone())),
+            cloud(&|c| {
+                for (k, name) in ["vx", "vy", "vz"].iter().enumerate() {
+                    c.push_float(name, 1, (0..n).map(|i| raw(i)[k]).collect());
+                }
+            }),
+            cloud(&|c| {
+                for (k, name) in ["vx", "vy", "vz"].iter().enumerate() {
+                    c.push_int(name, 1, (0..n).map(|i| ints[3 * i + k]).collect());
+                }
+            }),
+        ];
+        for (l, c) in layouts.iter().enumerate() {
+            let want = |i: usize| -> [f32; 3] {
+                if l % 2 == 0 {
+                    raw(i)
+                } else {
+                    [0, 1, 2].map(|k| ints[3 * i + k] as f32)
+                }
+            };
+            for scale in [1.0f32, 0.01, 2.5] {
+                let w = water_of(c, scale);
+                for i in 0..n {
+                    let e = want(i).map(|x| if scale == 1.0 { x } else { x * scale });
+                    let got = w.velocities[i];
+                    assert_eq!(
+                        [got.x, got.y, got.z].map(f32::to_bits),
+                        e.map(f32::to_bits),
+                        "layout {l}, scale {scale}, particle {i}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
