@@ -438,18 +438,18 @@ fn read_fixed_rows(
         };
         offset += t.size();
         if let Some(c) = xyz.iter().position(|&i| i == k) {
-            col.decode(t, |i, v| positions[i][c] = v as f32);
+            col.decode(t, &mut positions, |p, v| p[c] = v as f32);
             continue;
         }
         let values = if t.is_float() {
             let mut out = spare.floats(n);
             out.resize(n, 0.0);
-            col.decode(t, |i, v| out[i] = v as f32);
+            col.decode(t, &mut out, |o, v| *o = v as f32);
             Values::Float(out)
         } else {
             let mut out = spare.ints(n);
             out.resize(n, 0);
-            col.decode(t, |i, v| out[i] = v as i64);
+            col.decode(t, &mut out, |o, v| *o = v as i64);
             Values::Int(out)
         };
         attributes.push(Attribute {
@@ -474,11 +474,11 @@ struct Column<'a> {
 }
 
 impl Column<'_> {
-    /// Calls `put(row, value)` for every row, the value widened to f64
-    /// (exactly: every PLY type fits), in a loop of its own for each type
-    /// and byte order.
+    /// Calls `put(&mut out[row], value)` for every row, the value widened
+    /// to f64 (exactly: every PLY type fits), in a loop of its own for each
+    /// type and byte order.
     #[inline(always)]
-    fn decode(&self, t: Ty, mut put: impl FnMut(usize, f64)) {
+    fn decode<T>(&self, t: Ty, out: &mut [T], put: impl Fn(&mut T, f64)) {
         let Column {
             rows,
             stride,
@@ -487,18 +487,20 @@ impl Column<'_> {
         } = *self;
         macro_rules! each {
             ($t:ty, $n:literal) => {{
+                // The property's bytes at a fixed offset of each row (the
+                // row's length is the loop's own, so the test is the same
+                // each time).
                 let rows = rows.chunks_exact(stride).map(|row| {
-                    let mut a = [0u8; $n];
-                    a.copy_from_slice(&row[offset..offset + $n]);
-                    a
+                    let at = row.split_at(offset).1;
+                    *at.first_chunk::<$n>().expect("a row holds its properties")
                 });
                 if big {
-                    for (i, a) in rows.enumerate() {
-                        put(i, f64::from(<$t>::from_be_bytes(a)));
+                    for (o, a) in out.iter_mut().zip(rows) {
+                        put(o, f64::from(<$t>::from_be_bytes(a)));
                     }
                 } else {
-                    for (i, a) in rows.enumerate() {
-                        put(i, f64::from(<$t>::from_le_bytes(a)));
+                    for (o, a) in out.iter_mut().zip(rows) {
+                        put(o, f64::from(<$t>::from_le_bytes(a)));
                     }
                 }
             }};
