@@ -100,6 +100,9 @@ fn surface(c: &mut Criterion) {
     group.finish();
 }
 
+/// A generated scene: seed, particles, spacing.
+type MakeScene = fn(u64, usize, f32) -> Water;
+
 /// Trapped air (the default) against the paper's emission, side by side:
 /// what the coverage, the flood fill and the pockets cost.
 fn emission(c: &mut Criterion) {
@@ -108,23 +111,42 @@ fn emission(c: &mut Criterion) {
     }
     let mut group = c.benchmark_group("emission");
     group.sample_size(10);
-    let scenes = [
-        ("pool", pool_of(SEED_1, 1_000_000, SPACING)),
-        ("splash", splash_of(SEED_1, 1_000_000, SPACING)),
-        ("sheet", sheet_of(SEED_1, 250_000, SPACING)),
+    let wanted = aerate_benches::wanted_bench;
+    // The 1M pool also serves the stage benches below; a scene is built only
+    // when a benchmark that a filter wants needs it.
+    let stages_wanted = wanted("emission/air-stage/pool/1000000")
+        || wanted("emission/classify/trapped/pool/1000000")
+        || wanted("emission/classify/paper/pool/1000000");
+    let scenes: [(&str, usize, MakeScene); 3] = [
+        ("pool", 1_000_000, pool_of),
+        ("splash", 1_000_000, splash_of),
+        ("sheet", 250_000, sheet_of),
     ];
-    for (name, water) in &scenes {
+    let mut pool = None;
+    for (name, n, make) in scenes {
+        let models = [("trapped", Emission::Trapped), ("paper", Emission::Paper)];
+        let steps = models.map(|(model, _)| wanted(&format!("emission/{name}/{model}/{n}")));
+        if !(steps.contains(&true) || name == "pool" && stages_wanted) {
+            continue;
+        }
+        let water = make(SEED_1, n, SPACING);
         group.throughput(Throughput::Elements(water.len() as u64));
-        for (model, e) in [("trapped", Emission::Trapped), ("paper", Emission::Paper)] {
-            let sim = warmed_with(water, 10, e);
+        for ((model, e), _) in models.into_iter().zip(steps).filter(|(_, w)| *w) {
+            let sim = warmed_with(&water, 10, e);
             group.bench_function(
                 BenchmarkId::new(format!("{name}/{model}"), water.len()),
-                |b| bench_step(b, &sim, water),
+                |b| bench_step(b, &sim, &water),
             );
         }
+        if name == "pool" {
+            pool = Some(water);
+        }
     }
+    let Some(water) = pool.as_ref().filter(|_| stages_wanted) else {
+        group.finish();
+        return;
+    };
     // The air stage alone, on the 1M pool.
-    let water = &scenes[0].1;
     let mut sim = warmed_with(water, 10, Emission::Trapped);
     group.bench_function("air-stage/pool/1000000", |b| {
         b.iter(|| sim.bench_air());

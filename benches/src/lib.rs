@@ -179,6 +179,19 @@ pub fn wanted(group: &str) -> bool {
     first.chars().any(|c| "()|[]*+?.\\{}$".contains(c)) || group.contains(first)
 }
 
+/// Whether a `cargo bench -- FILTER` run can want the benchmark `id` (its
+/// whole name, `group/function/parameter`), so a group can skip building the
+/// scenes of the benchmarks a filter leaves out. Conservative: no filter, or
+/// one with regex syntax, wants every benchmark; else `id` must contain it
+/// (criterion's own test for a plain filter).
+#[must_use]
+pub fn wanted_bench(id: &str) -> bool {
+    let Some(filter) = std::env::args().skip(1).find(|a| !a.starts_with('-')) else {
+        return true;
+    };
+    filter.chars().any(|c| "^()|[]*+?.\\{}$".contains(c)) || id.contains(&filter)
+}
+
 /// The near pairs of the bubbles (not foam) at the end, and those
 /// overlapping by more than 5% of the smaller radius, by a grid of cells
 /// as wide as the largest near distance.
