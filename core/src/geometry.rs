@@ -81,7 +81,7 @@ impl Container {
     /// lies inside the container: the container shrunk by `r` (to its
     /// middle where it is narrower than the sphere). `flat` is an axis left
     /// as [`Container::clamp`] leaves it (2D mode's flattened axis).
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn clamp_sphere(&self, p: Vec3, r: f32, flat: Option<usize>) -> Vec3 {
         let mut q = p;
