@@ -357,24 +357,33 @@ impl Grid {
         };
         let table = self.reach_table.as_ref();
         let inv_q = self.inv_quantum;
-        let mut out = DensePart {
-            skipped: Skipped::default(),
-            binned: 0,
+        let mut skipped = Skipped::default();
+        // A particle that fails a test (the cold path): counted as
+        // `Grid::accumulate` counts it, or `Err` when it is one to bin,
+        // outside the box binned in.
+        let skip = |skipped: &mut Skipped, p: Vec3, v: Vec3| -> Result<(), ()> {
+            if !(p.is_finite() && v.is_finite()) {
+                skipped.non_finite += 1;
+            } else if quantize_velocity(v, inv_q).is_none() || mapping.cell_of(p).is_none() {
+                skipped.out_of_range += 1;
+            } else {
+                return Err(());
+            }
+            Ok(())
         };
-        let (dense, accs) = (&mut self.dense, &mut self.accs);
-        for (&p, &v) in positions.iter().zip(velocities) {
-            // Both tests refuse NaN and infinities: tell the cases apart only
-            // when one fails (counted as `Grid::accumulate` counts them).
-            let (q, slot) = (quantize_velocity(v, inv_q), slot_of(p));
-            let (Some(q), Some((slot, sub))) = (q, slot) else {
-                if !(p.is_finite() && v.is_finite()) {
-                    out.skipped.non_finite += 1;
-                } else if q.is_none() || mapping.cell_of(p).is_none() {
-                    out.skipped.out_of_range += 1;
-                } else {
-                    // A particle to bin, outside the box binned in.
-                    return None;
-                }
+        let n = positions.len().min(velocities.len());
+        let (positions, velocities) = (&positions[..n], &velocities[..n]);
+        let (dense, accs) = (&mut self.dense[..], &mut self.accs);
+        for i in 0..n {
+            // Both tests refuse NaN and infinities: the cases are told
+            // apart only when one fails.
+            let (p, v) = (positions[i], velocities[i]);
+            let Some((slot, sub)) = slot_of(p) else {
+                skip(&mut skipped, p, v).ok()?;
+                continue;
+            };
+            let Some(q) = quantize_velocity(v, inv_q) else {
+                skip(&mut skipped, p, v).ok()?;
                 continue;
             };
             let entry = &mut dense[slot];
@@ -390,8 +399,11 @@ impl Grid {
             if let (true, Some(table)) = (REACH, table) {
                 acc.reach |= table.bits(sub);
             }
-            out.binned += 1;
         }
+        let out = DensePart {
+            skipped,
+            binned: n - (skipped.non_finite + skipped.out_of_range) as usize,
+        };
         Some(out)
     }
 
