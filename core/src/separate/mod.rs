@@ -126,11 +126,15 @@ pub(crate) fn separate(
     sort_cells(bubbles, mapping, (dt, fresh), s, dest);
     let cap = PAIRS_PER_BUBBLE * s.cells.len();
     let SeparateScratch { cells, pairs } = s;
+    // The rounds meet the first `cells.len()` bubbles only: every array at
+    // that length, so that one bounds test covers them all.
+    let met = cells.len();
     let (pos, vel, radii, ids) = bubbles.separation_mut();
+    let (pos, vel, radii, ids) = (&pos[..met], &mut vel[..met], &radii[..met], &ids[..met]);
     // The sort's buffer is free now: how far each bubble moved (`Moved`).
-    let moved = dest;
-    moved.clear();
-    moved.resize(cells.len(), 0);
+    dest.clear();
+    dest.resize(met, 0);
+    let moved = &mut dest[..met];
     let (mut rounds, mut sweeps) = (0u32, 0usize);
     let mut last_sweep = f32::INFINITY;
     // The next sweep meets every pair (else only the fast bubbles' pairs),
@@ -159,7 +163,10 @@ pub(crate) fn separate(
                 if near {
                     list(pairs, &mut capped, a, b);
                 }
-                worst = worst.max(o);
+                // `f32::max` without its NaN test (an overlap is a number).
+                if o > worst {
+                    worst = o;
+                }
                 total += o;
             });
             // Done, or stalled: a crowd pressed together gains little from
@@ -206,7 +213,9 @@ pub(crate) fn separate(
             let (mut worst, mut total) = (0.0f32, 0.0f32);
             for &(a, b) in pairs.iter() {
                 let (o, _) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
-                worst = worst.max(o);
+                if o > worst {
+                    worst = o;
+                }
                 total += o;
             }
             if worst <= MAX_OVERLAP {
