@@ -84,31 +84,43 @@ impl Container {
     #[inline(always)]
     #[must_use]
     pub fn clamp_sphere(&self, p: Vec3, r: f32, flat: Option<usize>) -> Vec3 {
-        let mut q = p;
-        for axis in 0..3 {
-            let (min, max) = (self.aabb.min[axis], self.aabb.max[axis]);
-            let (lo, hi) = if Some(axis) == flat {
-                (min, max)
-            } else {
-                (min + r, max - r)
-            };
-            q[axis] = if lo <= hi {
-                q[axis].clamp(lo, hi)
+        let (min, max) = (self.aabb.min, self.aabb.max);
+        let (mut lo, mut hi) = (min + r, max - r);
+        if let Some(a) = flat.filter(|&a| a < 3) {
+            lo[a] = min[a];
+            hi[a] = max[a];
+        }
+        // Within `lo..=hi` on each axis, or the middle where the room is
+        // narrower than the sphere (or a bound is NaN).
+        let axis = |x: f32, lo: f32, hi: f32, min: f32, max: f32| {
+            if lo <= hi {
+                x.clamp(lo, hi)
             } else {
                 0.5 * (min + max)
-            };
-        }
-        if let Some(([a, b], c, radius)) = self.cylinder {
-            let room = (radius - r).max(0.0);
-            let (da, db) = (q[a] - c[0], q[b] - c[1]);
-            let d2 = da * da + db * db;
-            if d2 > room * room {
-                let k = room * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
-                q[a] = c[0] + da * k;
-                q[b] = c[1] + db * k;
+            }
+        };
+        let q = Vec3::new(
+            axis(p.x, lo.x, hi.x, min.x, max.x),
+            axis(p.y, lo.y, hi.y, min.y, max.y),
+            axis(p.z, lo.z, hi.z, min.z, max.z),
+        );
+        match self.cylinder {
+            None => q,
+            Some(([a, b], c, radius)) => {
+                // Indexed by axis: through an array, so that the box's
+                // path above keeps `q` in registers.
+                let mut q = q.to_array();
+                let room = (radius - r).max(0.0);
+                let (da, db) = (q[a] - c[0], q[b] - c[1]);
+                let d2 = da * da + db * db;
+                if d2 > room * room {
+                    let k = room * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
+                    q[a] = c[0] + da * k;
+                    q[b] = c[1] + db * k;
+                }
+                Vec3::from_array(q)
             }
         }
-        q
     }
 
     /// The nearest point to `p` inside the container (`p` itself if inside).
@@ -127,5 +139,111 @@ impl Container {
             }
         }
         q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The clamp as first written, an axis at a time: the reference.
+    fn clamp_sphere_by_axis(c: &Container, p: Vec3, r: f32, flat: Option<usize>) -> Vec3 {
+        let mut q = p;
+        for axis in 0..3 {
+            let (min, max) = (c.aabb.min[axis], c.aabb.max[axis]);
+            let (lo, hi) = if Some(axis) == flat {
+                (min, max)
+            } else {
+                (min + r, max - r)
+            };
+            q[axis] = if lo <= hi {
+                q[axis].clamp(lo, hi)
+            } else {
+                0.5 * (min + max)
+            };
+        }
+        if let Some(([a, b], centre, radius)) = c.cylinder {
+            let room = (radius - r).max(0.0);
+            let (da, db) = (q[a] - centre[0], q[b] - centre[1]);
+            let d2 = da * da + db * db;
+            if d2 > room * room {
+                let k = room * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
+                q[a] = centre[0] + da * k;
+                q[b] = centre[1] + db * k;
+            }
+        }
+        q
+    }
+
+    #[test]
+    fn clamp_sphere_keeps_spheres_in_and_leaves_the_flat_axis_unshrunk() {
+        let c = Container {
+            aabb: Aabb::new(Vec3::ZERO, Vec3::new(1.0, 0.1, 1.0)),
+            cylinder: None,
+        };
+        // x and z shrunk by the radius; y narrower than the sphere: its middle.
+        let q = c.clamp_sphere(Vec3::new(-1.0, 5.0, 2.0), 0.1, None);
+        assert_eq!(q, Vec3::new(0.1, 0.05, 0.9));
+        // A flat z keeps the box's own bounds: 0.95 stays, 2 goes to 1.
+        assert_eq!(
+            c.clamp_sphere(Vec3::new(0.5, 0.05, 0.95), 0.1, Some(2)).z,
+            0.95
+        );
+        assert_eq!(
+            c.clamp_sphere(Vec3::new(0.5, 0.05, 2.0), 0.1, Some(2)).z,
+            1.0
+        );
+        let cyl = Container {
+            aabb: Aabb::new(Vec3::ZERO, Vec3::ONE),
+            cylinder: Some(([0, 2], [0.5, 0.5], 0.5)),
+        };
+        let q = cyl.clamp_sphere(Vec3::new(1.0, 0.5, 0.5), 0.1, None);
+        let d = Vec3::new(q.x - 0.5, 0.0, q.z - 0.5).length();
+        assert!(d < 0.4 && d > 0.399, "{d}");
+    }
+
+    #[test]
+    fn clamp_sphere_gives_the_bits_of_the_clamp_by_axis() {
+        let mut next = crate::math::test_units(11);
+        let mut checked = 0;
+        for case in 0..4000 {
+            let lo = Vec3::new(next(), next(), next()) * 4.0 - 2.0;
+            // Some boxes narrower than the spheres on an axis, some flat.
+            let size = Vec3::new(next(), next(), next()) * if case % 3 == 0 { 0.2 } else { 3.0 };
+            let cylinder = (case % 4 == 1).then(|| {
+                let axes = if case % 8 == 1 { [0, 2] } else { [0, 1] };
+                (
+                    [axes[0], axes[1]],
+                    [lo[axes[0]] + 0.5, lo[axes[1]] + 0.5],
+                    next(),
+                )
+            });
+            let c = Container {
+                aabb: Aabb::new(lo, lo + size),
+                cylinder,
+            };
+            let mut p = Vec3::new(next(), next(), next()) * 8.0 - 4.0;
+            if case % 5 == 0 {
+                p = lo; // on a corner, where -0.0 and ties meet
+            }
+            if case % 7 == 0 {
+                p.y = -0.0;
+            }
+            let r = next() * 0.3;
+            let flat = [None, Some(0), Some(1), Some(2)][case % 4];
+            let (got, want) = (
+                c.clamp_sphere(p, r, flat),
+                clamp_sphere_by_axis(&c, p, r, flat),
+            );
+            for axis in 0..3 {
+                assert_eq!(
+                    got[axis].to_bits(),
+                    want[axis].to_bits(),
+                    "case {case} axis {axis}"
+                );
+            }
+            checked += usize::from(got != p);
+        }
+        assert!(checked > 2000, "{checked} points moved: the cases clamp");
     }
 }
