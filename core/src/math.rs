@@ -148,6 +148,28 @@ pub(crate) fn set_icomp(v: &mut IVec3, axis: usize, value: i32) {
     }
 }
 
+/// Component `axis` of a vector (`z` for any axis past 1), chosen in
+/// registers: indexing a `Vec3` by a runtime axis goes through memory.
+#[inline(always)]
+pub(crate) fn comp(v: Vec3, axis: usize) -> f32 {
+    match axis {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
+    }
+}
+
+/// Sets component `axis` of a vector (`z` for any axis past 1), as
+/// [`comp`] reads it.
+#[inline(always)]
+pub(crate) fn set_comp(v: &mut Vec3, axis: usize, value: f32) {
+    match axis {
+        0 => v.x = value,
+        1 => v.y = value,
+        _ => v.z = value,
+    }
+}
+
 /// For tests: uniforms in `[0, 1)` from a xorshift stream seeded by `seed`.
 #[cfg(test)]
 pub(crate) fn test_units(seed: u64) -> impl FnMut() -> f32 {

@@ -51,7 +51,7 @@ use alloc::vec::Vec;
 
 use crate::bubbles::Bubbles;
 use crate::grid::{CellKey, CellMapping};
-use crate::math::Vec3;
+use crate::math::{Vec3, comp, set_comp};
 use crate::params::Container;
 use voxels::{Around, sort_cells, sweep};
 
@@ -321,12 +321,13 @@ impl Push<'_> {
         // Side by side (a raft held at the surface, whose centres share a
         // height): the smaller one also goes down, under the other, as
         // the only way out of a crowd pressed against a lid.
-        if n[self.up].abs() < TILT {
-            n[self.up] += if rb < ra { -TILT } else { TILT };
+        let n_up = comp(n, self.up);
+        if n_up.abs() < TILT {
+            set_comp(&mut n, self.up, n_up + if rb < ra { -TILT } else { TILT });
             n = n.normalize_or_zero();
         }
         if let Some(axis) = self.flat {
-            n[axis] = 0.0;
+            set_comp(&mut n, axis, 0.0);
         }
         let (va, vb) = (ra * ra * ra, rb * rb * rb);
         let (wa, wb) = (va / (va + vb), vb / (va + vb));
