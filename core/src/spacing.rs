@@ -27,15 +27,19 @@ fn robust_box(points: &[Vec3]) -> (Vec3, Vec3) {
     }
     let cut = n / 100;
     let (mut lo, mut hi) = (Vec3::ZERO, Vec3::ZERO);
-    let mut axis_values: Vec<f32> = Vec::with_capacity(n);
+    // The values as integers in `f32::total_cmp`'s order (its own
+    // transform, which is its own inverse), so the selection compares
+    // integers.
+    let order = |bits: i32| bits ^ (((bits >> 31) as u32) >> 1) as i32;
+    let mut axis_values: Vec<i32> = Vec::with_capacity(n);
     for a in 0..3 {
         axis_values.clear();
-        axis_values.extend(points.iter().map(|p| p[a]));
-        let (_, low, rest) = axis_values.select_nth_unstable_by(cut, f32::total_cmp);
-        lo[a] = *low;
+        axis_values.extend(points.iter().map(|p| order(p[a].to_bits() as i32)));
+        let (_, low, rest) = axis_values.select_nth_unstable(cut);
+        lo[a] = f32::from_bits(order(*low) as u32);
         let k = n - 1 - cut - (cut + 1);
-        let (_, high, _) = rest.select_nth_unstable_by(k, f32::total_cmp);
-        hi[a] = *high;
+        let (_, high, _) = rest.select_nth_unstable(k);
+        hi[a] = f32::from_bits(order(*high) as u32);
     }
     (lo, hi)
 }
@@ -106,24 +110,41 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
     };
     // Only the cells around the sampled particles are searched: only their
     // particles are listed (a cache of millions of particles lists a few
-    // hundred thousand), each cell's in index order.
+    // hundred thousand), each cell's in index order. The cells are numbered
+    // as first met; a cell's particles are a range of `members`, counted
+    // first, then filled (no list a cell).
     let stride = finite.len().div_ceil(SAMPLES).max(1);
-    let mut cells: FixedHashMap<IVec3, Vec<u32>> =
+    let mut numbers: FixedHashMap<IVec3, u32> =
         FixedHashMap::with_hasher(foldhash::fast::FixedState::with_seed(7));
     for i in (0..finite.len()).step_by(stride) {
         let k = key(finite[i]);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    cells.entry(k + IVec3::new(dx, dy, dz)).or_default();
+                    let next = numbers.len() as u32;
+                    numbers.entry(k + IVec3::new(dx, dy, dz)).or_insert(next);
                 }
             }
         }
     }
-    for (i, p) in finite.iter().enumerate() {
-        if let Some(list) = cells.get_mut(&key(*p)) {
-            list.push(i as u32);
-        }
+    // Each particle's cell, `NONE` outside the searched ones.
+    const NONE: u32 = u32::MAX;
+    let cell: Vec<u32> = finite
+        .iter()
+        .map(|p| numbers.get(&key(*p)).copied().unwrap_or(NONE))
+        .collect();
+    let mut starts = alloc::vec![0u32; numbers.len() + 1];
+    for &c in cell.iter().filter(|&&c| c != NONE) {
+        starts[c as usize + 1] += 1;
+    }
+    for c in 1..starts.len() {
+        starts[c] += starts[c - 1];
+    }
+    let mut members = alloc::vec![0u32; starts[numbers.len()] as usize];
+    let mut fill = starts.clone();
+    for (i, &c) in cell.iter().enumerate().filter(|(_, c)| **c != NONE) {
+        members[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
     }
     let mut nearest: Vec<f32> = Vec::with_capacity(SAMPLES);
     for i in (0..finite.len()).step_by(stride) {
@@ -133,7 +154,9 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    if let Some(list) = cells.get(&(k + IVec3::new(dx, dy, dz))) {
+                    if let Some(&c) = numbers.get(&(k + IVec3::new(dx, dy, dz))) {
+                        let list =
+                            &members[starts[c as usize] as usize..starts[c as usize + 1] as usize];
                         for &j in list {
                             if j as usize != i {
                                 let d = (finite[j as usize] - p).length_squared();
