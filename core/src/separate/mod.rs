@@ -29,8 +29,13 @@
 //! those pushes brought together. Only the first sweep of a step meets
 //! every pair: how far each bubble moved since is kept (`Moved`), and the
 //! later ones meet only the pairs of the bubbles that moved more than a
-//! quarter of their radius (no other pair can have come from off the list
-//! into contact), found from the sorted voxels by galloping cursors. A
+//! quarter of their radius (no other pair of neighbouring voxels can have
+//! come from off the list into contact), found from the sorted voxels by
+//! galloping cursors. Every sweep reads the voxels of the step's sort, so a
+//! pair that pushes bring together from voxels that were not neighbours is
+//! met only at the next step's sort (a known gap, measured in
+//! `BENCHMARKS.md`, session 15; a fix is on the branch
+//! `experiment/resort-strays`). A
 //! crowd that needs many rounds (a pocket's air born packed, a raft under
 //! the surface) gets them over its own pairs, not over every bubble. The
 //! step ends when the first sweep finds no pair overlapping by more than
