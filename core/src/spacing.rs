@@ -112,7 +112,7 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
     // particles are listed (a cache of millions of particles lists a few
     // hundred thousand), each cell's in index order. The cells are numbered
     // as first met; a cell's particles are a range of `members`, counted
-    // first, then filled (no list a cell).
+    // first, then filled (not a vector a cell).
     let stride = finite.len().div_ceil(SAMPLES).max(1);
     let mut numbers: FixedHashMap<IVec3, u32> =
         FixedHashMap::with_hasher(foldhash::fast::FixedState::with_seed(7));
