@@ -63,6 +63,32 @@ impl CellMapping {
         Some(key)
     }
 
+    /// Whether a sphere of radius `r` at `p` strays from voxel `key`: on an
+    /// axis (not a flattened 2D one) `p` lies outside the voxel and that
+    /// excursion plus `r` is over half a voxel; `true` for a NaN. Two
+    /// spheres that touch while neither strays from its voxel are in the
+    /// same or neighbouring voxels: voxels two apart on an axis leave a
+    /// voxel between them, which their excursions and radii, each at most
+    /// half a voxel, cannot span. (A sphere inside its voxel never strays,
+    /// whatever its radius.)
+    #[inline]
+    #[must_use]
+    pub fn strays_from(&self, p: Vec3, r: f32, key: CellKey) -> bool {
+        let reach = f64::from(r) * self.inv_cell;
+        for axis in 0..3 {
+            if Some(axis) == self.flat_axis {
+                continue;
+            }
+            let t = (f64::from(p[axis]) - self.origin[axis]) * self.inv_cell;
+            let k = f64::from(icomp(key, axis));
+            let out = (k - t).max(t - (k + 1.0));
+            if out > 0.0 && out + reach > 0.5 || t.is_nan() {
+                return true;
+            }
+        }
+        false
+    }
+
     /// `p`'s sub-voxel on each axis within its voxel (which must be in the
     /// key range): the low [`SUB_BITS`] bits of `floor(32 t)`, `t` the
     /// position in voxels (0 on a flattened 2D axis), as the dense binning

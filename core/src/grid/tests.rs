@@ -85,3 +85,40 @@ fn split_accumulation_merges_to_the_same_grid() {
         assert_eq!(merged.get(*k), whole.get(*k));
     }
 }
+
+#[test]
+fn spheres_that_touch_without_straying_are_in_neighbouring_voxels() {
+    let g = grid(1.0);
+    let m = g.mapping();
+    let key = IVec3::ZERO;
+    // Inside its voxel a sphere never strays, whatever its radius.
+    assert!(!m.strays_from(Vec3::splat(0.5), 0.9, key));
+    // Out by 0.05: strays once its radius passes 0.45.
+    assert!(!m.strays_from(Vec3::new(1.05, 0.5, 0.5), 0.44, key));
+    assert!(m.strays_from(Vec3::new(1.05, 0.5, 0.5), 0.46, key));
+    assert!(m.strays_from(Vec3::new(-0.3, 0.5, 0.5), 0.25, key));
+    assert!(m.strays_from(Vec3::new(f32::NAN, 0.5, 0.5), 0.1, key));
+    // The claim the sweeps rest on, by brute force: spheres placed within
+    // reach of their voxels' faces, which touch while neither strays.
+    let mut next = crate::math::test_units(5);
+    let mut touching = 0;
+    let mut unit = || 2.0 * next() - 1.0;
+    for _ in 0..20_000 {
+        // Two touching spheres, each given the voxel of a point up to half
+        // a voxel from its centre (where a sort could have put it).
+        let (ra, rb) = (0.25 * (unit() + 1.0), 0.25 * (unit() + 1.0));
+        let pa = Vec3::new(unit(), unit(), unit()) * 3.0;
+        let dir = Vec3::new(unit(), unit(), unit()).normalize_or(Vec3::X);
+        let pb = pa + dir * (0.99 * (ra + rb));
+        let near = |p: Vec3, u: &mut dyn FnMut() -> f32| p + Vec3::new(u(), u(), u()) * 0.5;
+        let ka = m.cell_of(near(pa, &mut unit)).unwrap();
+        let kb = m.cell_of(near(pb, &mut unit)).unwrap();
+        if m.strays_from(pa, ra, ka) || m.strays_from(pb, rb, kb) {
+            continue;
+        }
+        touching += 1;
+        let d = (ka - kb).abs();
+        assert!(d.max_element() <= 1, "{pa} in {ka}, {pb} in {kb}");
+    }
+    assert!(touching > 200, "{touching} touching pairs: the cases meet");
+}

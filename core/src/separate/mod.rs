@@ -8,7 +8,8 @@
 //! water, the rise, the surface and the container are in it). Overlapping
 //! pairs of those positions are pushed apart along the line of their
 //! centres, each by its share of the overlap (the smaller bubble moves more,
-//! by the other's share of their summed volume), pair after pair
+//! by the other's share of their summed volume) times [`OVER_RELAX`], pair
+//! after pair
 //! (Gauss-Seidel rounds, as in position-based dynamics), and the push goes
 //! into the velocity, so the next step's move ends apart. A pair side by
 //! side (a raft held at the surface, whose centres share a height) is
@@ -31,19 +32,20 @@
 //! later ones meet only the pairs of the bubbles that moved more than a
 //! quarter of their radius (no other pair of neighbouring voxels can have
 //! come from off the list into contact), found from the sorted voxels by
-//! galloping cursors. Every sweep reads the voxels of the step's sort, so a
-//! pair that pushes bring together from voxels that were not neighbours is
-//! met only at the next step's sort (a known gap, measured in
-//! `BENCHMARKS.md`, session 15; a fix is on the branch
-//! `experiment/resort-strays`). A
-//! crowd that needs many rounds (a pocket's air born packed, a raft under
-//! the surface) gets them over its own pairs, not over every bubble. The
-//! step ends when the first sweep finds no pair overlapping by more than
-//! [`MAX_OVERLAP`] of the smaller radius, or when the near pairs are apart
-//! and no bubble moved that far, or after [`SWEEPS`] sweeps or
-//! [`ITERATIONS`] rounds, or when a round shrinks the summed overlap by
-//! less than 1% ([`STALL`]). A step starts from where the last one left
-//! the bubbles apart, so most steps end on their first sweep.
+//! galloping cursors. The voxels are those of the sort, and a push can
+//! carry a bubble out of its voxel toward one that was not a neighbour: so
+//! before each sweep after the first, and before a step ends apart, a
+//! bubble that strays from its voxel ([`CellMapping::strays_from`]) has
+//! the bubbles sorted again and swept in full. A crowd that needs many
+//! rounds (a pocket's air born packed, a raft under the surface) gets them
+//! over its own pairs, not over every bubble. The step ends when the first
+//! sweep finds no pair overlapping by more than [`MAX_OVERLAP`] of the
+//! smaller radius, or when the near pairs are apart and no bubble moved
+//! that far (nor strays), or after [`SWEEPS`] sweeps or [`ITERATIONS`]
+//! rounds, or when a round shrinks the summed overlap by less than 1%
+//! ([`STALL`]) with no pair deeper than [`DEEP`]. A step starts from where
+//! the last one left the bubbles apart, so most steps end on their first
+//! sweep.
 //!
 //! The sort also puts the store in that order (a refinement of the sort
 //! stage's rows), so the rounds read the bubbles in sequence. Pairs are
@@ -90,6 +92,20 @@ const TILT: f32 = 0.5;
 /// from one round to the next.
 const STALL: f32 = 0.99;
 
+/// ... unless a pair still overlaps by more than this of its smaller
+/// radius: a stall says a crowd is pressed together, not that a deep pair
+/// is resolved.
+const DEEP: f32 = 0.25;
+
+/// Each push is this many times the overlap (projected successive
+/// over-relaxation: Erleben, "Numerical methods for linear
+/// complementarity problems in physics-based animation", SIGGRAPH 2013
+/// course notes; it converges for factors between 0 and 2). A pair pushed
+/// once ends apart by half its overlap, which its neighbours' pushes close
+/// in a crowd; the rounds a crowd needs fall by about 40% (1.7 saves more
+/// and leaves larger gaps; `BENCHMARKS.md`, session 15).
+const OVER_RELAX: f32 = 1.5;
+
 /// Reused buffers of the separation stage: the voxel of each bubble the
 /// rounds meet, in store order once sorted (12 B a bubble), and the near
 /// pairs a sweep found (8 B a pair, at most [`PAIRS_PER_BUBBLE`] a bubble;
@@ -128,115 +144,137 @@ pub(crate) fn separate(
         up,
         dt,
     };
-    sort_cells(bubbles, mapping, (dt, fresh), s, dest);
-    let cap = PAIRS_PER_BUBBLE * s.cells.len();
-    let SeparateScratch { cells, pairs } = s;
-    // The rounds meet the first `cells.len()` bubbles only: every array at
-    // that length, so that one bounds test covers them all.
-    let met = cells.len();
-    let (pos, vel, radii, ids) = bubbles.separation_mut();
-    let (pos, vel, radii, ids) = (&pos[..met], &mut vel[..met], &radii[..met], &ids[..met]);
-    // The sort's buffer is free now: how far each bubble moved (`Moved`).
-    dest.clear();
-    dest.resize(met, 0);
-    let moved = &mut dest[..met];
     let (mut rounds, mut sweeps) = (0u32, 0usize);
-    let mut last_sweep = f32::INFINITY;
-    // The next sweep meets every pair (else only the fast bubbles' pairs),
-    // and whether the list holds every near pair the sweeps met.
-    let (mut full, mut capped) = (true, false);
-    'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
-        sweeps += 1;
-        rounds += 1;
-        let mut last = f32::INFINITY;
-        // Lists a near pair, or notes that the list is full.
-        let list = |pairs: &mut Vec<(u32, u32)>, capped: &mut bool, a: u32, b: u32| {
-            if pairs.len() < cap {
-                pairs.push((a, b));
-            } else {
-                *capped = true;
-            }
+    // Sorted again (and swept in full) when a bubble strays from its voxel
+    // (`CellMapping::strays_from`): the sweeps meet the pairs of
+    // neighbouring voxels only.
+    'sorted: loop {
+        sort_cells(bubbles, mapping, (dt, fresh), s, dest);
+        // The summed overlap of the last full sweep (a sweep after a sort meets
+        // pairs the ones before could not).
+        let mut last_sweep = f32::INFINITY;
+        let cap = PAIRS_PER_BUBBLE * s.cells.len();
+        let SeparateScratch { cells, pairs } = &mut *s;
+        // The rounds meet the first `cells.len()` bubbles only: every array at
+        // that length, so that one bounds test covers them all.
+        let met = cells.len();
+        let (pos, vel, radii, ids) = bubbles.separation_mut();
+        let (pos, vel, radii, ids) = (&pos[..met], &mut vel[..met], &radii[..met], &ids[..met]);
+        // The sort's buffer is free now: how far each bubble moved (`Moved`).
+        dest.clear();
+        dest.resize(met, 0);
+        let moved = &mut dest[..met];
+        // Whether a bubble's next position strays from its voxel far enough
+        // that the sweeps could miss a pair it is in.
+        let strays = |vel: &[Vec3]| {
+            (0..met).any(|k| mapping.strays_from(pos[k] + vel[k] * dt, radii[k], cells[k]))
         };
-        if full {
-            // Every pair of neighbouring voxels, listing the near ones.
-            pairs.clear();
-            moved.fill(0);
-            capped = false;
-            let (mut worst, mut total) = (0.0f32, 0.0f32);
-            sweep(cells, |a, b| {
-                let (o, near) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
-                if near {
-                    list(pairs, &mut capped, a, b);
-                }
-                // `f32::max` without its NaN test (an overlap is a number).
-                if o > worst {
-                    worst = o;
-                }
-                total += o;
-            });
-            // Done, or stalled: a crowd pressed together gains little from
-            // more rounds this step.
-            if worst <= MAX_OVERLAP || total > STALL * last_sweep {
-                break;
+        // The next sweep meets every pair (else only the fast bubbles' pairs),
+        // and whether the list holds every near pair the sweeps met.
+        let (mut full, mut capped) = (true, false);
+        let mut first = true;
+        'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
+            if !first && strays(vel) {
+                continue 'sorted;
             }
-            last_sweep = total;
-            last = total;
-        } else {
-            // Only the pairs a fast bubble is in: the others cannot have
-            // come near since the full sweep (`Moved`), and the near ones
-            // are on the list already.
-            for (m, &r) in moved.iter_mut().zip(radii.iter()) {
-                if *m & FAST != 0 || Moved::distance(*m) >= Moved::LIMIT * r {
-                    *m = FAST;
+            first = false;
+            sweeps += 1;
+            rounds += 1;
+            let mut last = f32::INFINITY;
+            // Lists a near pair, or notes that the list is full.
+            let list = |pairs: &mut Vec<(u32, u32)>, capped: &mut bool, a: u32, b: u32| {
+                if pairs.len() < cap {
+                    pairs.push((a, b));
+                } else {
+                    *capped = true;
                 }
-            }
-            let fast = |m: &[u32], i: u32| m[i as usize] & FAST != 0;
-            pairs.retain(|&(a, b)| !fast(moved, a) && !fast(moved, b));
-            let mut around = Around::new();
-            for i in 0..cells.len() as u32 {
-                if !fast(moved, i) {
-                    continue;
-                }
-                around.visit(cells, i as usize, |j| {
-                    let j = j as u32;
-                    // A pair of two fast bubbles once, from the first.
-                    if j == i || (j < i && moved[j as usize] & FAST != 0) {
-                        return;
-                    }
-                    let (a, b) = (i.min(j), i.max(j));
-                    let (_, near) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+            };
+            if full {
+                // Every pair of neighbouring voxels, listing the near ones.
+                pairs.clear();
+                moved.fill(0);
+                capped = false;
+                let (mut worst, mut total) = (0.0f32, 0.0f32);
+                sweep(cells, |a, b| {
+                    let (o, near) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
                     if near {
                         list(pairs, &mut capped, a, b);
                     }
+                    // `f32::max` without its NaN test (an overlap is a number).
+                    if o > worst {
+                        worst = o;
+                    }
+                    total += o;
                 });
-            }
-        }
-        full = capped;
-        // Rounds over the near pairs until they are apart.
-        for _ in 1..ITERATIONS / SWEEPS {
-            rounds += 1;
-            let (mut worst, mut total) = (0.0f32, 0.0f32);
-            for &(a, b) in pairs.iter() {
-                let (o, _) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
-                if o > worst {
-                    worst = o;
+                // Done, or stalled: a crowd pressed together gains little from
+                // more rounds this step.
+                if worst <= MAX_OVERLAP || (total > STALL * last_sweep && worst <= DEEP) {
+                    break;
                 }
-                total += o;
+                last_sweep = total;
+                last = total;
+            } else {
+                // Only the pairs a fast bubble is in: the others cannot have
+                // come near since the full sweep (`Moved`), and the near ones
+                // are on the list already.
+                for (m, &r) in moved.iter_mut().zip(radii.iter()) {
+                    if *m & FAST != 0 || Moved::distance(*m) >= Moved::LIMIT * r {
+                        *m = FAST;
+                    }
+                }
+                let fast = |m: &[u32], i: u32| m[i as usize] & FAST != 0;
+                pairs.retain(|&(a, b)| !fast(moved, a) && !fast(moved, b));
+                let mut around = Around::new();
+                for i in 0..cells.len() as u32 {
+                    if !fast(moved, i) {
+                        continue;
+                    }
+                    around.visit(cells, i as usize, |j| {
+                        let j = j as u32;
+                        // A pair of two fast bubbles once, from the first.
+                        if j == i || (j < i && moved[j as usize] & FAST != 0) {
+                            return;
+                        }
+                        let (a, b) = (i.min(j), i.max(j));
+                        let (_, near) =
+                            ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+                        if near {
+                            list(pairs, &mut capped, a, b);
+                        }
+                    });
+                }
             }
-            if worst <= MAX_OVERLAP {
-                // Apart. Done if no pair off the list can overlap
-                // (`Moved`); else the next sweep checks them.
-                let still = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
-                if !capped && moved.iter().zip(radii.iter()).all(still) {
+            full = capped;
+            // Rounds over the near pairs until they are apart.
+            for _ in 1..ITERATIONS / SWEEPS {
+                rounds += 1;
+                let (mut worst, mut total) = (0.0f32, 0.0f32);
+                for &(a, b) in pairs.iter() {
+                    let (o, _) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+                    if o > worst {
+                        worst = o;
+                    }
+                    total += o;
+                }
+                if worst <= MAX_OVERLAP {
+                    // Apart. Done if no pair off the list can overlap
+                    // (`Moved`); else the next sweep checks them.
+                    let still = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
+                    if !capped && moved.iter().zip(radii.iter()).all(still) {
+                        if sweeps < SWEEPS && strays(vel) {
+                            continue 'sorted;
+                        }
+                        break 'step;
+                    }
+                    break;
+                }
+                if total > STALL * last && worst <= DEEP {
                     break 'step;
                 }
-                break;
+                last = total;
             }
-            if total > STALL * last {
-                break 'step;
-            }
-            last = total;
         }
+        break;
     }
     rounds
 }
@@ -336,8 +374,8 @@ impl Push<'_> {
         }
         let (va, vb) = (ra * ra * ra, rb * rb * rb);
         let (wa, wb) = (va / (va + vb), vb / (va + vb));
-        let mut na = pa - n * (overlap * wb);
-        let mut nb = pb + n * (overlap * wa);
+        let mut na = pa - n * (overlap * wb * OVER_RELAX);
+        let mut nb = pb + n * (overlap * wa * OVER_RELAX);
         if let Some(c) = self.contact {
             na = c.clamp_sphere(na, ra, self.flat);
             nb = c.clamp_sphere(nb, rb, self.flat);
