@@ -66,11 +66,13 @@ impl CellMapping {
     /// Whether a sphere of radius `r` at `p` strays from voxel `key`: on an
     /// axis (not a flattened 2D one) `p` lies outside the voxel and that
     /// excursion plus `r` is over half a voxel; `true` for a NaN. Two
-    /// spheres that touch while neither strays from its voxel are in the
-    /// same or neighbouring voxels: voxels two apart on an axis leave a
-    /// voxel between them, which their excursions and radii, each at most
-    /// half a voxel, cannot span. (A sphere inside its voxel never strays,
-    /// whatever its radius.)
+    /// spheres of radius at most half a voxel that touch while neither
+    /// strays from its voxel are in the same or neighbouring voxels: voxels
+    /// two apart on an axis leave a voxel between them, which their
+    /// excursions and radii, each at most half a voxel, cannot span. A
+    /// sphere inside its voxel never strays, whatever its radius: spheres
+    /// larger than half a voxel (a `radius_max` over half of `cell_size`)
+    /// can touch across a voxel without moving, which no sort fixes.
     #[inline]
     #[must_use]
     pub fn strays_from(&self, p: Vec3, r: f32, key: CellKey) -> bool {
