@@ -106,20 +106,7 @@ impl Container {
         );
         match self.cylinder {
             None => q,
-            Some(([a, b], c, radius)) => {
-                // Indexed by axis: through an array, so that the box's
-                // path above keeps `q` in registers.
-                let mut q = q.to_array();
-                let room = (radius - r).max(0.0);
-                let (da, db) = (q[a] - c[0], q[b] - c[1]);
-                let d2 = da * da + db * db;
-                if d2 > room * room {
-                    let k = room * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
-                    q[a] = c[0] + da * k;
-                    q[b] = c[1] + db * k;
-                }
-                Vec3::from_array(q)
-            }
+            Some((axes, c, radius)) => within_radius_of(q, axes, c, (radius - r).max(0.0)),
         }
     }
 
@@ -127,19 +114,31 @@ impl Container {
     #[inline]
     #[must_use]
     pub fn clamp(&self, p: Vec3) -> Vec3 {
-        let mut q = p.clamp(self.aabb.min, self.aabb.max);
-        if let Some(([a, b], c, r)) = self.cylinder {
-            let (da, db) = (q[a] - c[0], q[b] - c[1]);
-            let d2 = da * da + db * db;
-            if d2 > r * r {
-                // Slightly inside, so that rounding cannot leave it out.
-                let k = r * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
-                q[a] = c[0] + da * k;
-                q[b] = c[1] + db * k;
-            }
+        let q = p.clamp(self.aabb.min, self.aabb.max);
+        match self.cylinder {
+            None => q,
+            Some((axes, c, r)) => within_radius_of(q, axes, c, r),
         }
-        q
     }
+}
+
+/// `q` pulled toward the axis at `c` (on the two `axes`) until it is within
+/// `room` of it, or `q` itself when it is: the cylinder's part of
+/// [`Container::clamp`] and [`Container::clamp_sphere`]. Indexed by axis
+/// through an array, so that the box's path before it keeps `q` in
+/// registers.
+#[inline]
+fn within_radius_of(q: Vec3, [a, b]: [usize; 2], c: [f32; 2], room: f32) -> Vec3 {
+    let mut q = q.to_array();
+    let (da, db) = (q[a] - c[0], q[b] - c[1]);
+    let d2 = da * da + db * db;
+    if d2 > room * room {
+        // Slightly inside, so that rounding cannot leave it out.
+        let k = room * (1.0 - 1e-5) / crate::math::sqrt_f32(d2);
+        q[a] = c[0] + da * k;
+        q[b] = c[1] + db * k;
+    }
+    Vec3::from_array(q)
 }
 
 #[cfg(test)]
