@@ -1,6 +1,7 @@
 //! Steps a generated scene repeatedly, for `perf record`:
 //! `cargo run --release -p aerate-benches --features examples --example profile_step -- splash 1000000 30 [bubbles]`
-//! (with `AERATE_STEP_TIMES` set, it prints each step's time).
+//! (with `AERATE_STEP_TIMES` set, it prints each step's time; with
+//! `AERATE_NO_SEPARATE` set, the bubbles are not pushed apart).
 
 use aerate_benches::{SPACING, warmed, with_bubbles};
 use aerate_core::WaterFrame;
@@ -22,7 +23,11 @@ fn main() {
     };
     let bubbles: usize = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(0);
     let mut sim = if bubbles > 0 {
-        with_bubbles(&water, bubbles)
+        if std::env::var_os("AERATE_NO_SEPARATE").is_some() {
+            aerate_benches::with_bubbles_edited(&water, bubbles, |p| p.separate = false)
+        } else {
+            with_bubbles(&water, bubbles)
+        }
     } else {
         warmed(&water, 10)
     };

@@ -42,6 +42,25 @@ impl CellMapping {
         }
     }
 
+    /// The voxel's edge (m).
+    #[must_use]
+    pub(crate) fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+
+    /// The same grid with voxels `k` times as large on each axis (the same
+    /// origin, so its voxels are blocks of `k^3` of this one's; `k` at least
+    /// 1).
+    #[must_use]
+    pub(crate) fn coarsened(&self, k: u32) -> Self {
+        let h = self.cell_size * f64::from(k.max(1));
+        Self {
+            cell_size: h,
+            inv_cell: 1.0 / h,
+            ..*self
+        }
+    }
+
     /// The voxel holding `p`, or `None` when `p` is not finite or its voxel
     /// lies outside the key range.
     #[inline]
@@ -71,8 +90,9 @@ impl CellMapping {
     /// two apart on an axis leave a voxel between them, which their
     /// excursions and radii, each at most half a voxel, cannot span. A
     /// sphere inside its voxel never strays, whatever its radius: spheres
-    /// larger than half a voxel (a `radius_max` over half of `cell_size`)
-    /// can touch across a voxel without moving, which no sort fixes.
+    /// larger than half a voxel can touch across a voxel without moving, so
+    /// pushing apart sorts them in larger voxels (a `radius_max` over half
+    /// of `cell_size`).
     #[inline]
     #[must_use]
     pub fn strays_from(&self, p: Vec3, r: f32, key: CellKey) -> bool {

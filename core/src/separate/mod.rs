@@ -20,7 +20,9 @@
 //! from the next step.
 //!
 //! A round is either a sweep or a pass over a list of near pairs. A sweep
-//! meets every pair of bubbles in the same or neighbouring voxels: the
+//! meets every pair of bubbles in the same or neighbouring voxels (the
+//! water's voxels, or blocks of them as large as the largest bubble across,
+//! so that no two touching bubbles are a voxel apart: [`sort_scale`]): the
 //! bubbles sorted by (voxel, id), each voxel against itself and the 13
 //! voxels after it (the other 13 are before it and meet it from their
 //! side), read through four cursors that only move forward. It also lists
@@ -143,6 +145,18 @@ pub(crate) fn separate(
         flat,
         up,
         dt,
+    };
+    // Voxels at least as large as the largest bubble across: two bubbles
+    // that touch, neither straying, are then in neighbouring voxels
+    // (`CellMapping::strays_from`). The water's voxels unless bubbles are
+    // larger than half of one (a `radius_max` over half of `cell_size`).
+    let coarse;
+    let mapping = match sort_scale(bubbles.radii(), mapping) {
+        1 => mapping,
+        k => {
+            coarse = mapping.coarsened(k);
+            &coarse
+        }
     };
     let (mut rounds, mut sweeps) = (0u32, 0usize);
     // Sorted again (and swept in full) when a bubble strays from its voxel
@@ -277,6 +291,26 @@ pub(crate) fn separate(
         break;
     }
     rounds
+}
+
+/// Most times the water's voxel the voxels of the sort may be, on each axis:
+/// bubbles more than [`SCALE_MAX`] voxels across (a `radius_max` of more
+/// than 8 `cell_size`) can be missed by the sweeps, which would otherwise
+/// meet a crowd of small ones as one voxel's pairs.
+const SCALE_MAX: u32 = 16;
+
+/// How many times the water's voxel the voxels of the sort are: the least
+/// whole number at which the largest radius is at most half a voxel, from
+/// 1 to [`SCALE_MAX`].
+fn sort_scale(radii: &[f32], mapping: &CellMapping) -> u32 {
+    let largest = radii.iter().fold(0.0f32, |m, &r| if r > m { r } else { m });
+    let across = 2.0 * f64::from(largest) / mapping.cell_size();
+    if across <= 1.0 {
+        1
+    } else {
+        // `across` is finite (radii are) and above 1.
+        libm::ceil(across).min(f64::from(SCALE_MAX)) as u32
+    }
 }
 
 /// How far a bubble's next position moved in this step's rounds, one
@@ -425,8 +459,12 @@ mod tests {
     }
 
     fn run(bs: &[Bubble], rounds: usize) -> Vec<Bubble> {
+        run_in(bs, rounds, 0.1)
+    }
+
+    fn run_in(bs: &[Bubble], rounds: usize, cell_size: f32) -> Vec<Bubble> {
         let p = Params {
-            cell_size: 0.1,
+            cell_size,
             bounds: Some(crate::Aabb::new(Vec3::ZERO, Vec3::ONE)),
             ..Params::default()
         };
@@ -499,6 +537,23 @@ mod tests {
             want.sort_unstable();
             assert!(want.len() > 50, "seed {seed}: {} pairs", want.len());
             assert_eq!(found, want, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn bubbles_larger_than_half_a_voxel_are_pushed_apart_too() {
+        // Radii up to 0.04 in voxels of 0.03, 0.05 and 0.012: two bubbles
+        // can touch across a voxel, so the sort's voxels must be larger
+        // than the water's.
+        for (seed, cell) in [(1, 0.03), (2, 0.05), (3, 0.012), (4, 0.05)] {
+            let bs = cloud(300, seed);
+            assert!(bs.iter().any(|b| b.radius > cell / 2.0));
+            let after = run_in(&bs, 4, cell);
+            let (worst, over) = overlaps(&after);
+            assert_eq!(over, 0, "seed {seed}, voxel {cell}: worst {worst}");
+            let mut rev = bs.clone();
+            rev.reverse();
+            assert_eq!(run_in(&rev, 4, cell), after, "seed {seed}");
         }
     }
 
