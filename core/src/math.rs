@@ -27,7 +27,7 @@ pub fn floor_f64(x: f64) -> f64 {
 /// `1.5 * 2^52`: added to an `|x| <= 2^51`, it leaves no fraction bits, so
 /// the FPU's own round-to-nearest-even rounds `x`, and the integer is the low
 /// bits of the sum.
-const MAGIC: f64 = 6_755_399_441_055_744.0;
+pub(crate) const MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// Rounds to the nearest integer, halves to even (as libm's `rint` in the
 /// default rounding mode), exact, for `|x| <= 2^51` (callers check the

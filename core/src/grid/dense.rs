@@ -4,7 +4,7 @@
 
 use super::key::{CellKey, KEY_MAX, KEY_MIN};
 use super::parts::DensePart;
-use super::quantize::{Acc, SUB_BITS, Skipped, quantize_velocity};
+use super::quantize::{Acc, ReachTable, SUB_BITS, Skipped, VELOCITY_QUANTA_MAX, quantize_velocity};
 use super::{Cell, Grid};
 use crate::math::{IVec3, Vec3, icomp, set_icomp};
 
@@ -374,18 +374,9 @@ impl Grid {
         let n = positions.len().min(velocities.len());
         let (positions, velocities) = (&positions[..n], &velocities[..n]);
         let (dense, accs) = (&mut self.dense[..], &mut self.accs);
-        for i in 0..n {
-            // Both tests refuse NaN and infinities: the cases are told
-            // apart only when one fails.
-            let (p, v) = (positions[i], velocities[i]);
-            let Some((slot, sub)) = slot_of(p) else {
-                skip(&mut skipped, p, v).ok()?;
-                continue;
-            };
-            let Some(q) = quantize_velocity(v, inv_q) else {
-                skip(&mut skipped, p, v).ok()?;
-                continue;
-            };
+        // Adds a particle in the box to its slot's sums (`sub`: its
+        // sub-voxels, packed as `ReachTable::bits_at` reads them).
+        let mut add = |slot: usize, q: [i64; 3], sub: usize| {
             let entry = &mut dense[slot];
             if *entry == NO_CELL {
                 *entry = accs.len() as u32;
@@ -397,8 +388,60 @@ impl Grid {
             acc.sum[1] += q[1];
             acc.sum[2] += q[2];
             if let (true, Some(table)) = (REACH, table) {
-                acc.reach |= table.bits(sub);
+                acc.reach |= table.bits_at(sub);
             }
+        };
+        // One particle. Both tests refuse NaN and infinities: the cases are
+        // told apart only when one fails.
+        macro_rules! one {
+            ($i:expr) => {{
+                let (p, v) = (positions[$i], velocities[$i]);
+                match (slot_of(p), quantize_velocity(v, inv_q)) {
+                    (Some((slot, sub)), Some(q)) => add(slot, q, ReachTable::pack(sub)),
+                    _ => skip(&mut skipped, p, v).ok()?,
+                }
+            }};
+        }
+        // Two at a time where SSE2 is (the same bits: `grid/pair.rs`); a pair
+        // with a particle that fails a test goes one at a time.
+        #[cfg(not(target_arch = "x86_64"))]
+        let first = 0;
+        #[cfg(target_arch = "x86_64")]
+        let first = {
+            let kernel = super::pair::PairKernel::new(
+                origin,
+                inv,
+                (t_lo, t_hi),
+                low,
+                stride,
+                shift,
+                inv_q,
+                VELOCITY_QUANTA_MAX,
+            );
+            let (pairs_p, pairs_v) = (positions.as_chunks::<2>().0, velocities.as_chunks::<2>().0);
+            let mut k = 0;
+            // The pairs until one fails a test; that one a particle at a
+            // time, out of the loop (which so keeps no particle for it).
+            while k < pairs_p.len() {
+                let failed = (k..pairs_p.len()).find(|&k| {
+                    let (p, v) = (pairs_p[k], pairs_v[k]);
+                    let Some(pair) = kernel.bin(p, v) else {
+                        return true;
+                    };
+                    for j in 0..2 {
+                        add(pair.slot[j], pair.q[j], pair.sub[j]);
+                    }
+                    false
+                });
+                let Some(f) = failed else { break };
+                one!(2 * f);
+                one!(2 * f + 1);
+                k = f + 1;
+            }
+            2 * pairs_p.len()
+        };
+        for i in first..n {
+            one!(i);
         }
         let out = DensePart {
             skipped,

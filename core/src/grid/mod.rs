@@ -20,6 +20,8 @@ mod dense;
 mod hash;
 mod key;
 mod occupancy;
+#[cfg(target_arch = "x86_64")]
+mod pair;
 mod parts;
 mod quantize;
 mod query;

@@ -9,7 +9,7 @@ const VELOCITY_FRACTION_BITS: i32 = 16;
 /// Largest accepted velocity component, in quanta (`2^36` quanta is `2^20`
 /// cells per second: a particle crossing a million voxels per second is
 /// treated as corrupt input). With i64 sums, a cell may hold `2^27` particles.
-const VELOCITY_QUANTA_MAX: f64 = (1u64 << 36) as f64;
+pub(super) const VELOCITY_QUANTA_MAX: f64 = (1u64 << 36) as f64;
 
 /// Size of one velocity quantum (m/s) for a cell size (m).
 #[must_use]
@@ -117,8 +117,19 @@ impl ReachTable {
     /// (the low [`SUB_BITS`] bits of `floor(32 t)`).
     #[inline]
     pub(crate) fn bits(&self, sub: [u32; 3]) -> u32 {
-        let index =
-            (sub[0] as usize) << (2 * SUB_BITS) | (sub[1] as usize) << SUB_BITS | sub[2] as usize;
+        self.bits_at(Self::pack(sub))
+    }
+
+    /// The sub-voxels of each axis in one index, `x << 10 | y << 5 | z`.
+    #[inline]
+    pub(crate) fn pack(sub: [u32; 3]) -> usize {
+        (sub[0] as usize) << (2 * SUB_BITS) | (sub[1] as usize) << SUB_BITS | sub[2] as usize
+    }
+
+    /// [`ReachTable::bits`] of the sub-voxels `index` packs
+    /// ([`ReachTable::pack`]).
+    #[inline]
+    pub(crate) fn bits_at(&self, index: usize) -> u32 {
         let code = usize::from(self.code[index & (SUBS * SUBS * SUBS - 1)]);
         REACH[(code >> 7) & 7][code & 127]
     }

@@ -122,3 +122,72 @@ fn spheres_that_touch_without_straying_are_in_neighbouring_voxels() {
     }
     assert!(touching > 200, "{touching} touching pairs: the cases meet");
 }
+
+#[test]
+fn the_dense_binning_gives_the_hash_maps_voxels_bit_for_bit() {
+    // The dense binning takes two particles at a time on x86_64: against
+    // the hash path (one at a time, `CellMapping::cell_of` and
+    // `quantize_velocity`), on positions on voxel and sub-voxel faces,
+    // negative keys, a flat axis, particles failing the box or the
+    // velocity test between others, and odd and even counts.
+    use crate::params::Dimension;
+    let mut next = crate::math::test_units(9);
+    for (case, dimension) in [Dimension::Three, Dimension::Two, Dimension::Three]
+        .into_iter()
+        .enumerate()
+    {
+        let params = Params {
+            cell_size: 0.25,
+            dimension,
+            grid_origin: Vec3::new(-0.3, 0.1, 0.0),
+            ..Params::default()
+        };
+        let n = 2001 + case;
+        let mut p = alloc::vec::Vec::with_capacity(n);
+        let mut v = alloc::vec::Vec::with_capacity(n);
+        for i in 0..n {
+            let mut q = Vec3::new(next(), next(), next()) * 3.0 - 1.5;
+            // On a voxel face, a sub-voxel face (1/32 of a voxel), or just
+            // below one.
+            match i % 5 {
+                0 => q = (q / 0.25).round() * 0.25 + Vec3::new(-0.3, 0.1, 0.0),
+                1 => q = (q / (0.25 / 32.0)).round() * (0.25 / 32.0),
+                2 => q = Vec3::new(f32::from_bits(q.x.to_bits() - 1), q.y, q.z),
+                _ => {}
+            }
+            let mut w = Vec3::new(next(), next(), next()) * 4.0 - 2.0;
+            match i % 97 {
+                13 => q.y = f32::NAN,
+                29 => w.z = f32::INFINITY,
+                41 => w.x = 3e12,
+                // Beyond the key range.
+                57 => q.x = 1e30,
+                _ => {}
+            }
+            p.push(q);
+            v.push(w);
+        }
+        let mut dense = Grid::new(&params);
+        let mut hash = Grid::new(&params);
+        hash.set_dense_allowed(false);
+        let (a, b) = (dense.classify(&p, &v), hash.classify(&p, &v));
+        assert!(dense.is_dense() && !hash.is_dense(), "case {case}");
+        assert_eq!(a, b, "case {case}: skipped");
+        assert!(a.non_finite > 0 && a.out_of_range > 0, "case {case}: {a:?}");
+        assert_eq!(dense.water_cell_count(), hash.water_cell_count());
+        let reach = |g: &Grid, k: &CellKey| {
+            let i = g.water_keys().iter().position(|x| x == k).unwrap();
+            g.water_reach()[i]
+        };
+        for k in hash.water_keys() {
+            let (x, y) = (dense.get(*k).unwrap(), hash.get(*k).unwrap());
+            assert_eq!(x.water, y.water, "case {case}, {k}");
+            assert_eq!(
+                x.velocity.to_array(),
+                y.velocity.to_array(),
+                "case {case}, {k}"
+            );
+            assert_eq!(reach(&dense, k), reach(&hash, k), "case {case}, {k}");
+        }
+    }
+}
