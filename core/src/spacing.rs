@@ -13,6 +13,80 @@ const SAMPLES: usize = 4096;
 /// are left out of the measurement.
 const ROBUST_MIN: usize = 200;
 
+/// A number a cell, by key: a table over the box of keys from zero to
+/// `dims - 1` when it holds at most [`CELLS_PER_POINT`] slots a particle
+/// (the search grids' boxes do, unless the particles are far apart: two
+/// pools, a sheet thinner than a cell), else a hash map. A key outside the
+/// box has no cell: no particle is there.
+enum Cells {
+    Table { dims: [i64; 3], slots: Vec<u32> },
+    Map(FixedHashMap<IVec3, u32>),
+}
+
+/// Most table slots a particle [`Cells`] takes before it uses a map.
+const CELLS_PER_POINT: i64 = 4;
+
+impl Cells {
+    /// No cell in the table.
+    const NONE: u32 = u32::MAX;
+
+    fn new(dims: [i64; 3], points: usize, seed: u64) -> Self {
+        let volume = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
+        if volume <= (points as i64).saturating_mul(CELLS_PER_POINT) + 4096 {
+            return Self::Table {
+                dims,
+                slots: alloc::vec![Self::NONE; volume as usize],
+            };
+        }
+        Self::Map(FixedHashMap::with_hasher(
+            foldhash::fast::FixedState::with_seed(seed),
+        ))
+    }
+
+    /// The table slot of `k`, if it is in the box.
+    #[inline]
+    fn slot(dims: &[i64; 3], k: IVec3) -> Option<usize> {
+        let (x, y, z) = (i64::from(k.x), i64::from(k.y), i64::from(k.z));
+        let inside =
+            (0..dims[0]).contains(&x) && (0..dims[1]).contains(&y) && (0..dims[2]).contains(&z);
+        inside.then(|| (x + dims[0] * (y + dims[1] * z)) as usize)
+    }
+
+    #[inline]
+    fn get(&self, k: IVec3) -> Option<u32> {
+        match self {
+            Self::Table { dims, slots } => Self::slot(dims, k)
+                .map(|s| slots[s])
+                .filter(|&c| c != Self::NONE),
+            Self::Map(m) => m.get(&k).copied(),
+        }
+    }
+
+    /// `k`'s number, given `next` if it has none yet (and is in the box).
+    #[inline]
+    fn number(&mut self, k: IVec3, next: u32) -> Option<u32> {
+        match self {
+            Self::Table { dims, slots } => {
+                let slot = &mut slots[Self::slot(dims, k)?];
+                if *slot == Self::NONE {
+                    *slot = next;
+                }
+                Some(*slot)
+            }
+            Self::Map(m) => Some(*m.entry(k).or_insert(next)),
+        }
+    }
+}
+
+/// Each axis's keys from zero to the one of `hi` (`key` is monotonic).
+fn key_dims(hi_key: IVec3) -> [i64; 3] {
+    [
+        i64::from(hi_key.x) + 1,
+        i64::from(hi_key.y) + 1,
+        i64::from(hi_key.z) + 1,
+    ]
+}
+
 /// The box holding the particles, all but the farthest 1% on each side of
 /// each axis from [`ROBUST_MIN`] particles on.
 fn robust_box(points: &[Vec3]) -> (Vec3, Vec3) {
@@ -114,15 +188,18 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
     // as first met; a cell's particles are a range of `members`, counted
     // first, then filled (not a vector a cell).
     let stride = finite.len().div_ceil(SAMPLES).max(1);
-    let mut numbers: FixedHashMap<IVec3, u32> =
-        FixedHashMap::with_hasher(foldhash::fast::FixedState::with_seed(7));
+    // Every particle is in the robust box, so its keys run from zero to
+    // those of `hi`.
+    let mut numbers = Cells::new(key_dims(key(hi)), finite.len(), 7);
+    let mut count = 0u32;
     for i in (0..finite.len()).step_by(stride) {
         let k = key(finite[i]);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    let next = numbers.len() as u32;
-                    numbers.entry(k + IVec3::new(dx, dy, dz)).or_insert(next);
+                    if numbers.number(k + IVec3::new(dx, dy, dz), count) == Some(count) {
+                        count += 1;
+                    }
                 }
             }
         }
@@ -131,16 +208,16 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
     const NONE: u32 = u32::MAX;
     let cell: Vec<u32> = finite
         .iter()
-        .map(|p| numbers.get(&key(*p)).copied().unwrap_or(NONE))
+        .map(|p| numbers.get(key(*p)).unwrap_or(NONE))
         .collect();
-    let mut starts = alloc::vec![0u32; numbers.len() + 1];
+    let mut starts = alloc::vec![0u32; count as usize + 1];
     for &c in cell.iter().filter(|&&c| c != NONE) {
         starts[c as usize + 1] += 1;
     }
     for c in 1..starts.len() {
         starts[c] += starts[c - 1];
     }
-    let mut members = alloc::vec![0u32; starts[numbers.len()] as usize];
+    let mut members = alloc::vec![0u32; starts[count as usize] as usize];
     let mut fill = starts.clone();
     for (i, &c) in cell.iter().enumerate().filter(|(_, c)| **c != NONE) {
         members[fill[c as usize] as usize] = i as u32;
@@ -154,7 +231,7 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    if let Some(&c) = numbers.get(&(k + IVec3::new(dx, dy, dz))) {
+                    if let Some(c) = numbers.get(k + IVec3::new(dx, dy, dz)) {
                         let list =
                             &members[starts[c as usize] as usize..starts[c as usize + 1] as usize];
                         for &j in list {
@@ -182,14 +259,19 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
     // definition; the nearest neighbour is nearer in a disordered fluid
     // (SPH, FLIP) than in the lattice it started from, so it is only the
     // fallback for water with no interior (a sheet, spray).
-    Some(interior_spacing(&finite, lo, nn, &flat).unwrap_or(nn))
+    Some(interior_spacing(&finite, (lo, hi), nn, &flat).unwrap_or(nn))
 }
 
 /// The spacing from the number of particles per interior cell: cells of
 /// three nearest-neighbour distances, those whose whole 3x3x3 block (3x3
 /// on a flat cloud) holds particles, and the cube (square) root of their
 /// volume per particle. `None` when fewer than 8 cells are interior.
-fn interior_spacing(points: &[Vec3], lo: Vec3, nn: f32, flat: &[bool; 3]) -> Option<f32> {
+fn interior_spacing(
+    points: &[Vec3],
+    (lo, hi): (Vec3, Vec3),
+    nn: f32,
+    flat: &[bool; 3],
+) -> Option<f32> {
     let cell = 3.0 * f64::from(nn);
     let inv = 1.0 / cell;
     let key = |p: Vec3| {
@@ -201,17 +283,23 @@ fn interior_spacing(points: &[Vec3], lo: Vec3, nn: f32, flat: &[bool; 3]) -> Opt
         }
         k
     };
-    let mut counts: FixedHashMap<IVec3, u32> =
-        FixedHashMap::with_hasher(foldhash::fast::FixedState::with_seed(11));
+    // Each cell's particles, numbered as first met.
+    let mut numbers = Cells::new(key_dims(key(hi)), points.len(), 11);
+    let mut counts: Vec<u32> = Vec::new();
+    let mut keys: Vec<IVec3> = Vec::new();
     for p in points {
-        *counts.entry(key(*p)).or_default() += 1;
+        let k = key(*p);
+        let c = numbers.number(k, counts.len() as u32)? as usize;
+        if c == counts.len() {
+            counts.push(0);
+            keys.push(k);
+        }
+        counts[c] += 1;
     }
     let dims = flat.iter().filter(|f| !**f).count() as i32;
+    // Integer sums: the same whatever the order of the cells.
     let (mut cells, mut particles) = (0u64, 0u64);
-    // In key order, so the sum is the same whatever the map's order.
-    let mut keys: Vec<IVec3> = counts.keys().copied().collect();
-    keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
-    for k in keys {
+    for (k, &n) in keys.iter().zip(&counts) {
         let mut interior = true;
         'block: for dx in -1..=1 {
             for dy in -1..=1 {
@@ -220,7 +308,7 @@ fn interior_spacing(points: &[Vec3], lo: Vec3, nn: f32, flat: &[bool; 3]) -> Opt
                     if (0..3).any(|a| flat[a] && o[a] != 0) {
                         continue;
                     }
-                    if !counts.contains_key(&(k + o)) {
+                    if numbers.get(*k + o).is_none() {
                         interior = false;
                         break 'block;
                     }
@@ -229,7 +317,7 @@ fn interior_spacing(points: &[Vec3], lo: Vec3, nn: f32, flat: &[bool; 3]) -> Opt
         }
         if interior {
             cells += 1;
-            particles += u64::from(counts[&k]);
+            particles += u64::from(n);
         }
     }
     if cells < 8 {
@@ -261,6 +349,41 @@ mod tests {
         assert!((estimate_spacing(&flat).unwrap() - 0.04).abs() < 1e-4);
         assert_eq!(estimate_spacing(&[Vec3::ZERO]), None);
         assert_eq!(estimate_spacing(&[Vec3::NAN, Vec3::ONE]), None);
+    }
+
+    #[test]
+    fn the_cell_table_and_the_map_number_cells_alike() {
+        // The same keys numbered in a table and in a map (a box too large
+        // for a table): the same numbers, and keys outside the table's box
+        // have none.
+        let dims = [7, 5, 3];
+        let mut table = Cells::new(dims, 100, 1);
+        let mut map = Cells::new([1 << 20, 1 << 20, 1 << 20], 100, 1);
+        assert!(matches!(table, Cells::Table { .. }) && matches!(map, Cells::Map(_)));
+        let mut next = crate::math::test_units(3);
+        let mut count = 0;
+        for _ in 0..400 {
+            let k = IVec3::new(
+                (next() * 7.0) as i32,
+                (next() * 5.0) as i32,
+                (next() * 3.0) as i32,
+            );
+            let (a, b) = (table.number(k, count), map.number(k, count));
+            assert_eq!(a, b, "{k}");
+            if a == Some(count) {
+                count += 1;
+            }
+            assert_eq!(table.get(k), map.get(k));
+        }
+        assert!(count > 50 && count <= 105, "{count}");
+        for k in [
+            IVec3::new(-1, 0, 0),
+            IVec3::new(7, 0, 0),
+            IVec3::new(0, 5, 2),
+        ] {
+            assert_eq!(table.get(k), None);
+            assert_eq!(table.number(k, 999), None);
+        }
     }
 
     #[test]
