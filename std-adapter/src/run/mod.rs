@@ -17,6 +17,7 @@ use aerate_core::{BubbleSim, WaterFrame};
 
 mod checkpoint;
 mod error;
+mod params;
 mod plan;
 mod readers;
 mod report;
@@ -25,7 +26,7 @@ mod stepper;
 mod writer;
 
 pub use error::RunError;
-pub use plan::{settings_of, to_params};
+pub use params::{settings_of, to_params};
 pub use report::Totals;
 
 pub(crate) use readers::READERS;

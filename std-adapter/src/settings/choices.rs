@@ -15,7 +15,7 @@ pub trait Choice: Sized + Copy + 'static {
 }
 
 /// Declares the enumerated settings: each a CLI-side enum with its names
-/// and aliases, mapped to the engine's types in `run::plan::to_params`.
+/// and aliases, mapped to the engine's types in `run::params::to_params`.
 macro_rules! choices {
     ($(
         $(#[doc = $doc:expr])*

@@ -31,7 +31,7 @@ pub struct Key {
 /// example value and the line of `aerate config`. The struct, the TOML
 /// reader, [`Settings::over`], [`Settings::to_toml`] and [`KEYS`] are all
 /// generated from it, so a new setting is one row here (and its meaning in
-/// `run::plan::to_params`).
+/// `run::params::to_params`).
 macro_rules! settings {
     ($(
         $(#[doc = $doc:expr])*
