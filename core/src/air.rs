@@ -41,9 +41,11 @@ const ENCLOSED: u8 = 4;
 const CLAIMED: u8 = 8;
 /// An enclosed voxel already grouped into its pocket.
 const SEEN: u8 = 16;
-/// A wall voxel, or the box's border layer (outside the box: no flood
-/// enters it, so the floods need no bounds checks).
+/// A wall voxel of the box: no flood enters it (water may cover it).
 const BLOCKED: u8 = 32;
+/// The box's border layer, outside the box: no flood enters it, so the
+/// floods need no bounds checks, and no water marks it.
+const BORDER: u8 = 64;
 
 /// Fewest voxels the air box may hold, whatever the water; beyond this and
 /// [`AIR_CELLS_PER_WATER`] slots per water voxel a frame is too sparse for
@@ -68,7 +70,7 @@ const BLOCK: [[i64; 3]; 27] = {
 };
 
 /// One frame's box of voxel states, stored with a border layer one voxel
-/// thick on each axis that is not flattened (marked [`BLOCKED`]), so that a
+/// thick on each axis that is not flattened (marked [`BORDER`]), so that a
 /// voxel's face neighbours are always at `slot ± stride`.
 #[derive(Clone, Debug, Default)]
 struct AirBox {
@@ -364,7 +366,7 @@ impl Air {
         b.strides = [1, stored[0], stored[0] * stored[1]];
         b.state.clear();
         b.state
-            .resize((stored[0] * stored[1] * stored[2]) as usize, BLOCKED);
+            .resize((stored[0] * stored[1] * stored[2]) as usize, BORDER);
         // The box's own voxels: dry, or wall, a row along x at a time.
         for z in 0..dim[2] {
             for y in 0..dim[1] {
@@ -442,12 +444,12 @@ impl Air {
                 // Every neighbour of a voxel of the box is in the stored box
                 // (its border included; a flattened 2D axis has no border,
                 // and the reach table never reaches along it); the border
-                // stays blocked.
+                // stays as it is.
                 while bits != 0 {
                     let bit = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
                     let t = (slot + deltas[bit]) as usize;
-                    if self.cur.state[t] != BLOCKED || self.in_box(t) {
+                    if self.cur.state[t] != BORDER {
                         self.cur.state[t] = WATER;
                     }
                 }
@@ -464,13 +466,6 @@ impl Air {
                 }
             }
         }
-    }
-
-    /// True when the stored slot is one of the box's voxels (not its
-    /// border).
-    fn in_box(&self, slot: usize) -> bool {
-        let key = self.cur.key(slot);
-        self.cur.slot(key) == Some(slot)
     }
 
     /// Floods the open air from the box's outer faces.
