@@ -80,9 +80,9 @@ const NONE: CellKey = CellKey::new(i32::MIN, i32::MIN, i32::MIN);
 /// voxel of the bubble at `k` and the rounds read the positions in
 /// sequence; then the other old bubbles, then the new ones (the last
 /// `fresh`, where `BubbleSim::step` appends them, so that callers find them
-/// there), both in their order. The order refines the sort stage's rows,
-/// and depends on the bubbles only. New bubbles join the rounds from the
-/// step after their birth.
+/// there), both in their order. The order depends on the bubbles only;
+/// with the water's voxels (a scale of 1) it refines the sort stage's rows.
+/// New bubbles join the rounds from the step after their birth.
 pub(super) fn sort_cells(
     bubbles: &mut Bubbles,
     mapping: &CellMapping,
