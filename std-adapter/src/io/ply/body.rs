@@ -20,6 +20,19 @@ impl Body<'_> {
         }
     }
 
+    /// Reads past a list property: its length (of type `ct`, refused
+    /// beyond 1e9), then that many values of type `it`.
+    pub(super) fn skip_list(&mut self, ct: Ty, it: Ty) -> Result<(), ParseError> {
+        let len = self.value(ct)?;
+        if !(0.0..=1e9).contains(&len) {
+            return Err(self.err(format!("list length {len}")));
+        }
+        for _ in 0..len as usize {
+            self.value(it)?;
+        }
+        Ok(())
+    }
+
     pub(super) fn value(&mut self, t: Ty) -> Result<f64, ParseError> {
         match self.encoding {
             Encoding::Ascii => {
@@ -134,15 +147,7 @@ fn read_rows(r: &mut Body<'_>, el: &Element, cols: &mut [Vec<f64>]) -> Result<()
                     cols[k].push(v);
                     k += 1;
                 }
-                Prop::List(ct, it) => {
-                    let len = r.value(*ct)?;
-                    if !(0.0..=1e9).contains(&len) {
-                        return Err(r.err(format!("list length {len}")));
-                    }
-                    for _ in 0..len as usize {
-                        r.value(*it)?;
-                    }
-                }
+                Prop::List(ct, it) => r.skip_list(*ct, *it)?,
             }
         }
     }

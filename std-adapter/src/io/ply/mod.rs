@@ -241,15 +241,7 @@ pub fn parse_with(
                     Prop::Scalar(_, t) => {
                         r.value(*t)?;
                     }
-                    Prop::List(ct, it) => {
-                        let n = r.value(*ct)?;
-                        if !(0.0..=1e9).contains(&n) {
-                            return Err(r.err(format!("list length {n}")));
-                        }
-                        for _ in 0..n as usize {
-                            r.value(*it)?;
-                        }
-                    }
+                    Prop::List(ct, it) => r.skip_list(*ct, *it)?,
                 }
             }
         }
