@@ -38,7 +38,10 @@
 //! carry a bubble out of its voxel toward one that was not a neighbour: so
 //! before each sweep after the first, and before a step ends apart, a
 //! bubble that strays from its voxel ([`CellMapping::strays_from`]) has
-//! the bubbles sorted again and swept in full. A crowd that needs many
+//! the bubbles sorted again and swept in full (only the bubbles a push has
+//! moved since the sort are tested; the store is then in the last sort's
+//! order but for the strays, and an insertion sort puts it right). A crowd
+//! that needs many
 //! rounds (a pocket's air born packed, a raft under the surface) gets them
 //! over its own pairs, not over every bubble. The step ends when the first
 //! sweep finds no pair overlapping by more than [`MAX_OVERLAP`] of the
@@ -162,8 +165,10 @@ pub(crate) fn separate(
     // Sorted again (and swept in full) when a bubble strays from its voxel
     // (`CellMapping::strays_from`): the sweeps meet the pairs of
     // neighbouring voxels only.
+    let mut again = false;
     'sorted: loop {
-        sort_cells(bubbles, mapping, (dt, fresh), s, dest);
+        sort_cells(bubbles, mapping, (dt, fresh), s, dest, again);
+        again = true;
         // The summed overlap of the last full sweep (a sweep after a sort meets
         // pairs the ones before could not).
         let mut last_sweep = f32::INFINITY;
@@ -180,17 +185,27 @@ pub(crate) fn separate(
         let moved = &mut dest[..met];
         // Whether a bubble's next position strays from its voxel far enough
         // that the sweeps could miss a pair it is in.
-        let strays = |vel: &[Vec3]| {
-            (0..met).any(|k| mapping.strays_from(pos[k] + vel[k] * dt, radii[k], cells[k]))
+        // A bubble whose next position no push has moved since the sort is
+        // where the sort put it, inside its voxel. `moved` is 0 for exactly
+        // those (a push that moves a position adds its distance) while it
+        // counts from the sort (`since_sort`: no full sweep but the first
+        // has cleared it).
+        let strays = |vel: &[Vec3], moved: &[u32], since_sort: bool| {
+            (0..met).any(|k| {
+                (moved[k] != 0 || !since_sort)
+                    && mapping.strays_from(pos[k] + vel[k] * dt, radii[k], cells[k])
+            })
         };
         // The next sweep meets every pair (else only the fast bubbles' pairs),
         // and whether the list holds every near pair the sweeps met.
         let (mut full, mut capped) = (true, false);
         let mut first = true;
+        let mut since_sort = true;
         'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
-            if !first && strays(vel) {
+            if !first && strays(vel, moved, since_sort) {
                 continue 'sorted;
             }
+            let after_sort = first;
             first = false;
             sweeps += 1;
             rounds += 1;
@@ -206,6 +221,7 @@ pub(crate) fn separate(
             if full {
                 // Every pair of neighbouring voxels, listing the near ones.
                 pairs.clear();
+                since_sort &= after_sort;
                 moved.fill(0);
                 capped = false;
                 let (mut worst, mut total) = (0.0f32, 0.0f32);
@@ -275,7 +291,7 @@ pub(crate) fn separate(
                     // (`Moved`); else the next sweep checks them.
                     let still = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
                     if !capped && moved.iter().zip(radii.iter()).all(still) {
-                        if sweeps < SWEEPS && strays(vel) {
+                        if sweeps < SWEEPS && strays(vel, moved, since_sort) {
                             continue 'sorted;
                         }
                         break 'step;
@@ -514,6 +530,7 @@ mod tests {
                 (1.0, 0),
                 &mut s,
                 &mut Vec::new(),
+                false,
             );
             let sorted: Vec<Bubble> = store.iter().collect();
             let mut found = Vec::new();
@@ -537,6 +554,48 @@ mod tests {
             want.sort_unstable();
             assert!(want.len() > 50, "seed {seed}: {} pairs", want.len());
             assert_eq!(found, want, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn a_sort_again_orders_the_store_as_a_first_sort_does() {
+        // The store in a sort's order, then some bubbles moved (a few, as
+        // strays within a step, or many): the nearly-sorted path and the
+        // full sort give the same store and voxels.
+        let p = Params {
+            cell_size: 0.1,
+            ..Params::default()
+        };
+        let mapping = CellMapping::new(&p);
+        for (seed, moved_every) in [(1, 40), (2, 7), (3, 2), (4, 1)] {
+            let mut store: Bubbles = cloud(400, seed).iter().copied().collect();
+            let mut s = SeparateScratch::default();
+            sort_cells(
+                &mut store,
+                &mapping,
+                (1.0, 0),
+                &mut s,
+                &mut Vec::new(),
+                false,
+            );
+            let mut next = crate::math::test_units(seed + 10);
+            let (_, vel, _, _) = store.separation_mut();
+            for v in vel.iter_mut().step_by(moved_every) {
+                *v = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.3;
+            }
+            let mut sorted = Vec::new();
+            for again in [true, false] {
+                let mut st = store.clone();
+                let mut sc = s.clone();
+                sort_cells(&mut st, &mapping, (1.0, 0), &mut sc, &mut Vec::new(), again);
+                sorted.push((st.iter().collect::<Vec<_>>(), sc.cells.clone()));
+            }
+            assert_eq!(sorted[0], sorted[1], "seed {seed}");
+            assert_ne!(
+                sorted[0].0,
+                store.iter().collect::<Vec<_>>(),
+                "seed {seed}: the moves reorder the store"
+            );
         }
     }
 

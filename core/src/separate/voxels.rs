@@ -89,6 +89,7 @@ pub(super) fn sort_cells(
     (dt, fresh): (f32, usize),
     s: &mut SeparateScratch,
     order_of: &mut Vec<u32>,
+    again: bool,
 ) {
     let n = bubbles.len();
     let old = n - fresh.min(n);
@@ -113,11 +114,17 @@ pub(super) fn sort_cells(
     order_of.extend((0..n as u32).filter(|&i| i as usize >= old || s.cells[i as usize] == NONE));
     let ids = bubbles.ids();
     let cells = &s.cells;
-    order_of[..met].sort_unstable_by(|&a, &b| {
+    let cmp = |&a: &u32, &b: &u32| {
         order(cells[a as usize])
             .cmp(&order(cells[b as usize]))
             .then_with(|| ids[a as usize].cmp(&ids[b as usize]))
-    });
+    };
+    let sorted = &mut order_of[..met];
+    if again && nearly_sorted(sorted, cmp) {
+        insertion_sort(sorted, cmp);
+    } else {
+        sorted.sort_unstable_by(cmp);
+    }
     if order_of.iter().enumerate().any(|(k, &i)| k as u32 != i) {
         let done = bubbles.permute_from(order_of);
         debug_assert!(done, "a sort gives a permutation");
@@ -127,6 +134,43 @@ pub(super) fn sort_cells(
     let (pos, vel) = (bubbles.positions(), bubbles.velocities());
     s.cells
         .extend((0..met).map(|k| mapping.cell_of(pos[k] + vel[k] * dt).unwrap_or(NONE)));
+}
+
+/// Whether `v` is out of order (by `cmp`) in at most one place in
+/// [`NEARLY`] (and a few more): a sort again within a step, whose store is
+/// in the last sort's order but for the bubbles that strayed.
+fn nearly_sorted<T>(v: &[T], cmp: impl Fn(&T, &T) -> core::cmp::Ordering) -> bool {
+    let allowed = v.len() / NEARLY + 4;
+    let mut descents = 0;
+    for w in v.windows(2) {
+        if cmp(&w[0], &w[1]) == core::cmp::Ordering::Greater {
+            descents += 1;
+            if descents > allowed {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// A sort again within a step takes the insertion sort when at most one
+/// element in this many is out of order.
+const NEARLY: usize = 16;
+
+/// Sorts `v` by `cmp` (a total order: the sort of voxels and ids has no
+/// ties, so every sort gives the same order), moving each element left
+/// past the larger ones before it: a few comparisons an element in order,
+/// and the distance moved for the others.
+fn insertion_sort<T: Copy>(v: &mut [T], cmp: impl Fn(&T, &T) -> core::cmp::Ordering) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && cmp(&v[j - 1], &x) == core::cmp::Ordering::Greater {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
 }
 
 /// Calls `f(a, b)` for every pair of store indices whose voxels are the
