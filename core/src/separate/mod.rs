@@ -53,7 +53,9 @@
 //! sweep.
 //!
 //! The sort also puts the store in that order (a refinement of the sort
-//! stage's rows), so the rounds read the bubbles in sequence. Pairs are
+//! stage's rows), so the rounds read the bubbles in sequence: a counting
+//! sort by row of voxels, then each row by (x, id), or a comparison sort
+//! when the bubbles' rows are too many (far apart). Pairs are
 //! handled in that order, so the result depends on ids, positions and
 //! velocities only, never on store order or thread count.
 
@@ -112,13 +114,16 @@ const DEEP: f32 = 0.25;
 const OVER_RELAX: f32 = 1.5;
 
 /// Reused buffers of the separation stage: the voxel of each bubble the
-/// rounds meet, in store order once sorted (12 B a bubble), and the near
+/// rounds meet, in store order once sorted (12 B a bubble), the near
 /// pairs a sweep found (8 B a pair, at most [`PAIRS_PER_BUBBLE`] a bubble;
-/// many in a crowd, a fraction of a pair a bubble with bubbles apart).
+/// many in a crowd, a fraction of a pair a bubble with bubbles apart), and
+/// the sort's counters, one a row of voxels (at most a quarter of the
+/// bubbles and 64).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeparateScratch {
     cells: Vec<CellKey>,
     pairs: Vec<(u32, u32)>,
+    rows: Vec<u32>,
 }
 
 /// Pushes the bubbles' next positions (`x + v dt`) apart, by changing their
@@ -173,7 +178,7 @@ pub(crate) fn separate(
         // pairs the ones before could not).
         let mut last_sweep = f32::INFINITY;
         let cap = PAIRS_PER_BUBBLE * s.cells.len();
-        let SeparateScratch { cells, pairs } = &mut *s;
+        let SeparateScratch { cells, pairs, .. } = &mut *s;
         // The rounds meet the first `cells.len()` bubbles only: every array at
         // that length, so that one bounds test covers them all.
         let met = cells.len();

@@ -122,7 +122,7 @@ pub(super) fn sort_cells(
     let sorted = &mut order_of[..met];
     if again && nearly_sorted(sorted, cmp) {
         insertion_sort(sorted, cmp);
-    } else {
+    } else if !sort_by_rows(sorted, cells, ids, &mut s.rows) {
         sorted.sort_unstable_by(cmp);
     }
     if order_of.iter().enumerate().any(|(k, &i)| k as u32 != i) {
@@ -134,6 +134,59 @@ pub(super) fn sort_cells(
     let (pos, vel) = (bubbles.positions(), bubbles.velocities());
     s.cells
         .extend((0..met).map(|k| mapping.cell_of(pos[k] + vel[k] * dt).unwrap_or(NONE)));
+}
+
+/// Sorts the store indices of the bubbles the rounds meet by (voxel, id)
+/// into `out` (which holds them in store order): a counting sort by row of
+/// voxels (z, then y) over the box of their rows, then each row by (x, id),
+/// each row in store order first (nearly sorted, from the last step's
+/// sort). False, with `out` as it was, when that box has more rows than a
+/// quarter of the bubbles (and 64): far-apart bubbles, whose rows would
+/// cost more than the sort. `cells` holds each old bubble's voxel by store
+/// index, [`NONE`] for those left alone; `rows` is the counters' buffer.
+fn sort_by_rows(out: &mut [u32], cells: &[CellKey], ids: &[u64], rows: &mut Vec<u32>) -> bool {
+    let (mut lo, mut hi) = ((i32::MAX, i32::MAX), (i32::MIN, i32::MIN));
+    for &i in out.iter() {
+        let c = cells[i as usize];
+        lo = (lo.0.min(c.z), lo.1.min(c.y));
+        hi = (hi.0.max(c.z), hi.1.max(c.y));
+    }
+    if out.is_empty() {
+        return true;
+    }
+    let ny = i64::from(hi.1) - i64::from(lo.1) + 1;
+    let count = (i64::from(hi.0) - i64::from(lo.0) + 1).saturating_mul(ny);
+    if count > (out.len() / 4 + 64) as i64 {
+        return false;
+    }
+    let row = |c: CellKey| {
+        ((i64::from(c.z) - i64::from(lo.0)) * ny + (i64::from(c.y) - i64::from(lo.1))) as usize
+    };
+    rows.clear();
+    rows.resize(count as usize + 1, 0);
+    for &i in out.iter() {
+        rows[row(cells[i as usize]) + 1] += 1;
+    }
+    for r in 1..rows.len() {
+        rows[r] += rows[r - 1];
+    }
+    // The bubbles met, in store order: `out`'s own order, regenerated.
+    for (i, &c) in cells.iter().enumerate() {
+        if c != NONE {
+            let at = &mut rows[row(c)];
+            out[*at as usize] = i as u32;
+            *at += 1;
+        }
+    }
+    // Each row, `rows[r - 1]..rows[r]` now, by (x, id).
+    let mut start = 0;
+    for &end in rows.iter().take(count as usize) {
+        out[start..end as usize].sort_unstable_by(|&a, &b| {
+            (cells[a as usize].x, ids[a as usize]).cmp(&(cells[b as usize].x, ids[b as usize]))
+        });
+        start = end as usize;
+    }
+    true
 }
 
 /// Whether `v` is out of order (by `cmp`) in at most one place in
@@ -223,5 +276,58 @@ pub(super) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
             }
         }
         start = end;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sort_by_rows_gives_the_order_of_the_sort_by_voxel_and_id() {
+        let mut next = crate::math::test_units(5);
+        let mut rows = Vec::new();
+        let (mut by_rows, mut fallbacks) = (0, 0);
+        for case in 0..200 {
+            let n = 1 + case * 7 % 300;
+            // Voxels in a box a few wide (some rows shared, some empty), at
+            // negative keys too, some left alone; every few cases a far one,
+            // whose rows are too many.
+            let span = 1 + case % 9;
+            let key = |u: f32| (u * span as f32) as i32 - 3;
+            let mut cells: Vec<CellKey> = (0..n)
+                .map(|_| CellKey::new(key(next()), key(next()), key(next())))
+                .collect();
+            for c in cells.iter_mut().step_by(5 + case % 7) {
+                *c = NONE;
+            }
+            if case % 4 == 3 {
+                cells[n - 1] = CellKey::new(0, 1 << 20, -(1 << 20));
+            }
+            // Ids out of store order, with ties of voxel.
+            let ids: Vec<u64> = (0..n as u64)
+                .map(|i| (i * 7919) % 1009 + i / 1009)
+                .collect();
+            let mut want: Vec<u32> = (0..n as u32)
+                .filter(|&i| cells[i as usize] != NONE)
+                .collect();
+            let mut got = want.clone();
+            want.sort_unstable_by(|&a, &b| {
+                order(cells[a as usize])
+                    .cmp(&order(cells[b as usize]))
+                    .then(ids[a as usize].cmp(&ids[b as usize]))
+            });
+            if sort_by_rows(&mut got, &cells, &ids, &mut rows) {
+                by_rows += 1;
+                assert_eq!(got, want, "case {case}");
+            } else {
+                fallbacks += 1;
+                let kept: Vec<u32> = (0..n as u32)
+                    .filter(|&i| cells[i as usize] != NONE)
+                    .collect();
+                assert_eq!(got, kept, "case {case}: left as it was");
+            }
+        }
+        assert!(by_rows > 100 && fallbacks > 20, "{by_rows} {fallbacks}");
     }
 }
