@@ -41,9 +41,8 @@
 //! the bubbles sorted again and swept in full (only the bubbles a push has
 //! moved since the sort are tested; the store is then in the last sort's
 //! order but for the strays, and an insertion sort puts it right). A crowd
-//! that needs many
-//! rounds (a pocket's air born packed, a raft under the surface) gets them
-//! over its own pairs, not over every bubble. The step ends when the first
+//! that needs many rounds (a pocket's air born packed, a raft under the
+//! surface) gets them over its own pairs, not over every bubble. The step ends when the first
 //! sweep finds no pair overlapping by more than [`MAX_OVERLAP`] of the
 //! smaller radius, or when the near pairs are apart and no bubble moved
 //! that far (nor strays), or after [`SWEEPS`] sweeps or [`ITERATIONS`]
@@ -189,12 +188,11 @@ pub(crate) fn separate(
         dest.resize(met, 0);
         let moved = &mut dest[..met];
         // Whether a bubble's next position strays from its voxel far enough
-        // that the sweeps could miss a pair it is in.
-        // A bubble whose next position no push has moved since the sort is
-        // where the sort put it, inside its voxel. `moved` is 0 for exactly
-        // those (a push that moves a position adds its distance) while it
-        // counts from the sort (`since_sort`: no full sweep but the first
-        // has cleared it).
+        // that the sweeps could miss a pair it is in. One that no push has
+        // moved since the sort is where the sort put it, inside its voxel:
+        // `moved` is 0 for exactly those (a push that moves a position adds
+        // its distance) while it counts from the sort (`since_sort`: no
+        // full sweep but the first has cleared it).
         let strays = |vel: &[Vec3], moved: &[u32], since_sort: bool| {
             (0..met).any(|k| {
                 (moved[k] != 0 || !since_sort)

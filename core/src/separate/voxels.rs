@@ -82,7 +82,11 @@ const NONE: CellKey = CellKey::new(i32::MIN, i32::MIN, i32::MIN);
 /// `fresh`, where `BubbleSim::step` appends them, so that callers find them
 /// there), both in their order. The order depends on the bubbles only;
 /// with the water's voxels (a scale of 1) it refines the sort stage's rows.
-/// New bubbles join the rounds from the step after their birth.
+/// New bubbles join the rounds from the step after their birth. `again`
+/// says the store is in this step's last sort's order but for the bubbles
+/// that strayed: nearly sorted, an insertion sort finishes it; else a
+/// counting sort by row of voxels ([`sort_by_rows`]) or, for bubbles far
+/// apart, a comparison sort. Each gives the one (voxel, id) order.
 pub(super) fn sort_cells(
     bubbles: &mut Bubbles,
     mapping: &CellMapping,
