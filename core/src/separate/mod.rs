@@ -447,7 +447,9 @@ mod tests {
     use crate::bubbles::Bubble;
     use crate::params::Params;
 
-    fn cloud(n: u64, seed: u64) -> Vec<Bubble> {
+    /// Bubbles at random in the middle of the unit box (the voxels' tests
+    /// use them too).
+    pub(super) fn cloud(n: u64, seed: u64) -> Vec<Bubble> {
         let mut next = crate::math::test_units(seed);
         (0..n)
             .map(|id| Bubble {
@@ -514,92 +516,6 @@ mod tests {
         let mut out: Vec<Bubble> = store.iter().collect();
         out.sort_by_key(|b| b.id);
         out
-    }
-
-    #[test]
-    fn the_sweep_meets_every_overlapping_pair_once() {
-        // Against brute force.
-        for seed in 1..10 {
-            let bs = cloud(400, seed);
-            let mut store: Bubbles = bs.iter().copied().collect();
-            let p = Params {
-                cell_size: 0.1,
-                ..Params::default()
-            };
-            let mut s = SeparateScratch::default();
-            sort_cells(
-                &mut store,
-                &CellMapping::new(&p),
-                (1.0, 0),
-                &mut s,
-                &mut Vec::new(),
-                false,
-            );
-            let sorted: Vec<Bubble> = store.iter().collect();
-            let mut found = Vec::new();
-            sweep(&s.cells, |a, b| {
-                let (a, b) = (&sorted[a as usize], &sorted[b as usize]);
-                let reach = a.radius + b.radius;
-                if a.position.distance_squared(b.position) < reach * reach {
-                    found.push((a.id.min(b.id), a.id.max(b.id)));
-                }
-            });
-            found.sort_unstable();
-            let mut want = Vec::new();
-            for (i, a) in bs.iter().enumerate() {
-                for b in &bs[i + 1..] {
-                    let reach = a.radius + b.radius;
-                    if a.position.distance_squared(b.position) < reach * reach {
-                        want.push((a.id.min(b.id), a.id.max(b.id)));
-                    }
-                }
-            }
-            want.sort_unstable();
-            assert!(want.len() > 50, "seed {seed}: {} pairs", want.len());
-            assert_eq!(found, want, "seed {seed}");
-        }
-    }
-
-    #[test]
-    fn a_sort_again_orders_the_store_as_a_first_sort_does() {
-        // The store in a sort's order, then some bubbles moved (a few, as
-        // strays within a step, or many): the nearly-sorted path and the
-        // full sort give the same store and voxels.
-        let p = Params {
-            cell_size: 0.1,
-            ..Params::default()
-        };
-        let mapping = CellMapping::new(&p);
-        for (seed, moved_every) in [(1, 40), (2, 7), (3, 2), (4, 1)] {
-            let mut store: Bubbles = cloud(400, seed).iter().copied().collect();
-            let mut s = SeparateScratch::default();
-            sort_cells(
-                &mut store,
-                &mapping,
-                (1.0, 0),
-                &mut s,
-                &mut Vec::new(),
-                false,
-            );
-            let mut next = crate::math::test_units(seed + 10);
-            let (_, vel, _, _) = store.separation_mut();
-            for v in vel.iter_mut().step_by(moved_every) {
-                *v = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.3;
-            }
-            let mut sorted = Vec::new();
-            for again in [true, false] {
-                let mut st = store.clone();
-                let mut sc = s.clone();
-                sort_cells(&mut st, &mapping, (1.0, 0), &mut sc, &mut Vec::new(), again);
-                sorted.push((st.iter().collect::<Vec<_>>(), sc.cells.clone()));
-            }
-            assert_eq!(sorted[0], sorted[1], "seed {seed}");
-            assert_ne!(
-                sorted[0].0,
-                store.iter().collect::<Vec<_>>(),
-                "seed {seed}: the moves reorder the store"
-            );
-        }
     }
 
     #[test]
