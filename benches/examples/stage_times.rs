@@ -2,8 +2,9 @@
 //! 100k bubbles), the best of 15 runs on fresh clones, then whole steps on
 //! 1 and 2 workers (with and without pushing apart). `loop` adds the
 //! velocity stage (`classify`: the binning) repeated in place, for `perf
-//! record`; `jobs` prints each call of a step in parts: its jobs' sizes and
-//! time on two threads. A quick look while working; the recorded figures
+//! record`; `jobs` prints each call of a step in parts: the time on the
+//! calling thread alone before it, its jobs' sizes and their time on two
+//! threads. A quick look while working; the recorded figures
 //! come from the criterion benches.
 //! `cargo run --release -p aerate-benches --features examples --example stage_times [loop|classify|jobs]`
 use aerate_benches::{SPACING, with_bubbles};
@@ -41,15 +42,18 @@ fn main() {
         s.step(&f, 0.04).unwrap();
     });
     println!("bubbles {}", sim.bubbles().len());
+    let not_apart = aerate_benches::with_bubbles_edited(&water, 100_000, |p| p.separate = false);
     if std::env::args().any(|a| a == "jobs") {
-        for _ in 0..3 {
-            jobs_of_a_step(&sim, &f);
+        for (name, state) in [("apart", &sim), ("not apart", &not_apart)] {
+            for _ in 0..3 {
+                println!("a step {name}:");
+                jobs_of_a_step(state, &f);
+            }
         }
     }
     // Whole steps on a pool of 1 and 2 workers (the binning and the
     // per-bubble stages split), with and without pushing apart: the best of
     // 15 each, the two pools in turn.
-    let not_apart = aerate_benches::with_bubbles_edited(&water, 100_000, |p| p.separate = false);
     for (name, state) in [("apart", &sim), ("not apart", &not_apart)] {
         let mut pools: Vec<_> = [1, 2]
             .map(|t| aerate::parallel::ParallelClassifier::new(t).unwrap())
@@ -92,12 +96,17 @@ fn main() {
     }
 }
 /// One step of a clone of `sim` in parts on two scoped threads: prints each
-/// call's jobs (their particles or bubbles) and how long they took.
+/// call's jobs (their particles or bubbles) and how long they took, after
+/// the time on the calling thread alone since the call before (`serial`),
+/// then the serial tail and the whole step.
 fn jobs_of_a_step(sim: &aerate_core::BubbleSim, f: &WaterFrame<'_>) {
     let mut s = sim.clone();
     let split = aerate_core::Split::new(2);
+    let start = Instant::now();
+    let mut last = start;
     s.step_in_parts(f, 0.04, split, |jobs| {
         let t = Instant::now();
+        let serial = t - last;
         let lens: Vec<usize> = jobs.iter().map(|j| j.len()).collect();
         std::thread::scope(|sc| {
             let (first, rest) = jobs.split_first_mut().unwrap();
@@ -106,7 +115,18 @@ fn jobs_of_a_step(sim: &aerate_core::BubbleSim, f: &WaterFrame<'_>) {
             }
             first.run();
         });
-        println!("jobs {lens:?} {:.2} ms", t.elapsed().as_secs_f64() * 1e3);
+        last = Instant::now();
+        println!(
+            "serial {:.2} ms, jobs {lens:?} {:.2} ms",
+            serial.as_secs_f64() * 1e3,
+            (last - t).as_secs_f64() * 1e3
+        );
     })
     .unwrap();
+    let end = Instant::now();
+    println!(
+        "serial {:.2} ms; step {:.2} ms",
+        (end - last).as_secs_f64() * 1e3,
+        (end - start).as_secs_f64() * 1e3
+    );
 }

@@ -177,8 +177,8 @@ impl BubbleSim {
         } else {
             self.grid.classify(water.positions(), water.velocities())
         };
-        self.air_stage();
-        self.advance_stage(dt, split, run_all);
+        // Trapped air (stage 1b) beside the advance.
+        self.advance_stage(dt, split, run_all, true);
         self.sort_stage();
         let merged = self.merge_stage();
         let culled = self.cull_stage(dt, split, run_all);

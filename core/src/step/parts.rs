@@ -5,12 +5,16 @@
 //! [`PartJob`] each, and any split (and any thread running any job) gives
 //! the bits of one pass over the store. The stages that couple bubbles
 //! (the spatial sort, merging, emission, pushing apart) stay on the
-//! calling thread.
+//! calling thread; the advance's chunks also work out each bubble's row
+//! for the sort. Trapped air, which reads the grid alone, is one more job
+//! beside the advance's chunks.
 
 use super::BubbleSim;
+use super::sort::rows_chunk;
 use crate::advect::{Contact, VelocityInputs, advance_chunk, set_velocities_chunk};
+use crate::air::Air;
 use crate::cull::{CullCounts, CullInputs, Fate, FateColumns, cull, fates_chunk};
-use crate::grid::{MAX_PARTS, PartJob, Split};
+use crate::grid::{Grid, MAX_PARTS, PartJob, Split};
 use crate::math::Vec3;
 
 /// The caller's job runner (see [`BubbleSim::step_in_parts`]).
@@ -20,12 +24,18 @@ pub(crate) type RunAll<'r> = dyn FnMut(&mut [PartJob<'_>]) + 'r;
 /// chunk, and the stage's shared inputs.
 #[derive(Debug)]
 pub(crate) enum BubbleChunk<'a> {
-    /// [`advance_chunk`].
+    /// [`advance_chunk`], then the chunk's rows for the sort
+    /// ([`rows_chunk`]: the grid, its rows, and the chunk's part of the
+    /// sort's buffer), when the store is sorted this step.
     Advance {
         motion: (&'a mut [Vec3], &'a mut [Vec3], &'a mut [f32], &'a [f32]),
         contact: Contact<'a>,
         dt: f32,
+        rows: Option<(&'a Grid, usize, &'a mut [u32])>,
     },
+    /// The frame's trapped air ([`Air::classify`]), beside the advance's
+    /// chunks: it reads the grid alone.
+    Air { air: &'a mut Air, grid: &'a Grid },
     /// [`fates_chunk`].
     Fates {
         bubbles: FateColumns<'a>,
@@ -47,11 +57,18 @@ impl BubbleChunk<'_> {
                 motion,
                 contact,
                 dt,
-            } => advance_chunk(
-                (&mut *motion.0, &mut *motion.1, &mut *motion.2, motion.3),
-                *contact,
-                *dt,
-            ),
+                rows,
+            } => {
+                advance_chunk(
+                    (&mut *motion.0, &mut *motion.1, &mut *motion.2, motion.3),
+                    *contact,
+                    *dt,
+                );
+                if let Some((grid, rows, out)) = rows {
+                    rows_chunk(grid, *rows, motion.0, out);
+                }
+            }
+            BubbleChunk::Air { air, grid } => air.classify(grid),
             BubbleChunk::Fates {
                 bubbles,
                 out,
@@ -63,10 +80,11 @@ impl BubbleChunk<'_> {
         }
     }
 
-    /// Bubbles in the chunk.
+    /// Bubbles in the chunk (water voxels, for trapped air).
     pub(crate) fn len(&self) -> usize {
         match self {
             BubbleChunk::Advance { motion, .. } => motion.3.len(),
+            BubbleChunk::Air { grid, .. } => grid.water_cell_count(),
             BubbleChunk::Fates { out, .. } => out.len(),
             BubbleChunk::Velocities { bubbles, .. } => bubbles.2.len(),
         }
@@ -84,16 +102,21 @@ fn chunk_size(n: usize, split: Split) -> Option<usize> {
     (jobs > 1).then(|| n.div_ceil(jobs))
 }
 
-/// Makes one job of each chunk (`make`) and runs them through `run_all`.
+/// Makes one job of `first` (if any) and of each chunk (`make`), and runs
+/// them through `run_all`.
 fn run_chunks<'a, C>(
+    first: Option<BubbleChunk<'a>>,
     chunks: impl Iterator<Item = C>,
     mut make: impl FnMut(C) -> BubbleChunk<'a>,
     run_all: &mut RunAll<'_>,
 ) {
     let mut jobs: [PartJob<'a>; MAX_PARTS] = core::array::from_fn(|_| PartJob::idle());
     let mut used = 0;
-    for (job, chunk) in jobs.iter_mut().zip(chunks) {
-        *job = PartJob::bubbles(make(chunk));
+    for (job, chunk) in jobs
+        .iter_mut()
+        .zip(first.into_iter().chain(chunks.map(&mut make)))
+    {
+        *job = PartJob::bubbles(chunk);
         used += 1;
     }
     run_all(&mut jobs[..used]);
@@ -109,19 +132,55 @@ impl BubbleSim {
         )
     }
 
-    /// Stage 2 (advance), in chunks when `split` asks for them.
-    pub(crate) fn advance_stage(&mut self, dt: f32, split: Split, run_all: &mut RunAll<'_>) {
+    /// Stage 2 (advance, which also works out each bubble's row for the
+    /// sort) and, with `with_air`, stage 1b (trapped air, [`Air::classify`],
+    /// if [`crate::Emission::Trapped`]), in jobs when `split` asks for them:
+    /// trapped air is a job of its own, beside the advance's chunks, once
+    /// the water has [`Split::bubble_min_chunk`] voxels; the two read and
+    /// write nothing in common.
+    pub(crate) fn advance_stage(
+        &mut self,
+        dt: f32,
+        split: Split,
+        run_all: &mut RunAll<'_>,
+        with_air: bool,
+    ) {
         let (container, sphere, flat) = self.contact_parts();
+        let air = with_air && self.trapped_air();
+        let air_job =
+            split.workers > 1 && self.grid.water_cell_count() >= split.bubble_min_chunk.max(1);
+        if air && !air_job {
+            self.air.classify(&self.grid);
+        }
+        let trapped = air && air_job;
+        let rows = self.sort_rows();
+        let n = self.bubbles.len();
+        let BubbleSim {
+            bubbles,
+            grid,
+            air,
+            sort,
+            ..
+        } = self;
+        let grid: &Grid = grid;
         let contact = Contact {
             container: container.as_ref(),
             sphere,
             flat,
         };
-        let (pos, vel, age, radius) = self.bubbles.motion_mut();
-        let Some(size) = chunk_size(radius.len(), split) else {
-            advance_chunk((pos, vel, age, radius), contact, dt);
+        let dest = sort.rows_for(n, rows);
+        let (pos, vel, age, radius) = bubbles.motion_mut();
+        let size = chunk_size(radius.len(), split);
+        if size.is_none() && !trapped {
+            advance_chunk((&mut *pos, vel, age, radius), contact, dt);
+            if let Some(rows) = rows {
+                rows_chunk(grid, rows, pos, dest);
+            }
             return;
-        };
+        }
+        let size = size.unwrap_or(n).max(1);
+        // A store not sorted this step has no rows: no chunk of them.
+        let mut dest = dest.chunks_mut(size);
         let chunks = pos
             .chunks_mut(size)
             .zip(vel.chunks_mut(size))
@@ -131,8 +190,10 @@ impl BubbleSim {
             motion: (p, v, a, r),
             contact,
             dt,
+            rows: rows.zip(dest.next()).map(|(rows, out)| (grid, rows, out)),
         };
-        run_chunks(chunks, advance, run_all);
+        let first = trapped.then_some(BubbleChunk::Air { air, grid });
+        run_chunks(first, chunks, advance, run_all);
     }
 
     /// Stage 3 (cull), with the fates worked out in chunks when `split`
@@ -174,7 +235,7 @@ impl BubbleSim {
                 out,
                 inputs: &inputs,
             };
-            run_chunks(chunks, fates_of, run_all);
+            run_chunks(None, chunks, fates_of, run_all);
         }
         cull(&mut self.bubbles, &inputs, Some(fates))
     }
@@ -210,6 +271,6 @@ impl BubbleSim {
             bubbles: (p, v, r, f),
             inputs: &inputs,
         };
-        run_chunks(chunks, velocities, run_all);
+        run_chunks(None, chunks, velocities, run_all);
     }
 }

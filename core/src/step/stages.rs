@@ -20,11 +20,13 @@ impl BubbleSim {
 
     /// Stage 2 alone: moves and ages the bubbles over `dt`.
     pub fn bench_advance(&mut self, dt: f32) {
-        self.advance_stage(dt, Split::new(1), &mut |_| {});
+        self.advance_stage(dt, Split::new(1), &mut |_| {}, false);
     }
 
-    /// The spatial sort of the store alone (it runs between stages 2 and 3).
+    /// The spatial sort of the store alone (it runs between stages 2 and 3),
+    /// with the rows the advance stage works out for it.
     pub fn bench_sort(&mut self) {
+        self.sort_rows_alone();
         self.sort_stage();
     }
 
