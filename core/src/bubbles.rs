@@ -3,7 +3,7 @@
 
 use alloc::vec::Vec;
 
-use crate::math::Vec3;
+use crate::math::{IVec3, Vec3};
 
 /// One bubble, as a plain value (the store keeps its fields in columns).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -217,6 +217,69 @@ impl Bubbles {
         true
     }
 
+    /// [`Bubbles::permute_to`] (`to`: the bubble at `i` moves to `map[i]`)
+    /// or [`Bubbles::permute_from`] (place `k` takes the bubble at
+    /// `map[k]`), a column at a time through `spare` (12 B a bubble, kept by
+    /// the caller): each column's words go to their places in `spare`, then
+    /// back into the column in order. The same store as the swaps, with no
+    /// chain of dependent loads: the swaps follow each cycle of the
+    /// permutation one bubble after the other, every step a cache miss in
+    /// each column once the store is out of cache, while here every load
+    /// and store is independent and the reads or the writes are in
+    /// sequence. `map` is left as it is. False, with the store unchanged,
+    /// when `map` is not a permutation of `0..len()`.
+    pub(crate) fn permute_with(&mut self, map: &[u32], to: bool, spare: &mut Vec<IVec3>) -> bool {
+        let n = self.len();
+        if map.len() != n || u32::try_from(n).is_err() {
+            return false;
+        }
+        spare.clear();
+        // Exactly what a store of this size needs, as the sorts' buffers.
+        spare.reserve(n);
+        spare.resize(n, IVec3::ZERO);
+        // A permutation marks each place once: n marks, none on a marked
+        // one. Moving to places, the ids' words carry the mark (in `z`).
+        let id_words = |id: u64| IVec3::new(id as u32 as i32, (id >> 32) as u32 as i32, 1);
+        for (i, &m) in map.iter().enumerate() {
+            match spare.get_mut(m as usize) {
+                Some(w) if w.z == 0 => *w = if to { id_words(self.id[i]) } else { IVec3::Z },
+                _ => return false,
+            }
+        }
+        let id = &mut self.id;
+        if !to {
+            place(map, to, spare, |i| id_words(id[i]));
+        }
+        for (v, &w) in id.iter_mut().zip(spare.iter()) {
+            *v = u64::from(w.x as u32) | (u64::from(w.y as u32) << 32);
+        }
+        for column in [&mut self.position, &mut self.velocity] {
+            place(map, to, spare, |i| words_of(column[i]));
+            for (v, &w) in column.iter_mut().zip(spare.iter()) {
+                *v = vec_of(w);
+            }
+        }
+        let (radius, age, foam) = (&mut self.radius, &mut self.age, &mut self.foam);
+        place(map, to, spare, |i| {
+            IVec3::new(
+                radius[i].to_bits() as i32,
+                age[i].to_bits() as i32,
+                i32::from(foam[i]),
+            )
+        });
+        for (((r, a), f), &w) in radius
+            .iter_mut()
+            .zip(age.iter_mut())
+            .zip(foam.iter_mut())
+            .zip(spare.iter())
+        {
+            *r = f32::from_bits(w.x as u32);
+            *a = f32::from_bits(w.y as u32);
+            *f = w.z != 0;
+        }
+        true
+    }
+
     /// Swaps bubbles `i` and `j`, every column.
     fn swap_rows(&mut self, i: usize, j: usize) {
         self.position.swap(i, j);
@@ -355,6 +418,41 @@ impl FromIterator<Bubble> for Bubbles {
     }
 }
 
+/// Puts `pack(i)` for each bubble `i` at its place in `spare`: at `map[i]`
+/// (`to`), or at each `k` with `map[k] == i` (for [`Bubbles::permute_with`]).
+#[inline]
+fn place(map: &[u32], to: bool, spare: &mut [IVec3], pack: impl Fn(usize) -> IVec3) {
+    if to {
+        for (i, &d) in map.iter().enumerate() {
+            spare[d as usize] = pack(i);
+        }
+    } else {
+        for (w, &s) in spare.iter_mut().zip(map) {
+            *w = pack(s as usize);
+        }
+    }
+}
+
+/// A vector's bits as words (for [`Bubbles::permute_with`]).
+#[inline]
+fn words_of(v: Vec3) -> IVec3 {
+    IVec3::new(
+        v.x.to_bits() as i32,
+        v.y.to_bits() as i32,
+        v.z.to_bits() as i32,
+    )
+}
+
+/// The vector of [`words_of`]'s words, bit for bit.
+#[inline]
+fn vec_of(w: IVec3) -> Vec3 {
+    Vec3::new(
+        f32::from_bits(w.x as u32),
+        f32::from_bits(w.y as u32),
+        f32::from_bits(w.z as u32),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -406,6 +504,67 @@ mod tests {
             let mut ids = t.ids().to_vec();
             ids.sort_unstable();
             assert_eq!(ids, [0, 1, 2, 3, 4, 5], "the same bubbles");
+        }
+    }
+
+    #[test]
+    fn permute_with_gives_the_swaps_store_bit_for_bit() {
+        // Every field distinct and odd bit patterns: ids with the high word
+        // set and low words that are NaN patterns as floats, negative zero,
+        // subnormals, foam on every third.
+        let odd = |k: u64| Bubble {
+            position: Vec3::new(-0.0, f32::from_bits(k as u32 + 1), k as f32 * 1e-3),
+            velocity: Vec3::new(k as f32, -(k as f32), f32::MIN_POSITIVE / 4.0),
+            radius: 1e-3 + k as f32,
+            age: 0.5 * k as f32,
+            id: (0xffc0_0001u64 + k) | (k << 40),
+            foam: k.is_multiple_of(3),
+        };
+        let bits = |s: &Bubbles| -> Vec<[u64; 10]> {
+            s.iter()
+                .map(|b| {
+                    let [px, py, pz] = b.position.to_array().map(|x| u64::from(x.to_bits()));
+                    let [vx, vy, vz] = b.velocity.to_array().map(|x| u64::from(x.to_bits()));
+                    let (r, a) = (b.radius.to_bits().into(), b.age.to_bits().into());
+                    [px, py, pz, vx, vy, vz, r, a, b.id, u64::from(b.foam)]
+                })
+                .collect()
+        };
+        let mut spare = Vec::new();
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for n in [2usize, 3, 17, 200] {
+            let store: Bubbles = (0..n as u64).map(odd).collect();
+            for _ in 0..20 {
+                // A random permutation (Fisher-Yates on an xorshift stream).
+                let mut map: Vec<u32> = (0..n as u32).collect();
+                for i in (1..n).rev() {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    map.swap(i, (state % (i as u64 + 1)) as usize);
+                }
+                for to in [true, false] {
+                    let mut swapped = store.clone();
+                    let mut m = map.clone();
+                    assert!(if to {
+                        swapped.permute_to(&mut m)
+                    } else {
+                        swapped.permute_from(&mut m)
+                    });
+                    let mut moved = store.clone();
+                    assert!(moved.permute_with(&map, to, &mut spare));
+                    assert_eq!(bits(&moved), bits(&swapped), "n {n}, to {to}");
+                }
+            }
+            // Not a permutation: refused, the store as it was.
+            let mut bad: Vec<u32> = (0..n as u32).collect();
+            bad[n - 1] = 0;
+            for map in [&bad[..], &bad[1..], &[n as u32; 1][..]] {
+                let mut t = store.clone();
+                assert!(!t.permute_with(map, true, &mut spare));
+                assert!(!t.permute_with(map, false, &mut spare));
+                assert_eq!(bits(&t), bits(&store));
+            }
         }
     }
 

@@ -125,6 +125,15 @@ pub(crate) struct SeparateScratch {
     rows: Vec<u32>,
 }
 
+impl SeparateScratch {
+    /// The voxels' buffer, free between separations (each sort fills it
+    /// anew): the sort stage moves the store's columns through it
+    /// ([`Bubbles::permute_with`]).
+    pub(crate) fn spare(&mut self) -> &mut Vec<CellKey> {
+        &mut self.cells
+    }
+}
+
 /// Pushes the bubbles' next positions (`x + v dt`) apart, by changing their
 /// velocities; returns the number of rounds run. `contact` (the container)
 /// keeps the spheres inside, and in 2D (`flat`) bubbles never move off

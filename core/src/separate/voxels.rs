@@ -130,7 +130,8 @@ pub(super) fn sort_cells(
         sorted.sort_unstable_by(cmp);
     }
     if order_of.iter().enumerate().any(|(k, &i)| k as u32 != i) {
-        let done = bubbles.permute_from(order_of);
+        // The voxels are read no more: their buffer carries the columns.
+        let done = bubbles.permute_with(order_of, false, &mut s.cells);
         debug_assert!(done, "a sort gives a permutation");
     }
     // The voxels in the new order (the same arithmetic on the same values).

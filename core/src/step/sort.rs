@@ -63,8 +63,9 @@ impl BubbleSim {
     /// Sorts the bubble store in space, by the row of voxels (along x) that
     /// holds each bubble, rows in (z, y) order, so that the stages after it
     /// read the grid in order instead of at random: a stable counting sort,
-    /// then an in-place permutation by swaps, once the store is out of order
-    /// in more than one bubble in [`SORT_DESCENTS_PER`]. The rows are the
+    /// then the permutation a column at a time through a buffer
+    /// ([`crate::bubbles::Bubbles::permute_with`]), once the store is out of
+    /// order in more than one bubble in [`SORT_DESCENTS_PER`]. The rows are the
     /// advance stage's ([`rows_chunk`], into the scratch's buffer). The
     /// order depends on the bubbles and this frame's water only (not on the
     /// extent of the dense index), so a resumed run keeps it. No stage's
@@ -77,7 +78,13 @@ impl BubbleSim {
         };
         // The last bucket holds the bubbles outside the key range.
         let buckets = rows + 1;
-        let SortScratch { dest, starts } = &mut self.sort;
+        let BubbleSim {
+            sort,
+            separate,
+            bubbles,
+            ..
+        } = self;
+        let SortScratch { dest, starts } = sort;
         debug_assert_eq!(dest.len(), n, "the advance stage worked out the rows");
         if dest.len() != n {
             return;
@@ -106,7 +113,8 @@ impl BubbleSim {
             *d = starts[b];
             starts[b] += 1;
         }
-        let done = self.bubbles.permute_to(dest);
+        // Through pushing apart's voxel buffer, free until its sort.
+        let done = bubbles.permute_with(dest, true, separate.spare());
         debug_assert!(done, "a counting sort gives a permutation");
     }
 
