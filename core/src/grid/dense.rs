@@ -202,7 +202,18 @@ impl Grid {
     pub(super) fn conclude_dense(&mut self, binned: DensePart) -> Option<Skipped> {
         // The voxels in slot order first, which gives their key box (one
         // pass over the slots, not two).
-        let Some((lo, hi)) = self.finish_dense() else {
+        let bounds = self.finish_dense();
+        self.conclude_dense_with(bounds, binned)
+    }
+
+    /// [`Grid::conclude_dense`] once the voxels are written in slot order,
+    /// with their key box (`None`: no voxel).
+    pub(super) fn conclude_dense_with(
+        &mut self,
+        bounds: Option<(CellKey, CellKey)>,
+        binned: DensePart,
+    ) -> Option<Skipped> {
+        let Some((lo, hi)) = bounds else {
             self.clear();
             return None;
         };
@@ -216,7 +227,7 @@ impl Grid {
             self.clear();
             return None;
         }
-        self.water_cells = self.accs.len();
+        self.water_cells = self.keys.len();
         self.hint = Some((lo, hi));
         self.water_box = Some((lo, hi));
         Some(binned.skipped)

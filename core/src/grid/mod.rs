@@ -3,7 +3,8 @@
 //! over several files, by concern: `key` (point to voxel), `quantize`
 //! (fixed-point velocities), `hash` (the hash map path, for sparse scenes),
 //! `dense` (the dense index, for compact ones), `parts` (binning in jobs on
-//! the caller's threads), `occupancy` (bubbles) and `query` (blocks).
+//! the caller's threads; `finish` its last passes, also in jobs),
+//! `occupancy` (bubbles) and `query` (blocks).
 //!
 //! Only occupied voxels exist. A voxel is keyed by its integer coordinates
 //! `floor((p - origin) / cell_size)`, computed in f64 so that far-from-origin
@@ -17,6 +18,7 @@
 //! any order, binned by one thread or many, gives the same bits.
 
 mod dense;
+mod finish;
 mod hash;
 mod key;
 mod occupancy;
@@ -104,6 +106,9 @@ pub struct Grid {
     /// The key box of this frame's binned particles, when the dense binning
     /// ran.
     water_box: Option<(CellKey, CellKey)>,
+    /// Per row of the dense index, its water voxels (finishing a binning in
+    /// parts, `grid/finish.rs`).
+    row_counts: Vec<u32>,
 }
 
 impl Grid {
@@ -144,6 +149,7 @@ impl Grid {
             dense_allowed: true,
             hint: None,
             water_box: None,
+            row_counts: Vec::new(),
         }
     }
 
@@ -173,15 +179,17 @@ impl Grid {
         &self.mapping
     }
 
-    /// Empties the grid, keeping its storage.
+    /// Empties the grid, keeping its storage. The voxels' cells and reach
+    /// bits stay as they are: only a finished grid reads them (through its
+    /// index or map, and [`Grid::water_reach`] to its voxel count), and each
+    /// finish sets them anew, so that finishing in parts resizes them
+    /// without writing them twice.
     pub fn clear(&mut self) {
         self.dense_on = false;
         self.water_box = None;
         self.map.clear();
         self.keys.clear();
-        self.cells.clear();
         self.accs.clear();
-        self.reach.clear();
         self.water_cells = 0;
         self.bubble_keys.clear();
     }
@@ -229,7 +237,7 @@ impl Grid {
     /// unless the emission is trapped air.
     #[must_use]
     pub(crate) fn water_reach(&self) -> &[u32] {
-        &self.reach
+        &self.reach[..self.water_cells.min(self.reach.len())]
     }
 
     /// Keys of the voxels holding water: in slot order (x fastest, then y,

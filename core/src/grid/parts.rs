@@ -1,7 +1,8 @@
 //! Binning in parts, for callers that bin one frame on several threads.
 
 use super::Grid;
-use super::dense::{DENSE_MARGIN, NO_CELL};
+use super::dense::DENSE_MARGIN;
+use super::finish::{RowsJob, finish_in_parts};
 use super::key::CellKey;
 use super::quantize::Skipped;
 use crate::math::Vec3;
@@ -79,44 +80,28 @@ impl Grid {
 
     /// For binning on several threads, step 3, on the grid the step uses,
     /// which binned the first part itself: adds the other workers' parts
-    /// (binned in the same box) slot by slot, and finishes the grid as
-    /// [`Grid::try_classify_dense`] would have, to the same bits. `parts`
-    /// are all the parts' results, this grid's first. `None` (the grid left
-    /// empty) when the scene is too sparse for the dense path after all.
-    pub fn conclude_dense_parts(
+    /// (binned in the same box) slot by slot and finishes the grid as
+    /// [`Grid::try_classify_dense`] would have, to the same bits, in jobs
+    /// run by `run_all` (`grid/finish.rs`). `parts` are all the parts'
+    /// results, this grid's first. `None` (the grid left empty) when the
+    /// scene is too sparse for the dense path after all.
+    pub(super) fn conclude_dense_parts<F: FnMut(&mut [PartJob<'_>]) + ?Sized>(
         &mut self,
         others: &[Grid],
         parts: &[DensePart],
+        run_all: &mut F,
     ) -> Option<Skipped> {
         if !self.dense_on || others.iter().any(|w| !w.same_dense_box(self)) {
             self.clear();
             return None;
-        }
-        for w in others {
-            for (mine, &theirs) in self.dense.iter_mut().zip(&w.dense) {
-                if theirs == NO_CELL {
-                    continue;
-                }
-                let add = w.accs[theirs as usize];
-                if *mine == NO_CELL {
-                    *mine = self.accs.len() as u32;
-                    self.accs.push(add);
-                } else {
-                    let acc = &mut self.accs[*mine as usize];
-                    acc.water += add.water;
-                    acc.reach |= add.reach;
-                    for (s, a) in acc.sum.iter_mut().zip(add.sum) {
-                        *s += a;
-                    }
-                }
-            }
         }
         let mut total = DensePart::default();
         for p in parts {
             total.skipped += p.skipped;
             total.binned += p.binned;
         }
-        self.conclude_dense(total)
+        let bounds = finish_in_parts(self, others, others.len() + 1, run_all);
+        self.conclude_dense_with(bounds, total)
     }
 
     /// Whether this grid's dense index spans the same box as `other`'s.
@@ -198,6 +183,7 @@ enum Task {
 #[derive(Debug)]
 pub struct PartJob<'a> {
     bubbles: Option<BubbleChunk<'a>>,
+    rows: Option<RowsJob<'a>>,
     grid: Option<&'a mut Grid>,
     positions: &'a [Vec3],
     velocities: &'a [Vec3],
@@ -210,6 +196,7 @@ impl<'a> PartJob<'a> {
     pub(crate) fn idle() -> Self {
         Self {
             bubbles: None,
+            rows: None,
             grid: None,
             positions: &[],
             velocities: &[],
@@ -227,10 +214,27 @@ impl<'a> PartJob<'a> {
         }
     }
 
+    /// A job of finishing a dense binning in parts.
+    pub(super) fn rows(rows: RowsJob<'a>) -> Self {
+        Self {
+            rows: Some(rows),
+            ..Self::idle()
+        }
+    }
+
+    /// A finishing job's key box of its voxels, once run.
+    pub(super) fn rows_bounds(&self) -> Option<(CellKey, CellKey)> {
+        self.rows.as_ref().and_then(RowsJob::bounds)
+    }
+
     /// Runs the job (once; a second run does the same work again).
     pub fn run(&mut self) {
         if let Some(chunk) = self.bubbles.as_mut() {
             chunk.run();
+            return;
+        }
+        if let Some(rows) = self.rows.as_mut() {
+            rows.run();
             return;
         }
         let Some(grid) = self.grid.as_deref_mut() else {
@@ -247,12 +251,14 @@ impl<'a> PartJob<'a> {
         }
     }
 
-    /// Particles (or bubbles) in the job's chunk.
+    /// Particles (or bubbles, or slots of the dense index) in the job's
+    /// chunk.
     #[must_use]
     pub fn len(&self) -> usize {
-        match &self.bubbles {
-            Some(chunk) => chunk.len(),
-            None => self.positions.len(),
+        match (&self.bubbles, &self.rows) {
+            (Some(chunk), _) => chunk.len(),
+            (None, Some(rows)) => rows.len(),
+            (None, None) => self.positions.len(),
         }
     }
 
@@ -285,6 +291,7 @@ fn run_jobs<F: FnMut(&mut [PartJob<'_>]) + ?Sized>(
         let r = chunk(k, jobs, p.len());
         *job = PartJob {
             bubbles: None,
+            rows: None,
             grid: Some(g),
             positions: &p[r.clone()],
             velocities: &v[r],
@@ -382,5 +389,5 @@ fn dense_in_parts<F: FnMut(&mut [PartJob<'_>]) + ?Sized>(
         grid.clear();
         return None;
     };
-    grid.conclude_dense_parts(&workers[..jobs - 1], &parts[..jobs])
+    grid.conclude_dense_parts(&workers[..jobs - 1], &parts[..jobs], run_all)
 }

@@ -191,3 +191,65 @@ fn the_dense_binning_gives_the_hash_maps_voxels_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn a_binning_finished_in_parts_is_the_one_thread_grid_slot_for_slot() {
+    // A full block (every slot of the index's rows water: the passes read
+    // every slot) and a scattered cloud in a box (under a quarter of the
+    // slots water: they pass over empty eights), each binned on 2, 3 and 7
+    // workers with the jobs run in order and in reverse, against one thread.
+    let mut next = crate::math::test_units(11);
+    let block: alloc::vec::Vec<Vec3> = (0..6000)
+        .map(|i| {
+            Vec3::new(
+                (i % 20) as f32 * 0.05,
+                (i / 20 % 15) as f32 * 0.05,
+                (i / 300) as f32 * 0.05,
+            )
+        })
+        .collect();
+    let scattered: alloc::vec::Vec<Vec3> = (0..1000)
+        .map(|_| Vec3::new(next(), next(), next()) * 1.6)
+        .collect();
+    for p in [block, scattered] {
+        let v: alloc::vec::Vec<Vec3> = (0..p.len())
+            .map(|i| Vec3::new(i as f32 * 1e-3, -0.5, (i % 3) as f32 - next()))
+            .collect();
+        let params = Params {
+            cell_size: 0.1,
+            particle_radius: 0.03,
+            ..Params::default()
+        };
+        let mut whole = Grid::new(&params);
+        whole.classify(&p, &v);
+        assert!(whole.is_dense());
+        for workers in [2, 3, 7] {
+            for reverse in [false, true] {
+                let mut grid = Grid::new(&params);
+                let mut others = alloc::vec![Grid::new(&params); workers - 1];
+                let mut split = Split::new(workers);
+                split.dense_min_chunk = 64;
+                let mut calls = 0;
+                classify_in_parts(&mut grid, &mut others, (&p, &v), split, &mut |jobs| {
+                    calls += 1;
+                    if reverse {
+                        jobs.iter_mut().rev().for_each(PartJob::run);
+                    } else {
+                        jobs.iter_mut().for_each(PartJob::run);
+                    }
+                });
+                assert_eq!(calls, 3, "binning, count, write");
+                assert!(grid.is_dense());
+                assert_eq!(grid.water_keys(), whole.water_keys());
+                assert_eq!(grid.water_reach(), whole.water_reach());
+                assert_eq!(grid.water_box, whole.water_box);
+                assert_eq!(grid.dense, whole.dense, "every slot's voxel index");
+                for k in whole.water_keys() {
+                    let (a, b) = (grid.get(*k).unwrap(), whole.get(*k).unwrap());
+                    assert_eq!(a.water, b.water);
+                    assert_eq!(a.velocity.to_array(), b.velocity.to_array());
+                }
+            }
+        }
+    }
+}
