@@ -177,7 +177,8 @@ impl BubbleSim {
         } else {
             self.grid.classify(water.positions(), water.velocities())
         };
-        // Trapped air (stage 1b) beside the advance.
+        // Stage 1b (trapped air) runs in the advance stage: beside its chunks
+        // on several workers, before them on one.
         self.advance_stage(dt, split, run_all, true);
         self.sort_stage();
         let merged = self.merge_stage();
