@@ -19,7 +19,7 @@ pub(crate) struct Contact<'a> {
 
 impl Contact<'_> {
     /// Where a bubble of radius `r` wanting to be at `p` can be.
-    #[inline]
+    #[inline(always)]
     fn clamp(&self, b: &Container, p: crate::math::Vec3, r: f32) -> crate::math::Vec3 {
         if self.sphere {
             b.clamp_sphere(p, r, self.flat)
@@ -33,7 +33,14 @@ impl Contact<'_> {
 /// `dt`, kept inside the container: returns the new position (clamped to
 /// the container) and the velocity that reaches it. This is the method's
 /// one-step look-ahead.
-#[inline]
+///
+/// Always inlined, as is [`Contact::clamp`]: called out of line, the
+/// vectors went by pointer through the stack, and perf put 7% of a step on
+/// the first load of one (most likely a wider load than the stores before
+/// it, which the store cannot be forwarded to). Inlined, the step took
+/// 21.3-21.7 -> 20.2-20.5 ms (`profile_step pool 1000000 20 100000`, not
+/// pushing apart).
+#[inline(always)]
 #[must_use]
 pub(crate) fn look_ahead(
     x: crate::math::Vec3,
