@@ -127,7 +127,12 @@ pub(crate) fn escaped(
 
 /// Decides the fate of one bubble against this frame's water (and, with
 /// [`crate::Emission::Trapped`], its enclosed air).
-#[inline]
+///
+/// Always inlined into its loops, as `advect::look_ahead` is (out of line,
+/// the bubble's position went through the stack): a step not pushing apart
+/// 20.1-20.5 -> 19.6-20.3 ms, seven runs of eight faster
+/// (`profile_step pool 1000000 20 100000`, in turn).
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn fate(
     grid: &Grid,
