@@ -178,9 +178,11 @@ impl BubbleSim {
             self.grid.classify(water.positions(), water.velocities())
         };
         // Stage 1b (trapped air) runs in the advance stage: beside its chunks
-        // on several workers, before them on one.
-        self.advance_stage(dt, split, run_all, true);
-        self.sort_stage();
+        // on several workers (and then, the air's job the longer, the sort
+        // beside it too), before them on one.
+        if !self.advance_stage(dt, split, run_all, true) {
+            self.sort_stage();
+        }
         let merged = self.merge_stage();
         let culled = self.cull_stage(dt, split, run_all);
         let emitted = self.emit_stage();

@@ -7,14 +7,19 @@
 //! (the spatial sort, merging, emission, pushing apart) stay on the
 //! calling thread; the advance's chunks also work out each bubble's row
 //! for the sort. Trapped air, which reads the grid alone, is one more job
-//! beside the advance's chunks.
+//! beside the advance's chunks, or, when it is the longer job anyway (no
+//! more bubbles than water voxels), beside one job of the whole advance and
+//! the sort.
+
+use alloc::vec::Vec;
 
 use super::BubbleSim;
-use super::sort::rows_chunk;
+use super::sort::{SortScratch, rows_chunk};
 use crate::advect::{Contact, VelocityInputs, advance_chunk, set_velocities_chunk};
 use crate::air::Air;
+use crate::bubbles::Bubbles;
 use crate::cull::{CullCounts, CullInputs, Fate, FateColumns, cull, fates_chunk};
-use crate::grid::{Grid, MAX_PARTS, PartJob, Split};
+use crate::grid::{CellKey, Grid, MAX_PARTS, PartJob, Split};
 use crate::math::Vec3;
 
 /// The caller's job runner (see [`BubbleSim::step_in_parts`]).
@@ -36,6 +41,18 @@ pub(crate) enum BubbleChunk<'a> {
     /// The frame's trapped air ([`Air::classify`]), beside the advance's
     /// chunks: it reads the grid alone.
     Air { air: &'a mut Air, grid: &'a Grid },
+    /// The whole store's advance, then (with the grid and its rows, when
+    /// the store is sorted this step) its rows and the sort
+    /// ([`SortScratch::sort`], through `spare`): one job beside trapped
+    /// air's, when that is the longer one anyway.
+    AdvanceSort {
+        bubbles: &'a mut Bubbles,
+        contact: Contact<'a>,
+        dt: f32,
+        rows: Option<(&'a Grid, usize)>,
+        sort: &'a mut SortScratch,
+        spare: &'a mut Vec<CellKey>,
+    },
     /// [`fates_chunk`].
     Fates {
         bubbles: FateColumns<'a>,
@@ -69,6 +86,21 @@ impl BubbleChunk<'_> {
                 }
             }
             BubbleChunk::Air { air, grid } => air.classify(grid),
+            BubbleChunk::AdvanceSort {
+                bubbles,
+                contact,
+                dt,
+                rows,
+                sort,
+                spare,
+            } => {
+                advance_chunk(bubbles.motion_mut(), *contact, *dt);
+                if let Some((grid, rows)) = *rows {
+                    let dest = sort.rows_for(bubbles.len(), Some(rows));
+                    rows_chunk(grid, rows, bubbles.positions(), dest);
+                    sort.sort(bubbles, spare, rows);
+                }
+            }
             BubbleChunk::Fates {
                 bubbles,
                 out,
@@ -85,6 +117,7 @@ impl BubbleChunk<'_> {
         match self {
             BubbleChunk::Advance { motion, .. } => motion.3.len(),
             BubbleChunk::Air { grid, .. } => grid.water_cell_count(),
+            BubbleChunk::AdvanceSort { bubbles, .. } => bubbles.len(),
             BubbleChunk::Fates { out, .. } => out.len(),
             BubbleChunk::Velocities { bubbles, .. } => bubbles.2.len(),
         }
@@ -137,18 +170,22 @@ impl BubbleSim {
     /// if [`crate::Emission::Trapped`]), in jobs when `split` asks for them:
     /// trapped air is a job of its own, beside the advance's chunks, once
     /// the water has [`Split::bubble_min_chunk`] voxels; the two read and
-    /// write nothing in common.
+    /// write nothing in common. When the store has no more bubbles than
+    /// the water has voxels, trapped air is the longer job: then the whole
+    /// advance and the sort stage's sort are one job beside it, and this
+    /// returns true (the store is sorted; [`BubbleSim::sort_stage`] is not
+    /// to run).
     pub(crate) fn advance_stage(
         &mut self,
         dt: f32,
         split: Split,
         run_all: &mut RunAll<'_>,
         with_air: bool,
-    ) {
+    ) -> bool {
         let (container, sphere, flat) = self.contact_parts();
         let air = with_air && self.trapped_air();
-        let air_job =
-            split.workers > 1 && self.grid.water_cell_count() >= split.bubble_min_chunk.max(1);
+        let water = self.grid.water_cell_count();
+        let air_job = split.workers > 1 && water >= split.bubble_min_chunk.max(1);
         if air && !air_job {
             self.air.classify(&self.grid);
         }
@@ -160,6 +197,7 @@ impl BubbleSim {
             grid,
             air,
             sort,
+            separate,
             ..
         } = self;
         let grid: &Grid = grid;
@@ -168,6 +206,19 @@ impl BubbleSim {
             sphere,
             flat,
         };
+        if trapped && n <= water {
+            let first = BubbleChunk::Air { air, grid };
+            let advance = BubbleChunk::AdvanceSort {
+                bubbles,
+                contact,
+                dt,
+                rows: rows.map(|rows| (grid, rows)),
+                sort,
+                spare: separate.spare(),
+            };
+            run_chunks(Some(first), core::iter::once(advance), |c| c, run_all);
+            return true;
+        }
         let dest = sort.rows_for(n, rows);
         let (pos, vel, age, radius) = bubbles.motion_mut();
         let size = chunk_size(radius.len(), split);
@@ -176,7 +227,7 @@ impl BubbleSim {
             if let Some(rows) = rows {
                 rows_chunk(grid, rows, pos, dest);
             }
-            return;
+            return false;
         }
         let size = size.unwrap_or(n).max(1);
         // A store not sorted this step has no rows: no chunk of them.
@@ -194,6 +245,7 @@ impl BubbleSim {
         };
         let first = trapped.then_some(BubbleChunk::Air { air, grid });
         run_chunks(first, chunks, advance, run_all);
+        false
     }
 
     /// Stage 3 (cull), with the fates worked out in chunks when `split`

@@ -6,7 +6,8 @@
 use alloc::vec::Vec;
 
 use super::BubbleSim;
-use crate::grid::Grid;
+use crate::bubbles::Bubbles;
+use crate::grid::{CellKey, Grid};
 use crate::math::Vec3;
 
 /// The sort stage re-sorts the store once more than one bubble in this many
@@ -15,7 +16,7 @@ const SORT_DESCENTS_PER: usize = 8;
 
 /// Buffers of the spatial sort of the bubble store (kept between steps).
 #[derive(Clone, Debug, Default)]
-pub(super) struct SortScratch {
+pub(crate) struct SortScratch {
     /// Each bubble's row (bucket), then its place in the sorted store.
     dest: Vec<u32>,
     /// Bucket starts (a histogram, then its prefix sums).
@@ -26,6 +27,46 @@ impl SortScratch {
     /// The permutation buffer, for the other stages that reorder the store.
     pub(super) fn dest_mut(&mut self) -> &mut Vec<u32> {
         &mut self.dest
+    }
+
+    /// The sort of [`BubbleSim::sort_stage`], on the rows in this buffer
+    /// (one a bubble, of `rows` rows; the last bucket, `rows`, holds the
+    /// bubbles outside the key range), moving the store through `spare`.
+    pub(super) fn sort(&mut self, bubbles: &mut Bubbles, spare: &mut Vec<CellKey>, rows: usize) {
+        let n = bubbles.len();
+        let buckets = rows + 1;
+        let SortScratch { dest, starts } = self;
+        debug_assert_eq!(dest.len(), n, "the advance stage worked out the rows");
+        if dest.len() != n {
+            return;
+        }
+        starts.clear();
+        starts.resize(buckets + 1, 0);
+        let mut descents = 0usize;
+        let mut last = 0;
+        for &b in dest.iter() {
+            let b = b as usize;
+            starts[b + 1] += 1;
+            descents += usize::from(b < last);
+            last = b;
+        }
+        // Nearly sorted is sorted enough: the few bubbles out of place (a
+        // swap-remove's move, the new bubbles at the end) cost little, and a
+        // sort would shift everything after each of them.
+        if descents <= n / SORT_DESCENTS_PER {
+            return;
+        }
+        for b in 1..=buckets {
+            starts[b] += starts[b - 1];
+        }
+        for d in dest.iter_mut() {
+            let b = *d as usize;
+            *d = starts[b];
+            starts[b] += 1;
+        }
+        // Through pushing apart's voxel buffer, free until its sort.
+        let done = bubbles.permute_with(dest, true, spare);
+        debug_assert!(done, "a counting sort gives a permutation");
     }
 
     /// The row buffer for `n` bubbles when `rows` is `Some` (the store is
@@ -72,50 +113,16 @@ impl BubbleSim {
     /// result depends on the order; the hash path (sparse scenes) keeps it
     /// as it is.
     pub(super) fn sort_stage(&mut self) {
-        let n = self.bubbles.len();
         let Some(rows) = self.sort_rows() else {
             return;
         };
-        // The last bucket holds the bubbles outside the key range.
-        let buckets = rows + 1;
         let BubbleSim {
             sort,
             separate,
             bubbles,
             ..
         } = self;
-        let SortScratch { dest, starts } = sort;
-        debug_assert_eq!(dest.len(), n, "the advance stage worked out the rows");
-        if dest.len() != n {
-            return;
-        }
-        starts.clear();
-        starts.resize(buckets + 1, 0);
-        let mut descents = 0usize;
-        let mut last = 0;
-        for &b in dest.iter() {
-            let b = b as usize;
-            starts[b + 1] += 1;
-            descents += usize::from(b < last);
-            last = b;
-        }
-        // Nearly sorted is sorted enough: the few bubbles out of place (a
-        // swap-remove's move, the new bubbles at the end) cost little, and a
-        // sort would shift everything after each of them.
-        if descents <= n / SORT_DESCENTS_PER {
-            return;
-        }
-        for b in 1..=buckets {
-            starts[b] += starts[b - 1];
-        }
-        for d in dest.iter_mut() {
-            let b = *d as usize;
-            *d = starts[b];
-            starts[b] += 1;
-        }
-        // Through pushing apart's voxel buffer, free until its sort.
-        let done = bubbles.permute_with(dest, true, separate.spare());
-        debug_assert!(done, "a counting sort gives a permutation");
+        sort.sort(bubbles, separate.spare(), rows);
     }
 
     /// Each bubble's row into the sort's buffer, as the advance stage does

@@ -20,7 +20,7 @@ impl BubbleSim {
 
     /// Stage 2 alone: moves and ages the bubbles over `dt`.
     pub fn bench_advance(&mut self, dt: f32) {
-        self.advance_stage(dt, Split::new(1), &mut |_| {}, false);
+        let _ = self.advance_stage(dt, Split::new(1), &mut |_| {}, false);
     }
 
     /// The spatial sort of the store alone (it runs between stages 2 and 3),

@@ -85,3 +85,83 @@ fn a_step_in_parts_is_bit_identical_to_a_step() {
         }
     }
 }
+
+/// Trapped air (a job of its own on several workers) with a store restored
+/// in random order, so that the first step's sort re-sorts: with no more
+/// bubbles than water voxels the advance and the sort are one job beside
+/// the air's, with more they are chunks and a sort after them; both give
+/// the bits of a plain step, store order included (without pushing apart,
+/// whose own sort would hide the sort stage's order).
+#[test]
+fn the_sort_beside_trapped_air_is_the_plain_steps_sort() {
+    let run = |n: u64, split: Option<Split>| {
+        let params = Params {
+            bounds: Some(Aabb::new(Vec3::splat(-1.0), Vec3::splat(2.0))),
+            // Pushing apart sorts the store again, by (voxel, id): without
+            // it, the store's order at the end of a step is the sort stage's.
+            separate: false,
+            ..Params::from_spacing(0.05).unwrap()
+        };
+        assert_eq!(params.emission, crate::Emission::Trapped);
+        let mut sim = BubbleSim::new(params).unwrap();
+        let mut next = crate::math::test_units(31);
+        let bubbles: Vec<crate::Bubble> = (0..n)
+            .map(|id| crate::Bubble {
+                position: Vec3::new(next(), next(), next()),
+                velocity: Vec3::new(next() - 0.5, next(), next() - 0.5) * 0.1,
+                radius: 0.01 + 0.02 * next(),
+                age: 0.0,
+                id,
+                foam: false,
+            })
+            .collect();
+        sim.restore(0, n, bubbles).unwrap();
+        let mut out = Vec::new();
+        for (p, v) in frames(false) {
+            let w = WaterFrame::try_new(&p, &v).unwrap();
+            let stats = match split {
+                None => sim.step(&w, 0.04).unwrap(),
+                Some(s) => sim
+                    .step_in_parts(&w, 0.04, s, |jobs| {
+                        jobs.iter_mut().rev().for_each(PartJob::run)
+                    })
+                    .unwrap(),
+            };
+            let order: Vec<u64> = sim.bubbles().ids().to_vec();
+            let bits: Vec<[u32; 7]> = sim
+                .bubbles()
+                .iter()
+                .map(|b| {
+                    let [x, y, z] = b.position.to_array().map(f32::to_bits);
+                    let [a, c, d] = b.velocity.to_array().map(f32::to_bits);
+                    [x, y, z, a, c, d, b.radius.to_bits()]
+                })
+                .collect();
+            out.push((stats, order, bits));
+        }
+        (out, sim.grid.water_cell_count())
+    };
+    for n in [300, 3000] {
+        let (whole, water) = run(n, None);
+        // The first step's store was out of row order, and sorted.
+        let first = &whole[0].1;
+        assert!(
+            first.windows(2).any(|w| w[0] > w[1]),
+            "not left in id order"
+        );
+        assert_eq!(
+            n <= 500,
+            (n as usize) <= water,
+            "{n} bubbles, {water} voxels"
+        );
+        for workers in [2, 3] {
+            let split = Split {
+                workers,
+                dense_min_chunk: 64,
+                hash_min_chunk: 64,
+                bubble_min_chunk: 16,
+            };
+            assert_eq!(run(n, Some(split)).0, whole, "{n} bubbles, {split:?}");
+        }
+    }
+}
