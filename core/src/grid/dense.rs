@@ -22,6 +22,12 @@ fn grown_box(lo: IVec3, hi: IVec3, flat: Option<usize>) -> (IVec3, [i64; 3]) {
     (lo, dim)
 }
 
+/// `bounds` grown to hold the keys `a..=b`.
+#[inline]
+pub(super) fn widen(bounds: &mut Option<(CellKey, CellKey)>, a: CellKey, b: CellKey) {
+    *bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
+}
+
 /// Largest dense-index slots per water voxel (4 bytes each); beyond it the
 /// scene is sparse and only the hash map is used.
 pub const DENSE_CELLS_PER_WATER: usize = 16;
@@ -264,7 +270,7 @@ impl Grid {
                 count = 0;
                 for (&p, v) in positions.iter().zip(velocities) {
                     if let (true, Some(k)) = (v.is_finite(), m.cell_of(p)) {
-                        bounds = Some(bounds.map_or((k, k), |(l, h)| (l.min(k), h.max(k))));
+                        widen(&mut bounds, k, k);
                         count += 1;
                     }
                 }
@@ -505,7 +511,7 @@ impl Grid {
             }
             // The row's voxels run along x: its first and last bound it.
             if let (Some(&a), Some(&b)) = (self.keys.get(first), self.keys.last()) {
-                bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
+                widen(&mut bounds, a, b);
             }
         }
         bounds

@@ -6,7 +6,7 @@
 //! added, bit for bit: the sums are integers, and a voxel's place is its
 //! rank in slot order.
 
-use super::dense::NO_CELL;
+use super::dense::{NO_CELL, widen};
 use super::key::CellKey;
 use super::parts::{MAX_PARTS, PartJob};
 use super::quantize::Acc;
@@ -67,91 +67,65 @@ pub(crate) struct RowsJob<'a> {
 impl RowsJob<'_> {
     /// Runs the pass over the rows.
     pub(super) fn run(&mut self) {
-        let Shape {
-            nx,
-            ny,
-            lo,
-            quantum,
-            skip,
-        } = self.shape;
-        let block = if skip { 8 } else { nx };
-        let mut k = 0usize;
-        let mut bounds: Option<(CellKey, CellKey)> = None;
-        for (r, mine) in self.mine.chunks_exact_mut(nx).enumerate() {
-            let row = self.first_row + r;
-            let g = row * nx;
-            let first = k;
-            let mut count = 0u32;
-            for c in (0..nx).step_by(block) {
-                let end = (c + block).min(nx);
-                if skip {
-                    // An entry is `NO_CELL` or an index below it (no bubble
-                    // bits yet): the AND is `NO_CELL` only if all are.
-                    let mut m = mine[c..end].iter().fold(NO_CELL, |m, &e| m & e);
-                    for o in self.others {
-                        m = o.dense[g + c..g + end].iter().fold(m, |m, &e| m & e);
-                    }
-                    if m == NO_CELL {
-                        continue;
-                    }
-                }
-                for (x, entry) in mine[c..end].iter_mut().enumerate() {
-                    let x = c + x;
-                    match &mut self.pass {
-                        Pass::Count(_) => {
-                            let water = *entry != NO_CELL
-                                || self.others.iter().any(|o| o.dense[g + x] != NO_CELL);
-                            count += u32::from(water);
-                        }
-                        Pass::Write {
-                            cells,
-                            keys,
-                            reach,
-                            first: base,
-                        } => {
-                            let mut acc = (*entry != NO_CELL).then(|| self.accs[*entry as usize]);
-                            for o in self.others {
-                                let e = o.dense[g + x];
-                                if e != NO_CELL {
-                                    let add = o.accs[e as usize];
-                                    acc = Some(match acc {
-                                        None => add,
-                                        Some(mut a) => {
-                                            a.water += add.water;
-                                            a.reach |= add.reach;
-                                            for (s, t) in a.sum.iter_mut().zip(add.sum) {
-                                                *s += t;
-                                            }
-                                            a
-                                        }
-                                    });
-                                }
-                            }
-                            let Some(a) = acc else {
-                                continue;
-                            };
-                            *entry = *base + k as u32;
-                            cells[k] = a.mean(quantum);
-                            reach[k] = a.reach;
-                            keys[k] =
-                                lo + IVec3::new(x as i32, (row % ny) as i32, (row / ny) as i32);
-                            k += 1;
-                        }
-                    }
+        let Shape { nx, .. } = self.shape;
+        let (others, accs) = (self.others, self.accs);
+        let rows = self.mine.chunks_exact_mut(nx).enumerate();
+        match &mut self.pass {
+            Pass::Count(counts) => {
+                for (r, mine) in rows {
+                    let g = (self.first_row + r) * nx;
+                    let mut count = 0u32;
+                    for_water(mine, others, g, self.shape.skip, |x, entry| {
+                        let water =
+                            *entry != NO_CELL || others.iter().any(|o| o.dense[g + x] != NO_CELL);
+                        count += u32::from(water);
+                    });
+                    counts[r] = count;
                 }
             }
-            match &mut self.pass {
-                Pass::Count(counts) => counts[r] = count,
-                Pass::Write { keys, .. } => {
+            Pass::Write {
+                cells,
+                keys,
+                reach,
+                first: base,
+            } => {
+                let Shape {
+                    ny, lo, quantum, ..
+                } = self.shape;
+                let mut k = 0usize;
+                for (r, mine) in rows {
+                    let row = self.first_row + r;
+                    let g = row * nx;
+                    let first = k;
+                    for_water(mine, others, g, self.shape.skip, |x, entry| {
+                        // The parts' sums, this grid's first.
+                        let mut acc = (*entry != NO_CELL).then(|| accs[*entry as usize]);
+                        for o in others {
+                            let e = o.dense[g + x];
+                            if e != NO_CELL {
+                                let add = &o.accs[e as usize];
+                                match &mut acc {
+                                    None => acc = Some(*add),
+                                    Some(a) => a.add(add),
+                                }
+                            }
+                        }
+                        let Some(a) = acc else {
+                            return;
+                        };
+                        *entry = *base + k as u32;
+                        cells[k] = a.mean(quantum);
+                        reach[k] = a.reach;
+                        keys[k] = lo + IVec3::new(x as i32, (row % ny) as i32, (row / ny) as i32);
+                        k += 1;
+                    });
                     // The row's voxels run along x: its first and last bound it.
                     if k > first {
-                        let (a, b) = (keys[first], keys[k - 1]);
-                        bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
+                        widen(&mut self.bounds, keys[first], keys[k - 1]);
                     }
                 }
             }
         }
-        self.bounds = bounds;
     }
 
     /// After a write: the key box of the rows' voxels.
@@ -162,6 +136,38 @@ impl RowsJob<'_> {
     /// Slots in the job's rows.
     pub(super) fn len(&self) -> usize {
         self.mine.len()
+    }
+}
+
+/// Calls `f(x, slot)` for each slot of one row of this grid's index
+/// (`mine`, the row at slot `g`), passing over eight at a time that every
+/// part leaves empty when `skip` (a sparse index).
+#[inline]
+fn for_water(
+    mine: &mut [u32],
+    others: &[Grid],
+    g: usize,
+    skip: bool,
+    mut f: impl FnMut(usize, &mut u32),
+) {
+    let nx = mine.len();
+    let block = if skip { 8 } else { nx.max(1) };
+    for c in (0..nx).step_by(block) {
+        let end = (c + block).min(nx);
+        if skip {
+            // An entry is `NO_CELL` or an index below it (no bubble bits
+            // yet): the AND is `NO_CELL` only if all are.
+            let mut m = mine[c..end].iter().fold(NO_CELL, |m, &e| m & e);
+            for o in others {
+                m = o.dense[g + c..g + end].iter().fold(m, |m, &e| m & e);
+            }
+            if m == NO_CELL {
+                continue;
+            }
+        }
+        for (x, entry) in mine[c..end].iter_mut().enumerate() {
+            f(c + x, entry);
+        }
     }
 }
 
@@ -279,7 +285,7 @@ pub(super) fn finish_in_parts<F: FnMut(&mut [PartJob<'_>]) + ?Sized>(
     let mut bounds: Option<(CellKey, CellKey)> = None;
     for job in &list[..used] {
         if let Some((a, b)) = job.rows_bounds() {
-            bounds = Some(bounds.map_or((a, b), |(l, h)| (l.min(a), h.max(b))));
+            widen(&mut bounds, a, b);
         }
     }
     bounds

@@ -58,12 +58,7 @@ impl Grid {
                 continue;
             }
             let i = self.index_or_insert(*key) as usize;
-            let acc = &mut self.accs[i];
-            acc.water += o.water;
-            acc.reach |= o.reach;
-            for (s, os) in acc.sum.iter_mut().zip(o.sum) {
-                *s += os;
-            }
+            self.accs[i].add(o);
         }
     }
 

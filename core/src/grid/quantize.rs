@@ -166,6 +166,17 @@ static REACH: [[u32; 128]; 8] = {
 };
 
 impl Acc {
+    /// Adds another part's count, sums and reach bits (integers and bits:
+    /// any order of parts gives the same voxel).
+    #[inline]
+    pub(super) fn add(&mut self, other: &Acc) {
+        self.water += other.water;
+        self.reach |= other.reach;
+        for (s, o) in self.sum.iter_mut().zip(other.sum) {
+            *s += o;
+        }
+    }
+
     /// The voxel's count and mean velocity, for a velocity quantum (m/s).
     #[inline]
     pub(super) fn mean(&self, quantum: f64) -> Cell {

@@ -96,8 +96,7 @@ impl BubbleChunk<'_> {
             } => {
                 advance_chunk(bubbles.motion_mut(), *contact, *dt);
                 if let Some((grid, rows)) = *rows {
-                    let dest = sort.rows_for(bubbles.len(), Some(rows));
-                    rows_chunk(grid, rows, bubbles.positions(), dest);
+                    sort.fill_rows(grid, Some(rows), bubbles.positions());
                     sort.sort(bubbles, spare, rows);
                 }
             }

@@ -83,6 +83,17 @@ impl SortScratch {
     }
 }
 
+impl SortScratch {
+    /// Each bubble's row into the buffer, all at once ([`SortScratch::rows_for`]
+    /// and [`rows_chunk`] over the whole store).
+    pub(super) fn fill_rows(&mut self, grid: &Grid, rows: Option<usize>, positions: &[Vec3]) {
+        let dest = self.rows_for(positions.len(), rows);
+        if let Some(rows) = rows {
+            rows_chunk(grid, rows, positions, dest);
+        }
+    }
+}
+
 /// Each bubble's row of voxels ([`Grid::row_of_point`]; `rows`, the last
 /// bucket, for a bubble outside the key range), for the bubbles of one
 /// chunk of the store: `out[i]` for `positions[i]`.
@@ -130,9 +141,7 @@ impl BubbleSim {
     #[cfg(feature = "bench-stages")]
     pub(super) fn sort_rows_alone(&mut self) {
         let rows = self.sort_rows();
-        let dest = self.sort.rows_for(self.bubbles.len(), rows);
-        if let Some(rows) = rows {
-            rows_chunk(&self.grid, rows, self.bubbles.positions(), dest);
-        }
+        self.sort
+            .fill_rows(&self.grid, rows, self.bubbles.positions());
     }
 }
