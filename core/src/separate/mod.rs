@@ -51,6 +51,15 @@
 //! the last one left the bubbles apart, so most steps end on their first
 //! sweep.
 //!
+//! Most pairs a full sweep meets are far apart (centres at least [`NEAR`]
+//! times their summed radii apart): the sweep goes voxel by voxel, with
+//! each bubble's next position computed once for the voxel's loop, and
+//! only the other pairs go through the push ([`FullSweep`]). A round over
+//! the near list after another over the same list passes over the pairs
+//! neither of whose bubbles a push has moved since that round found them
+//! apart ([`Track`]). Both give the bits of the plain way
+//! ([`separate_in`] with `QUICK` false, which the tests compare).
+//!
 //! The sort also puts the store in that order (a refinement of the sort
 //! stage's rows), so the rounds read the bubbles in sequence: a counting
 //! sort by row of voxels, then each row by (x, id), or a comparison sort
@@ -66,7 +75,9 @@ use crate::bubbles::Bubbles;
 use crate::grid::{CellKey, CellMapping};
 use crate::math::{Vec3, comp, set_comp};
 use crate::params::Container;
-use voxels::{Around, sort_cells, sweep};
+use voxels::{Around, Span, sort_cells, sweep, sweep_voxels};
+
+use core::ops::Range;
 
 /// The overlap (of the smaller radius) a pair may keep: the iterations stop
 /// once no pair overlaps by more.
@@ -123,6 +134,7 @@ pub(crate) struct SeparateScratch {
     cells: Vec<CellKey>,
     pairs: Vec<(u32, u32)>,
     rows: Vec<u32>,
+    pushed: Vec<u8>,
 }
 
 impl SeparateScratch {
@@ -141,9 +153,28 @@ impl SeparateScratch {
 /// (this step's new ones) stay at the end of the store, and out of the
 /// rounds. The rounds: sweeps and passes over the near pairs (the module's
 /// documentation).
-#[inline(never)]
+#[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn separate(
+    bubbles: &mut Bubbles,
+    mapping: &CellMapping,
+    contact: Option<&Container>,
+    flat: Option<usize>,
+    up: usize,
+    (dt, fresh): (f32, usize),
+    s: &mut SeparateScratch,
+    dest: &mut Vec<u32>,
+) -> u32 {
+    separate_in::<true>(bubbles, mapping, contact, flat, up, (dt, fresh), s, dest)
+}
+
+/// [`separate`], with `QUICK` false the plain way its faster paths must
+/// match bit for bit (the tests hold them to it): every pair of the full
+/// sweeps through [`Push::pair`] ([`voxels::sweep`]), and every pair of
+/// the near list at every round.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn separate_in<const QUICK: bool>(
     bubbles: &mut Bubbles,
     mapping: &CellMapping,
     contact: Option<&Container>,
@@ -186,7 +217,12 @@ pub(crate) fn separate(
         // pairs the ones before could not).
         let mut last_sweep = f32::INFINITY;
         let cap = PAIRS_PER_BUBBLE * s.cells.len();
-        let SeparateScratch { cells, pairs, .. } = &mut *s;
+        let SeparateScratch {
+            cells,
+            pairs,
+            pushed,
+            ..
+        } = &mut *s;
         // The rounds meet the first `cells.len()` bubbles only: every array at
         // that length, so that one bounds test covers them all.
         let met = cells.len();
@@ -196,28 +232,27 @@ pub(crate) fn separate(
         dest.clear();
         dest.resize(met, 0);
         let moved = &mut dest[..met];
+        // The round in which a push last moved each bubble (`Track`).
+        pushed.clear();
+        pushed.resize(met, 0);
+        let pushed = &mut pushed[..met];
         // Whether a bubble's next position strays from its voxel far enough
         // that the sweeps could miss a pair it is in. One that no push has
-        // moved since the sort is where the sort put it, inside its voxel:
-        // `moved` is 0 for exactly those (a push that moves a position adds
-        // its distance) while it counts from the sort (`since_sort`: no
-        // full sweep but the first has cleared it).
-        let strays = |vel: &[Vec3], moved: &[u32], since_sort: bool| {
+        // moved since the sort (`pushed` 0) is where the sort put it, inside
+        // its voxel.
+        let strays = |vel: &[Vec3], pushed: &[u8]| {
             (0..met).any(|k| {
-                (moved[k] != 0 || !since_sort)
-                    && mapping.strays_from(pos[k] + vel[k] * dt, radii[k], cells[k])
+                pushed[k] != 0 && mapping.strays_from(pos[k] + vel[k] * dt, radii[k], cells[k])
             })
         };
         // The next sweep meets every pair (else only the fast bubbles' pairs),
         // and whether the list holds every near pair the sweeps met.
         let (mut full, mut capped) = (true, false);
         let mut first = true;
-        let mut since_sort = true;
         'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
-            if !first && strays(vel, moved, since_sort) {
+            if !first && strays(vel, pushed) {
                 continue 'sorted;
             }
-            let after_sort = first;
             first = false;
             sweeps += 1;
             rounds += 1;
@@ -233,21 +268,35 @@ pub(crate) fn separate(
             if full {
                 // Every pair of neighbouring voxels, listing the near ones.
                 pairs.clear();
-                since_sort &= after_sort;
                 moved.fill(0);
-                capped = false;
-                let (mut worst, mut total) = (0.0f32, 0.0f32);
-                sweep(cells, |a, b| {
-                    let (o, near) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
-                    if near {
-                        list(pairs, &mut capped, a, b);
-                    }
-                    // `f32::max` without its NaN test (an overlap is a number).
-                    if o > worst {
-                        worst = o;
-                    }
-                    total += o;
-                });
+                let mut full_sweep = FullSweep {
+                    track: Track {
+                        moved,
+                        pushed,
+                        round: rounds as u8,
+                    },
+                    pairs,
+                    cap,
+                    capped: false,
+                    worst: 0.0,
+                    total: 0.0,
+                };
+                if QUICK {
+                    sweep_voxels(cells, |own, after| {
+                        full_sweep.voxel(&ctx, (pos, vel, radii, ids), cells, (own, after));
+                    });
+                } else {
+                    sweep(cells, |a, b| {
+                        full_sweep.meet(&ctx, (pos, vel, radii, ids), a as usize, b as usize);
+                    });
+                }
+                let FullSweep {
+                    worst,
+                    total,
+                    capped: c,
+                    ..
+                } = full_sweep;
+                capped = c;
                 // Done, or stalled: a crowd pressed together gains little from
                 // more rounds this step.
                 if worst <= MAX_OVERLAP || (total > STALL * last_sweep && worst <= DEEP) {
@@ -278,8 +327,18 @@ pub(crate) fn separate(
                             return;
                         }
                         let (a, b) = (i.min(j), i.max(j));
-                        let (_, near) =
-                            ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+                        let (_, near) = ctx.pair(
+                            pos,
+                            vel,
+                            radii,
+                            ids,
+                            &mut Track {
+                                moved,
+                                pushed,
+                                round: rounds as u8,
+                            },
+                            (a as usize, b as usize),
+                        );
                         if near {
                             list(pairs, &mut capped, a, b);
                         }
@@ -288,11 +347,29 @@ pub(crate) fn separate(
             }
             full = capped;
             // Rounds over the near pairs until they are apart.
-            for _ in 1..ITERATIONS / SWEEPS {
+            for k in 1..ITERATIONS / SWEEPS {
                 rounds += 1;
                 let (mut worst, mut total) = (0.0f32, 0.0f32);
+                // After a round over this same list, a pair neither of whose
+                // bubbles a push has moved in that round or since is as it
+                // was when that round found it apart (`Track`).
+                let since = if k > 1 { rounds as u8 - 1 } else { 0 };
                 for &(a, b) in pairs.iter() {
-                    let (o, _) = ctx.pair(pos, vel, radii, ids, moved, (a as usize, b as usize));
+                    if QUICK && pushed[a as usize] < since && pushed[b as usize] < since {
+                        continue;
+                    }
+                    let (o, _) = ctx.pair(
+                        pos,
+                        vel,
+                        radii,
+                        ids,
+                        &mut Track {
+                            moved,
+                            pushed,
+                            round: rounds as u8,
+                        },
+                        (a as usize, b as usize),
+                    );
                     if o > worst {
                         worst = o;
                     }
@@ -303,7 +380,7 @@ pub(crate) fn separate(
                     // (`Moved`); else the next sweep checks them.
                     let still = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
                     if !capped && moved.iter().zip(radii.iter()).all(still) {
-                        if sweeps < SWEEPS && strays(vel, moved, since_sort) {
+                        if sweeps < SWEEPS && strays(vel, pushed) {
                             continue 'sorted;
                         }
                         break 'step;
@@ -380,6 +457,131 @@ impl Moved {
     }
 }
 
+/// What a push records: how far each bubble moved ([`Moved`]), and the
+/// round in which a push last moved it (`pushed`, 0 before the first:
+/// rounds count from 1, at most [`ITERATIONS`], so a byte holds them).
+/// A pair of the near list that a round found apart, neither of whose
+/// bubbles a push has moved in that round or since, is still apart: the
+/// rounds over the list pass over it.
+struct Track<'a> {
+    moved: &'a mut [u32],
+    pushed: &'a mut [u8],
+    round: u8,
+}
+
+const _: () = assert!(ITERATIONS < 256);
+
+/// A sweep over every pair of neighbouring voxels ([`sweep_voxels`]):
+/// each pair in [`voxels::sweep`]'s order, through [`Push::pair`] unless
+/// its spheres are far apart (then it does nothing), with each bubble's
+/// next position computed once for the pairs it is in until a push moves
+/// it. It lists the near pairs, and sums the overlaps. (The bubbles'
+/// columns are passed to each call, not kept here: in locals, their
+/// pointers stay in registers through the loops.)
+struct FullSweep<'a> {
+    track: Track<'a>,
+    pairs: &'a mut Vec<(u32, u32)>,
+    /// The most pairs the list holds.
+    cap: usize,
+    /// Whether a near pair found the list full.
+    capped: bool,
+    /// The worst overlap met, of the smaller radius.
+    worst: f32,
+    /// The summed overlaps.
+    total: f32,
+}
+
+/// The columns of the bubbles the rounds meet: positions, velocities,
+/// radii and ids.
+type Columns<'a, 'b> = (&'a [Vec3], &'b mut [Vec3], &'a [f32], &'a [u64]);
+
+/// How many of a voxel's bubbles [`FullSweep::voxel`] keeps the next
+/// positions of (a voxel holds one bubble or two in a sparse crowd).
+const KEPT: usize = 4;
+
+/// Whether spheres at `pa` and `pb` are at least [`NEAR`] times their
+/// summed radii apart: [`Push::pair`]'s tests as it makes them, so such a
+/// pair is one it finds apart and not near.
+#[inline(always)]
+fn far((pa, ra): (Vec3, f32), (pb, rb): (Vec3, f32)) -> bool {
+    let reach = ra + rb;
+    (pb - pa).length_squared() >= NEAR * NEAR * reach * reach
+}
+
+impl FullSweep<'_> {
+    /// A pair not far apart: pushed apart if it overlaps, listed if near.
+    /// Out of line: most pairs are far, and their loops keep their values
+    /// in registers.
+    #[inline(never)]
+    fn meet(
+        &mut self,
+        ctx: &Push<'_>,
+        (pos, vel, radii, ids): Columns<'_, '_>,
+        a: usize,
+        b: usize,
+    ) {
+        let (o, near) = ctx.pair(pos, vel, radii, ids, &mut self.track, (a, b));
+        if near {
+            if self.pairs.len() < self.cap {
+                self.pairs.push((a as u32, b as u32));
+            } else {
+                self.capped = true;
+            }
+        }
+        // `f32::max` without its NaN test (an overlap is a number).
+        if o > self.worst {
+            self.worst = o;
+        }
+        self.total += o;
+    }
+
+    /// The pairs of one voxel: its own (`a` before `b`), then each bubble
+    /// `b` of the spans after it with each `a` of the voxel.
+    #[inline(always)]
+    fn voxel(
+        &mut self,
+        ctx: &Push<'_>,
+        (pos, vel, radii, ids): Columns<'_, '_>,
+        cells: &[CellKey],
+        (own, after): (Range<usize>, &[Span; 5]),
+    ) {
+        let dt = ctx.dt;
+        // Bubble `k`'s next position and radius, as `Push::pair` has them.
+        let next = |vel: &[Vec3], k: usize| (pos[k] + vel[k] * dt, radii[k]);
+        for i in own.clone() {
+            let mut pi = next(vel, i);
+            for j in i + 1..own.end {
+                if !far(pi, next(vel, j)) {
+                    self.meet(ctx, (pos, vel, radii, ids), i, j);
+                    pi = next(vel, i);
+                }
+            }
+        }
+        let mut kept = [(Vec3::ZERO, 0.0f32); KEPT];
+        for (k, i) in kept.iter_mut().zip(own.clone()) {
+            *k = next(vel, i);
+        }
+        for span in after {
+            for j in span.iter(cells) {
+                let mut pj = next(vel, j);
+                for i in own.clone() {
+                    let pi = match kept.get(i - own.start) {
+                        Some(&k) => k,
+                        None => next(vel, i),
+                    };
+                    if !far(pi, pj) {
+                        self.meet(ctx, (pos, vel, radii, ids), i, j);
+                        pj = next(vel, j);
+                        if let Some(k) = kept.get_mut(i - own.start) {
+                            *k = next(vel, i);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// What a push needs besides the bubbles.
 #[derive(Clone, Copy)]
 struct Push<'a> {
@@ -402,7 +604,7 @@ impl Push<'_> {
         vel: &mut [Vec3],
         radii: &[f32],
         ids: &[u64],
-        moved: &mut [u32],
+        m: &mut Track<'_>,
         (a, b): (usize, usize),
     ) -> (f32, bool) {
         let (ra, rb) = (radii[a], radii[b]);
@@ -444,8 +646,10 @@ impl Push<'_> {
         }
         vel[a] = (na - pos[a]) / self.dt;
         vel[b] = (nb - pos[b]) / self.dt;
-        Moved::add(&mut moved[a], pos[a] + vel[a] * self.dt, pa);
-        Moved::add(&mut moved[b], pos[b] + vel[b] * self.dt, pb);
+        Moved::add(&mut m.moved[a], pos[a] + vel[a] * self.dt, pa);
+        Moved::add(&mut m.moved[b], pos[b] + vel[b] * self.dt, pb);
+        m.pushed[a] = m.round;
+        m.pushed[b] = m.round;
         (overlap / ra.min(rb), true)
     }
 }
@@ -525,6 +729,94 @@ mod tests {
         let mut out: Vec<Bubble> = store.iter().collect();
         out.sort_by_key(|b| b.id);
         out
+    }
+
+    /// Every field of every bubble, in store order, as bits.
+    fn bits(store: &Bubbles) -> Vec<[u64; 9]> {
+        store
+            .iter()
+            .map(|b| {
+                let [px, py, pz] = b.position.to_array().map(|c| u64::from(c.to_bits()));
+                let [vx, vy, vz] = b.velocity.to_array().map(|c| u64::from(c.to_bits()));
+                let (r, a) = (u64::from(b.radius.to_bits()), u64::from(b.age.to_bits()));
+                [px, py, pz, vx, vy, vz, r, a, b.id ^ u64::from(b.foam) << 63]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
+        // The full sweep by voxels with next positions kept, and the rounds
+        // that pass over pairs no push has moved, against every pair through
+        // `Push::pair`: the same velocities, store order and rounds, step
+        // after step. Sparse voxels, crowded ones (more bubbles than
+        // `KEPT`), voxels made coarse for large bubbles, 2D, no container.
+        let cases = [
+            (400, 0.1, true, None),
+            (600, 0.2, true, None),
+            (300, 0.012, true, None),
+            (500, 0.1, false, None),
+            (400, 0.1, true, Some(2)),
+        ];
+        let mut skipped_rounds = 0;
+        for (seed, &(n, cell_size, walls, flat)) in cases.iter().enumerate() {
+            let p = Params {
+                cell_size,
+                bounds: Some(crate::Aabb::new(Vec3::ZERO, Vec3::ONE)),
+                ..Params::default()
+            };
+            let container = if walls { p.container() } else { None };
+            let mapping = CellMapping::new(&p);
+            let mut next = crate::math::test_units(seed as u64 + 50);
+            let mut bs = cloud(n, seed as u64 + 1);
+            for b in &mut bs {
+                b.velocity = Vec3::new(next(), next(), next()) - 0.5;
+                if let Some(axis) = flat {
+                    b.position[axis] = 0.5;
+                    b.velocity[axis] = 0.0;
+                }
+            }
+            let mut store: Bubbles = bs.iter().copied().collect();
+            let (mut s1, mut s2) = (SeparateScratch::default(), SeparateScratch::default());
+            let (mut d1, mut d2) = (Vec::new(), Vec::new());
+            for step in 0..6 {
+                let mut plain = store.clone();
+                let dt = 0.04;
+                let quick = separate_in::<true>(
+                    &mut store,
+                    &mapping,
+                    container.as_ref(),
+                    flat,
+                    1,
+                    (dt, 0),
+                    &mut s1,
+                    &mut d1,
+                );
+                let slow = separate_in::<false>(
+                    &mut plain,
+                    &mapping,
+                    container.as_ref(),
+                    flat,
+                    1,
+                    (dt, 0),
+                    &mut s2,
+                    &mut d2,
+                );
+                assert_eq!(quick, slow, "case {seed}, step {step}: rounds");
+                assert!(bits(&store) == bits(&plain), "case {seed}, step {step}");
+                skipped_rounds += quick.saturating_sub(3);
+                store = store
+                    .iter()
+                    .map(|b| Bubble {
+                        position: b.position + b.velocity * dt,
+                        ..b
+                    })
+                    .collect();
+            }
+        }
+        // Rounds over the near list after the first (where pairs are passed
+        // over) ran.
+        assert!(skipped_rounds > 20, "{skipped_rounds}");
     }
 
     #[test]

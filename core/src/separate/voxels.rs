@@ -4,6 +4,7 @@
 //! cursors, and the galloping walk around one bubble.
 
 use alloc::vec::Vec;
+use core::ops::Range;
 
 use super::SeparateScratch;
 use crate::bubbles::Bubbles;
@@ -231,16 +232,41 @@ fn insertion_sort<T: Copy>(v: &mut [T], cmp: impl Fn(&T, &T) -> core::cmp::Order
     }
 }
 
-/// Calls `f(a, b)` for every pair of store indices whose voxels are the
-/// same or neighbours, once each, in the order of `cells` (sorted by
-/// [`sort_cells`]): each voxel with itself and the 13 voxels after it,
-/// read through four cursors that only move forward.
+/// The bubbles of a run of voxels after the one a sweep is at: from
+/// `start` on, while their voxels are at most `last` (in [`order`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Span {
+    start: usize,
+    last: (i32, i32, i32),
+}
+
+impl Span {
+    /// The store indices of the span's bubbles, found as they are met (the
+    /// test for the end is the loop's own, with no pass before it).
+    #[inline(always)]
+    pub(super) fn iter(self, cells: &[CellKey]) -> impl Iterator<Item = usize> + '_ {
+        (self.start..cells.len()).take_while(move |&j| order(cells[j]) <= self.last)
+    }
+}
+
+/// Calls `f(own, after)` for each voxel of `cells` (sorted by
+/// [`sort_cells`]), in order: `own` the store indices of its bubbles, and
+/// `after` those of the bubbles in the 13 neighbouring voxels after it, as
+/// five spans: the next voxel along x, then the forward rows (dz, dy) of
+/// (0, 1), (1, -1), (1, 0) and (1, 1), each spanning x - 1..=x + 1 (empty
+/// spans where there are none). Four cursors, one a row, only move
+/// forward. The pairs of a voxel are met in the order of [`sweep`]'s.
 #[inline(always)]
-pub(super) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
+pub(super) fn sweep_voxels(cells: &[CellKey], mut f: impl FnMut(Range<usize>, &[Span; 5])) {
     // Forward neighbour rows (dz, dy), each spanning x - 1..=x + 1; the
     // voxel's own row is read from the voxel after it.
     const ROWS: [(i32, i32); 4] = [(0, 1), (1, -1), (1, 0), (1, 1)];
+    let none = Span {
+        start: cells.len(),
+        last: (0, 0, 0),
+    };
     let mut cursors = [0usize; 4];
+    let mut after = [none; 5];
     let mut start = 0;
     while start < cells.len() {
         let key = cells[start];
@@ -248,40 +274,56 @@ pub(super) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
         while end < cells.len() && cells[end] == key {
             end += 1;
         }
-        for i in start..end {
-            for j in i + 1..end {
-                f(i as u32, j as u32);
-            }
-        }
-        // The next voxel along x in the same row.
-        let next = key.x.checked_add(1).map(|x| (key.z, key.y, x));
-        let mut j = end;
-        while j < cells.len() && Some(order(cells[j])) == next {
-            for i in start..end {
-                f(i as u32, j as u32);
-            }
-            j += 1;
-        }
-        for (c, &(dz, dy)) in cursors.iter_mut().zip(&ROWS) {
+        // The next voxel along x in the same row: after this voxel's own
+        // bubbles, those of voxels up to it are in it.
+        after[0] = match key.x.checked_add(1) {
+            Some(x) => Span {
+                start: end,
+                last: (key.z, key.y, x),
+            },
+            None => none,
+        };
+        for ((c, &(dz, dy)), span) in cursors.iter_mut().zip(&ROWS).zip(&mut after[1..]) {
             let (Some(z), Some(y)) = (key.z.checked_add(dz), key.y.checked_add(dy)) else {
+                *span = none;
                 continue;
             };
             let lo = (z, y, key.x.saturating_sub(1));
-            let hi = (z, y, key.x.saturating_add(1));
             // The voxels come in order, so the rows' starts only move on.
             while *c < cells.len() && order(cells[*c]) < lo {
                 *c += 1;
             }
-            let mut j = *c;
-            while j < cells.len() && order(cells[j]) <= hi {
-                for i in start..end {
-                    f(i as u32, j as u32);
-                }
-                j += 1;
-            }
+            *span = Span {
+                start: *c,
+                last: (z, y, key.x.saturating_add(1)),
+            };
         }
+        f(start..end, &after);
         start = end;
     }
+}
+
+/// Calls `f(a, b)` for every pair of store indices whose voxels are the
+/// same or neighbours, once each, in the order of `cells` (sorted by
+/// [`sort_cells`]): each voxel with itself (`a` before `b`), then with
+/// each of [`sweep_voxels`]'s spans after it in turn, a bubble `b` of
+/// the span with each `a` of the voxel: the rounds' order. The plain
+/// full sweep ([`super::FullSweep::voxel`] is the fast one).
+pub(super) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
+    sweep_voxels(cells, |own, after| {
+        for i in own.clone() {
+            for j in i + 1..own.end {
+                f(i as u32, j as u32);
+            }
+        }
+        for span in after {
+            for j in span.iter(cells) {
+                for i in own.clone() {
+                    f(i as u32, j as u32);
+                }
+            }
+        }
+    });
 }
 
 #[cfg(test)]
