@@ -270,11 +270,7 @@ fn separate_in<const QUICK: bool>(
                 pairs.clear();
                 moved.fill(0);
                 let mut full_sweep = FullSweep {
-                    track: Track {
-                        moved,
-                        pushed,
-                        round: rounds as u8,
-                    },
+                    track: Track::at(moved, pushed, rounds),
                     pairs,
                     cap,
                     capped: false,
@@ -332,11 +328,7 @@ fn separate_in<const QUICK: bool>(
                             vel,
                             radii,
                             ids,
-                            &mut Track {
-                                moved,
-                                pushed,
-                                round: rounds as u8,
-                            },
+                            &mut Track::at(moved, pushed, rounds),
                             (a as usize, b as usize),
                         );
                         if near {
@@ -363,11 +355,7 @@ fn separate_in<const QUICK: bool>(
                         vel,
                         radii,
                         ids,
-                        &mut Track {
-                            moved,
-                            pushed,
-                            round: rounds as u8,
-                        },
+                        &mut Track::at(moved, pushed, rounds),
                         (a as usize, b as usize),
                     );
                     if o > worst {
@@ -470,6 +458,18 @@ struct Track<'a> {
 }
 
 const _: () = assert!(ITERATIONS < 256);
+
+impl<'a> Track<'a> {
+    /// What the pushes of round `round` record.
+    #[inline(always)]
+    fn at(moved: &'a mut [u32], pushed: &'a mut [u8], round: u32) -> Self {
+        Self {
+            moved,
+            pushed,
+            round: round as u8,
+        }
+    }
+}
 
 /// A sweep over every pair of neighbouring voxels ([`sweep_voxels`]):
 /// each pair in [`voxels::sweep`]'s order, through [`Push::pair`] unless

@@ -234,7 +234,7 @@ fn insertion_sort<T: Copy>(v: &mut [T], cmp: impl Fn(&T, &T) -> core::cmp::Order
 
 /// The bubbles of a run of voxels after the one a sweep is at: from
 /// `start` on, while their voxels are at most `last` (in [`order`]).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub(super) struct Span {
     start: usize,
     last: (i32, i32, i32),
