@@ -52,9 +52,10 @@
 //! sweep.
 //!
 //! Most pairs a full sweep meets are far apart (centres at least [`NEAR`]
-//! times their summed radii apart): the sweep goes voxel by voxel, with
-//! each bubble's next position computed once for the voxel's loop, and
-//! only the other pairs go through the push ([`FullSweep`]). A round over
+//! times their summed radii apart): the sweep goes voxel by voxel (a voxel
+//! of one bubble, the most in a sparse crowd, with that bubble's next
+//! position held through all its pairs), and only the pairs not far apart
+//! go through the push ([`FullSweep`]). A round over
 //! the near list after another over the same list passes over the pairs
 //! neither of whose bubbles a push has moved since that round found them
 //! apart ([`Track`]). Both give the bits of the plain way
@@ -473,9 +474,9 @@ impl<'a> Track<'a> {
 
 /// A sweep over every pair of neighbouring voxels ([`sweep_voxels`]):
 /// each pair in [`voxels::sweep`]'s order, through [`Push::pair`] unless
-/// its spheres are far apart (then it does nothing), with each bubble's
-/// next position computed once for the pairs it is in until a push moves
-/// it. It lists the near pairs, and sums the overlaps. (The bubbles'
+/// its spheres are far apart (then it does nothing), with the next
+/// position of the bubble a loop holds computed once for its pairs (again
+/// after a push). It lists the near pairs, and sums the overlaps. (The bubbles'
 /// columns are passed to each call, not kept here: in locals, their
 /// pointers stay in registers through the loops.)
 struct FullSweep<'a> {
@@ -494,10 +495,6 @@ struct FullSweep<'a> {
 /// The columns of the bubbles the rounds meet: positions, velocities,
 /// radii and ids.
 type Columns<'a, 'b> = (&'a [Vec3], &'b mut [Vec3], &'a [f32], &'a [u64]);
-
-/// How many of a voxel's bubbles [`FullSweep::voxel`] keeps the next
-/// positions of (a voxel holds one bubble or two in a sparse crowd).
-const KEPT: usize = 4;
 
 /// Whether spheres at `pa` and `pb` are at least [`NEAR`] times their
 /// summed radii apart: [`Push::pair`]'s tests as it makes them, so such a
@@ -548,6 +545,21 @@ impl FullSweep<'_> {
         let dt = ctx.dt;
         // Bubble `k`'s next position and radius, as `Push::pair` has them.
         let next = |vel: &[Vec3], k: usize| (pos[k] + vel[k] * dt, radii[k]);
+        if own.len() == 1 {
+            // A voxel of one bubble (most, in a sparse crowd): its next
+            // position held through all its pairs.
+            let i = own.start;
+            let mut pi = next(vel, i);
+            for span in after {
+                for j in span.iter(cells) {
+                    if !far(pi, next(vel, j)) {
+                        self.meet(ctx, (pos, vel, radii, ids), i, j);
+                        pi = next(vel, i);
+                    }
+                }
+            }
+            return;
+        }
         for i in own.clone() {
             let mut pi = next(vel, i);
             for j in i + 1..own.end {
@@ -557,24 +569,13 @@ impl FullSweep<'_> {
                 }
             }
         }
-        let mut kept = [(Vec3::ZERO, 0.0f32); KEPT];
-        for (k, i) in kept.iter_mut().zip(own.clone()) {
-            *k = next(vel, i);
-        }
         for span in after {
             for j in span.iter(cells) {
                 let mut pj = next(vel, j);
                 for i in own.clone() {
-                    let pi = match kept.get(i - own.start) {
-                        Some(&k) => k,
-                        None => next(vel, i),
-                    };
-                    if !far(pi, pj) {
+                    if !far(next(vel, i), pj) {
                         self.meet(ctx, (pos, vel, radii, ids), i, j);
                         pj = next(vel, j);
-                        if let Some(k) = kept.get_mut(i - own.start) {
-                            *k = next(vel, i);
-                        }
                     }
                 }
             }
@@ -746,11 +747,11 @@ mod tests {
 
     #[test]
     fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
-        // The full sweep by voxels with next positions kept, and the rounds
+        // The full sweep by voxels with next positions held, and the rounds
         // that pass over pairs no push has moved, against every pair through
         // `Push::pair`: the same velocities, store order and rounds, step
-        // after step. Sparse voxels, crowded ones (more bubbles than
-        // `KEPT`), voxels made coarse for large bubbles, 2D, no container.
+        // after step. Sparse voxels (of one bubble or a few), crowded
+        // ones, voxels made coarse for large bubbles, 2D, no container.
         let cases = [
             (400, 0.1, true, None),
             (600, 0.2, true, None),
