@@ -232,20 +232,28 @@ fn insertion_sort<T: Copy>(v: &mut [T], cmp: impl Fn(&T, &T) -> core::cmp::Order
     }
 }
 
-/// The bubbles of a run of voxels after the one a sweep is at: from
-/// `start` on, while their voxels are at most `last` (in [`order`]).
+/// The bubbles of a run of voxels after the one a sweep is at, in one row
+/// of voxels: from `start` on (where no voxel is before the row's part in
+/// [`order`]), while their voxels are in row (`z`, `y`) up to `last_x`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Span {
     start: usize,
-    last: (i32, i32, i32),
+    z: i32,
+    y: i32,
+    last_x: i32,
 }
 
 impl Span {
     /// The store indices of the span's bubbles, found as they are met (the
-    /// test for the end is the loop's own, with no pass before it).
+    /// test for the end is the loop's own, with no pass before it). From
+    /// `start` on the voxels come in order and none is before the row, so
+    /// a voxel is in the span exactly when it is in the row up to `last_x`.
     #[inline(always)]
     pub(super) fn iter(self, cells: &[CellKey]) -> impl Iterator<Item = usize> + '_ {
-        (self.start..cells.len()).take_while(move |&j| order(cells[j]) <= self.last)
+        (self.start..cells.len()).take_while(move |&j| {
+            let c = cells[j];
+            c.z == self.z && c.y == self.y && c.x <= self.last_x
+        })
     }
 }
 
@@ -263,7 +271,9 @@ pub(super) fn sweep_voxels(cells: &[CellKey], mut f: impl FnMut(Range<usize>, &[
     const ROWS: [(i32, i32); 4] = [(0, 1), (1, -1), (1, 0), (1, 1)];
     let none = Span {
         start: cells.len(),
-        last: (0, 0, 0),
+        z: 0,
+        y: 0,
+        last_x: 0,
     };
     let mut cursors = [0usize; 4];
     let mut after = [none; 5];
@@ -279,7 +289,9 @@ pub(super) fn sweep_voxels(cells: &[CellKey], mut f: impl FnMut(Range<usize>, &[
         after[0] = match key.x.checked_add(1) {
             Some(x) => Span {
                 start: end,
-                last: (key.z, key.y, x),
+                z: key.z,
+                y: key.y,
+                last_x: x,
             },
             None => none,
         };
@@ -295,7 +307,9 @@ pub(super) fn sweep_voxels(cells: &[CellKey], mut f: impl FnMut(Range<usize>, &[
             }
             *span = Span {
                 start: *c,
-                last: (z, y, key.x.saturating_add(1)),
+                z,
+                y,
+                last_x: key.x.saturating_add(1),
             };
         }
         f(start..end, &after);
@@ -375,6 +389,70 @@ mod tests {
             want.sort_unstable();
             assert!(want.len() > 50, "seed {seed}: {} pairs", want.len());
             assert_eq!(found, want, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn the_sweep_meets_pairs_in_the_rounds_order() {
+        // The order is the result (the rounds are Gauss-Seidel): against a
+        // plain listing of it over voxels given outright, sorted as
+        // `sort_cells` leaves them. For each voxel's run: its own pairs,
+        // then the bubbles of the next voxel along x, then of the rows
+        // (dz, dy) = (0, 1), (1, -1), (1, 0), (1, 1) over x - 1..=x + 1,
+        // each with every bubble of the run. Dense, sparse and wide boxes;
+        // coordinates near the ends of `i32` (where x + 1 saturates).
+        let mut next = crate::math::test_units(7);
+        for (n, span, base) in [
+            (300, 3, 0),
+            (400, 8, -5),
+            (200, 30, 0),
+            (300, 4, i32::MAX - 3),
+        ] {
+            let mut cells: Vec<CellKey> = (0..n)
+                .map(|_| {
+                    let mut c = |base: i32| base.saturating_add((next() * span as f32) as i32);
+                    CellKey::new(c(base), c(0), c(-2))
+                })
+                .collect();
+            cells.sort_by_key(|&c| order(c));
+            let mut got = Vec::new();
+            sweep(&cells, |a, b| got.push((a, b)));
+            let mut want = Vec::new();
+            let mut start = 0;
+            while start < cells.len() {
+                let key = cells[start];
+                let end = start + cells[start..].iter().take_while(|&&c| c == key).count();
+                for i in start..end {
+                    for j in i + 1..end {
+                        want.push((i as u32, j as u32));
+                    }
+                }
+                let within = |j: usize, dz: i64, dy: i64, dxs: &[i64]| {
+                    let (c, k) = (cells[j], key);
+                    i64::from(c.z) == i64::from(k.z) + dz
+                        && i64::from(c.y) == i64::from(k.y) + dy
+                        && dxs.contains(&(i64::from(c.x) - i64::from(k.x)))
+                };
+                let groups: [(i64, i64, &[i64]); 5] = [
+                    (0, 0, &[1]),
+                    (0, 1, &[-1, 0, 1]),
+                    (1, -1, &[-1, 0, 1]),
+                    (1, 0, &[-1, 0, 1]),
+                    (1, 1, &[-1, 0, 1]),
+                ];
+                for (dz, dy, dxs) in groups {
+                    for j in 0..cells.len() {
+                        if within(j, dz, dy, dxs) {
+                            for i in start..end {
+                                want.push((i as u32, j as u32));
+                            }
+                        }
+                    }
+                }
+                start = end;
+            }
+            assert!(want.len() > 10, "{n} bubbles, {} pairs", want.len());
+            assert_eq!(got, want, "{n} bubbles over {span} voxels from {base}");
         }
     }
 
