@@ -55,11 +55,11 @@
 //! times their summed radii apart): the sweep goes voxel by voxel (a voxel
 //! of one bubble, the most in a sparse crowd, with that bubble's next
 //! position held through all its pairs), and only the pairs not far apart
-//! go through the push ([`FullSweep`]). A round over
-//! the near list after another over the same list passes over the pairs
-//! neither of whose bubbles a push has moved since that round found them
-//! apart ([`Track`]). Both give the bits of the plain way
-//! ([`separate_in`] with `QUICK` false, which the tests compare).
+//! go through the push ([`FullSweep`]). A round over the near list after
+//! another over the same list passes over the pairs neither of whose
+//! bubbles a push has moved since that round found them apart ([`Track`]).
+//! Both give the bits of the plain way ([`separate_in`] with `QUICK`
+//! false, which the tests compare).
 //!
 //! The sort also puts the store in that order (a refinement of the sort
 //! stage's rows), so the rounds read the bubbles in sequence: a counting
@@ -127,9 +127,10 @@ const OVER_RELAX: f32 = 1.5;
 /// Reused buffers of the separation stage: the voxel of each bubble the
 /// rounds meet, in store order once sorted (12 B a bubble), the near
 /// pairs a sweep found (8 B a pair, at most [`PAIRS_PER_BUBBLE`] a bubble;
-/// many in a crowd, a fraction of a pair a bubble with bubbles apart), and
-/// the sort's counters, one a row of voxels (at most a quarter of the
-/// bubbles and 64).
+/// many in a crowd, a fraction of a pair a bubble with bubbles apart), the
+/// sort's counters, one a row of voxels (at most a quarter of the bubbles
+/// and 64), and the round of each bubble's last push ([`Track`], 1 B a
+/// bubble).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeparateScratch {
     cells: Vec<CellKey>,
@@ -759,7 +760,7 @@ mod tests {
             (500, 0.1, false, None),
             (400, 0.1, true, Some(2)),
         ];
-        let mut skipped_rounds = 0;
+        let mut later_rounds = 0;
         for (seed, &(n, cell_size, walls, flat)) in cases.iter().enumerate() {
             let p = Params {
                 cell_size,
@@ -805,7 +806,7 @@ mod tests {
                 );
                 assert_eq!(quick, slow, "case {seed}, step {step}: rounds");
                 assert!(bits(&store) == bits(&plain), "case {seed}, step {step}");
-                skipped_rounds += quick.saturating_sub(3);
+                later_rounds += quick.saturating_sub(3);
                 store = store
                     .iter()
                     .map(|b| Bubble {
@@ -817,7 +818,7 @@ mod tests {
         }
         // Rounds over the near list after the first (where pairs are passed
         // over) ran.
-        assert!(skipped_rounds > 20, "{skipped_rounds}");
+        assert!(later_rounds > 20, "{later_rounds}");
     }
 
     #[test]
