@@ -261,14 +261,6 @@ fn separate_in<const QUICK: bool>(
             sweeps += 1;
             rounds += 1;
             let mut last = f32::INFINITY;
-            // Lists a near pair, or notes that the list is full.
-            let list = |pairs: &mut Vec<(u32, u32)>, capped: &mut bool, a: u32, b: u32| {
-                if pairs.len() < cap {
-                    pairs.push((a, b));
-                } else {
-                    *capped = true;
-                }
-            };
             if full {
                 // Every pair of neighbouring voxels, listing the near ones.
                 pairs.clear();
@@ -336,7 +328,7 @@ fn separate_in<const QUICK: bool>(
                             (a as usize, b as usize),
                         );
                         if near {
-                            list(pairs, &mut capped, a, b);
+                            list(pairs, cap, &mut capped, (a, b));
                         }
                     });
                 }
@@ -449,6 +441,16 @@ impl Moved {
     }
 }
 
+/// Lists a near pair, or notes that the list (at most `cap` pairs) is full.
+#[inline(always)]
+fn list(pairs: &mut Vec<(u32, u32)>, cap: usize, capped: &mut bool, pair: (u32, u32)) {
+    if pairs.len() < cap {
+        pairs.push(pair);
+    } else {
+        *capped = true;
+    }
+}
+
 /// What a push records: how far each bubble moved ([`Moved`]), and the
 /// round in which a push last moved it (`pushed`, 0 before the first:
 /// rounds count from 1, at most [`ITERATIONS`], so a byte holds them).
@@ -522,11 +524,7 @@ impl FullSweep<'_> {
     ) {
         let (o, near) = ctx.pair(pos, vel, radii, ids, &mut self.track, (a, b));
         if near {
-            if self.pairs.len() < self.cap {
-                self.pairs.push((a as u32, b as u32));
-            } else {
-                self.capped = true;
-            }
+            list(self.pairs, self.cap, &mut self.capped, (a as u32, b as u32));
         }
         // `f32::max` without its NaN test (an overlap is a number).
         if o > self.worst {
