@@ -17,7 +17,9 @@
 //! threads over the frames; then the fixed cost of a run (planning,
 //! threads, buffers, the process): a 1-thread run over a sequence of one
 //! frame of the case (its middle one), less the read-only process over it
-//! (so it holds one frame's step and write too). With
+//! (so it holds one frame's step and write too); and the 1-thread run
+//! with `--separate false`, which shows what pushing apart costs end to
+//! end. With
 //! `AERATE_E2E_BASELINE=/path/to/an/older/aerate`, that build runs too, in
 //! turn with this one, for a before and after in one run.
 //! `AERATE_E2E_REPEATS` sets the repeats (5). Last, a large scene: four
@@ -76,13 +78,26 @@ fn measure(cmd: &mut Command) -> (f64, f64) {
 }
 
 /// The read-only pass, in the child: reads and decodes every frame of the
-/// sequence `pattern` in order, as `aerate run`'s readers do, and nothing else.
+/// sequence `pattern` in order, as `aerate run`'s readers do, and nothing
+/// else (no content hash, no conversion to the engine's water). Like those
+/// readers it keeps its buffers from frame to frame: each file's bytes go
+/// into one vector, a gzip BGEO inflates into one store, and each cloud
+/// decodes into the vectors of the one before (`io::ReadBuffers`). Before
+/// 2026-12-23 this pass read each frame into fresh memory (`io::read`),
+/// paying page faults the run no longer pays, which flattered every ratio.
 fn read_only(pattern: &str) {
     let seq = Sequence::find(pattern, FrameRange::default()).expect("the sequence");
     let mut particles = 0usize;
+    let (mut raw, mut buffers) = (Vec::new(), io::ReadBuffers::default());
     for f in &seq.frames {
-        let (_, cloud) = io::read(&f.path).expect("a readable frame");
-        particles += std::hint::black_box(cloud).len();
+        raw.clear();
+        std::fs::File::open(&f.path)
+            .and_then(|mut file| file.read_to_end(&mut raw))
+            .expect("a readable frame");
+        let format = Format::from_path(&f.path).expect("a known format");
+        let (_, cloud) = io::parse_kept(format, &raw, &mut buffers).expect("a decodable frame");
+        particles += std::hint::black_box(&cloud).len();
+        buffers.spare.give_cloud(cloud);
     }
     assert!(particles > 0);
 }
@@ -225,8 +240,15 @@ fn main() {
         "CPU per frame (user + system of the whole process), median of {repeats}; wall in brackets"
     );
     println!(
-        "{:<14} {:>12} {:>18} {:>18} {:>8} {:>14} {:>10}",
-        "case", "read-only", "run, 1 thread", "run, 2 threads", "ratio", "fixed cost", "share"
+        "{:<14} {:>12} {:>18} {:>18} {:>8} {:>14} {:>10} {:>18}",
+        "case",
+        "read-only",
+        "run, 1 thread",
+        "run, 2 threads",
+        "ratio",
+        "fixed cost",
+        "share",
+        "not apart, ratio"
     );
     // This build, and the one `AERATE_E2E_BASELINE` names, if any (an
     // older `aerate` binary, to compare in the same run).
@@ -244,9 +266,16 @@ fn main() {
                 .args(["--threads", &threads.to_string()]);
             c
         };
+        // The same 1-thread run without pushing apart: what the crowd's
+        // rounds cost end to end.
+        let apart_off = |bin: &Path| {
+            let mut c = run(bin, &input, 1);
+            c.args(["--separate", "false"]);
+            c
+        };
         let (mut read, mut read_w, mut single_read) = (vec![], vec![], vec![]);
         // Per build: CPU and wall of 1 and 2 threads, and the one-frame run.
-        let mut per: Vec<[Vec<f64>; 5]> = builds.iter().map(|_| Default::default()).collect();
+        let mut per: Vec<[Vec<f64>; 6]> = builds.iter().map(|_| Default::default()).collect();
         for _ in 0..repeats {
             let (c, w) = measure(Command::new(&me).env("AERATE_E2E_READ", &input));
             read.push(c);
@@ -260,6 +289,7 @@ fn main() {
                 m[2].push(c);
                 m[3].push(w);
                 m[4].push(measure(&mut run(bin, &one_frame, 1)).0);
+                m[5].push(measure(&mut apart_off(bin)).0);
             }
         }
         let _ = std::fs::remove_dir_all(&out);
@@ -267,10 +297,10 @@ fn main() {
         let ms = |s: f64| s * 1e3 / n;
         let (read, read_w, single_read) = (median(read), median(read_w), median(single_read));
         for ((build, _), m) in builds.iter().zip(per) {
-            let [one, one_w, two, two_w, single] = m.map(median);
+            let [one, one_w, two, two_w, single, off] = m.map(median);
             let fixed = single - single_read;
             println!(
-                "{name:<14} {:>6.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>7.2}x {:>11.1} ms {:>9.1}%  {build}",
+                "{name:<14} {:>6.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>8.2} ms [{:.2}] {:>7.2}x {:>11.1} ms {:>9.1}% {:>8.2} ms, {:.2}x  {build}",
                 ms(read),
                 ms(read_w),
                 ms(one),
@@ -280,6 +310,8 @@ fn main() {
                 one / read,
                 fixed * 1e3,
                 100.0 * fixed / one,
+                ms(off),
+                off / read,
             );
         }
     }
@@ -326,6 +358,7 @@ fn main() {
     }
     println!(
         "ratio: the 1-thread run over read-only. fixed cost: a 1-thread run over one frame of the \
-         case less reading it; share: of the 1-thread run over the case."
+         case less reading it; share: of the 1-thread run over the case. not apart: the \
+         1-thread run with `--separate false`, and its ratio to read-only."
     );
 }
