@@ -53,8 +53,14 @@ impl Cells {
     }
 }
 
+/// Prints the error and ends the process.
+fn fail(e: impl std::fmt::Display) -> ! {
+    eprintln!("error: {e}");
+    std::process::exit(1)
+}
+
 fn positions(path: &std::path::Path) -> Vec<Vec3> {
-    let (_, cloud) = io::read(path).unwrap_or_else(|e| panic!("{e}"));
+    let (_, cloud) = io::read(path).unwrap_or_else(|e| fail(e));
     cloud.positions.iter().map(|&p| Vec3::from(p)).collect()
 }
 
@@ -64,24 +70,27 @@ fn main() {
         eprintln!("usage: in_water WATER_PATTERN BUBBLE_PATTERN [SPACING]");
         std::process::exit(2);
     };
-    let water = Sequence::find(water, FrameRange::default()).unwrap_or_else(|e| panic!("{e}"));
-    let bubbles = Sequence::find(bubbles, FrameRange::default()).unwrap_or_else(|e| panic!("{e}"));
+    let water = Sequence::find(water, FrameRange::default()).unwrap_or_else(|e| fail(e));
+    let bubbles = Sequence::find(bubbles, FrameRange::default()).unwrap_or_else(|e| fail(e));
     let Some(first) = water.frames.first() else {
         eprintln!("no water frames");
         std::process::exit(2);
     };
     let spacing = match args.get(2) {
-        Some(s) => s.parse::<f32>().expect("a spacing in file units"),
-        None => {
-            aerate_core::estimate_spacing(&positions(&first.path)).expect("a measurable spacing")
-        }
+        Some(s) => s
+            .parse::<f32>()
+            .ok()
+            .filter(|h| h.is_finite() && *h > 0.0)
+            .unwrap_or_else(|| fail(format!("not a spacing in file units: {s}"))),
+        None => aerate_core::estimate_spacing(&positions(&first.path))
+            .unwrap_or_else(|| fail("the first water frame has no measurable spacing")),
     };
     let path_of = |f: i64| water.frames.iter().find(|w| w.frame == f).map(|w| &w.path);
     let (mut samples, mut dry_now, mut dry_both) = (0usize, 0usize, 0usize);
     let mut worst: Vec<(i64, usize, usize, usize)> = Vec::new();
     let mut next: Option<(i64, Cells)> = None;
     for b in &bubbles.frames {
-        let (_, cloud) = io::read(&b.path).unwrap_or_else(|e| panic!("{e}"));
+        let (_, cloud) = io::read(&b.path).unwrap_or_else(|e| fail(e));
         let radii = ["pscale", "radius"]
             .iter()
             .find_map(|n| match cloud.attribute(n).map(|a| &a.values) {
