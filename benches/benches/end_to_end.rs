@@ -79,23 +79,19 @@ fn measure(cmd: &mut Command) -> (f64, f64) {
 
 /// The read-only pass, in the child: reads and decodes every frame of the
 /// sequence `pattern` in order, as `aerate run`'s readers do, and nothing
-/// else (no content hash, no conversion to the engine's water). Like those
-/// readers it keeps its buffers from frame to frame: each file's bytes go
-/// into one vector, a gzip BGEO inflates into one store, and each cloud
-/// decodes into the vectors of the one before (`io::ReadBuffers`). Before
+/// else (`io::read_with`: no content hash, no conversion to the engine's
+/// water). Like those readers it keeps its buffers from frame to frame:
+/// each file's bytes go into one vector, a gzip BGEO inflates into one
+/// store, and each cloud decodes into the vectors of the one before
+/// (`io::ReadBuffers`). Before
 /// 2026-12-23 this pass read each frame into fresh memory (`io::read`),
 /// paying page faults the run no longer pays, which flattered every ratio.
 fn read_only(pattern: &str) {
     let seq = Sequence::find(pattern, FrameRange::default()).expect("the sequence");
     let mut particles = 0usize;
-    let (mut raw, mut buffers) = (Vec::new(), io::ReadBuffers::default());
+    let mut buffers = io::ReadBuffers::default();
     for f in &seq.frames {
-        raw.clear();
-        std::fs::File::open(&f.path)
-            .and_then(|mut file| file.read_to_end(&mut raw))
-            .expect("a readable frame");
-        let format = Format::from_path(&f.path).expect("a known format");
-        let (_, cloud) = io::parse_kept(format, &raw, &mut buffers).expect("a decodable frame");
+        let (_, cloud) = io::read_with(&f.path, &mut buffers).expect("a readable frame");
         particles += std::hint::black_box(&cloud).len();
         buffers.spare.give_cloud(cloud);
     }

@@ -3,7 +3,6 @@
 //! decoding the same files. Skipped when the data is absent.
 
 use std::hint::black_box;
-use std::io::Read as _;
 use std::path::PathBuf;
 
 use aerate::run::{RunArgs, run};
@@ -28,17 +27,11 @@ fn pipeline(c: &mut Criterion) {
     // Reading as `aerate run`'s readers read: the file's bytes, the inflated
     // bytes and the cloud's vectors kept from frame to frame (fresh memory
     // each frame costs page faults the run does not pay).
-    let (mut raw, mut buffers) = (Vec::new(), aerate::io::ReadBuffers::default());
+    let mut buffers = aerate::io::ReadBuffers::default();
     group.bench_function("read-only/sph-a-84-frames", |b| {
         b.iter(|| {
             for f in &files {
-                raw.clear();
-                std::fs::File::open(f)
-                    .and_then(|mut file| file.read_to_end(&mut raw))
-                    .expect("a readable frame");
-                let format = aerate::io::Format::from_path(f).expect("a known format");
-                let (_, cloud) =
-                    aerate::io::parse_kept(format, &raw, &mut buffers).expect("a decodable frame");
+                let (_, cloud) = aerate::io::read_with(f, &mut buffers).expect("a readable frame");
                 buffers.spare.give_cloud(black_box(cloud));
             }
         });

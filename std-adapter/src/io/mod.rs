@@ -46,7 +46,16 @@ const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 /// # Errors
 /// An [`IoError`] naming the file and, where it applies, the byte or line.
 pub fn read(path: &Path) -> Result<(Format, PointCloud), IoError> {
-    read_hashed(path).map(|(f, c, _)| (f, c))
+    read_with(path, &mut ReadBuffers::default())
+}
+
+/// [`read`] into `buffers` (whatever they held before), as a reader of a
+/// sequence reads frame after frame.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_with(path: &Path, buffers: &mut ReadBuffers) -> Result<(Format, PointCloud), IoError> {
+    read_through(path, buffers, false).map(|(f, c, _)| (f, c))
 }
 
 /// [`read`], with [`content_hash`] of the file's bytes (as stored, before
@@ -103,9 +112,19 @@ pub fn read_hashed_with(
     path: &Path,
     buffers: &mut ReadBuffers,
 ) -> Result<(Format, PointCloud, u64), IoError> {
+    read_through(path, buffers, true)
+}
+
+/// A file read and parsed through `buffers`, with [`content_hash`] of its
+/// bytes when `hashed` (else 0).
+fn read_through(
+    path: &Path,
+    buffers: &mut ReadBuffers,
+    hashed: bool,
+) -> Result<(Format, PointCloud, u64), IoError> {
     let format = load_into(path, &mut buffers.raw)?;
     let raw = &buffers.raw;
-    let hash = content_hash(raw);
+    let hash = if hashed { content_hash(raw) } else { 0 };
     let (format, cloud) = parse_with(
         format,
         raw,
@@ -114,22 +133,23 @@ pub fn read_hashed_with(
     )
     .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
-        return read_uni_velocity(path, cloud, hash, buffers);
+        return read_uni_velocity(path, cloud, hashed.then_some(hash), buffers);
     }
     Ok((format, cloud, hash))
 }
 
 /// A Mantaflow particle system with its velocities, when Blender's
-/// `pVel_####.uni` lies beside its `pp_####.uni` (the hash then covers both),
-/// read through `buffers` as the particles were.
+/// `pVel_####.uni` lies beside its `pp_####.uni` (the hash, when there is
+/// one, then covers both; without one the result's is 0), read through
+/// `buffers` as the particles were.
 fn read_uni_velocity(
     path: &Path,
     cloud: PointCloud,
-    hash: u64,
+    hash: Option<u64>,
     buffers: &mut ReadBuffers,
 ) -> Result<(Format, PointCloud, u64), IoError> {
     let Some(vpath) = uni::velocity_sibling(path).filter(|p| p.exists()) else {
-        return Ok((Format::Uni, cloud, hash));
+        return Ok((Format::Uni, cloud, hash.unwrap_or(0)));
     };
     let ReadBuffers {
         side,
@@ -143,7 +163,7 @@ fn read_uni_velocity(
     let velocity = uni::parse_with(data, spare).map_err(|e| e.in_file(&vpath))?;
     let mut cloud = cloud;
     uni::attach_velocity(&mut cloud, velocity).map_err(|e| e.in_file(&vpath))?;
-    let hash = hash ^ content_hash(side).rotate_left(1);
+    let hash = hash.map_or(0, |h| h ^ content_hash(side).rotate_left(1));
     Ok((Format::Uni, cloud, hash))
 }
 
