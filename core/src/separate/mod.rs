@@ -150,236 +150,414 @@ impl SeparateScratch {
     }
 }
 
-/// Pushes the bubbles' next positions (`x + v dt`) apart, by changing their
-/// velocities; returns the number of rounds run. `contact` (the container)
-/// keeps the spheres inside, and in 2D (`flat`) bubbles never move off
-/// their plane. Nothing happens when `dt` is 0. The last `fresh` bubbles
-/// (this step's new ones) stay at the end of the store, and out of the
-/// rounds. The rounds: sweeps and passes over the near pairs (the module's
-/// documentation).
+/// What one separation reads besides the bubbles and its buffers.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Separation<'a> {
+    /// The water's voxels (coarsened inside for bubbles larger than half
+    /// of one: [`sort_scale`]).
+    pub mapping: &'a CellMapping,
+    /// The container, which keeps the spheres inside.
+    pub contact: Option<&'a Container>,
+    /// In 2D, the axis bubbles never move along.
+    pub flat: Option<usize>,
+    /// The up axis.
+    pub up: usize,
+    /// The step's time step (s): nothing happens when it is 0.
+    pub dt: f32,
+    /// The last `fresh` bubbles of the store are this step's new ones: they
+    /// stay at the end, and out of the rounds.
+    pub fresh: usize,
+}
+
+/// Pushes the bubbles' next positions (`x + v dt`) apart by changing their
+/// velocities; returns the number of rounds run.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn separate(
     bubbles: &mut Bubbles,
-    mapping: &CellMapping,
-    contact: Option<&Container>,
-    flat: Option<usize>,
-    up: usize,
-    (dt, fresh): (f32, usize),
+    sep: &Separation<'_>,
     s: &mut SeparateScratch,
     dest: &mut Vec<u32>,
 ) -> u32 {
-    separate_in::<true>(bubbles, mapping, contact, flat, up, (dt, fresh), s, dest)
+    separate_in::<true>(bubbles, sep, s, dest)
 }
 
 /// [`separate`], with `QUICK` false the plain way its faster paths must
 /// match bit for bit (the tests hold them to it): every pair of the full
 /// sweeps through [`Push::pair`] ([`voxels::sweep`]), and every pair of
 /// the near list at every round.
+///
+/// Each pass sorts the bubbles by voxel ([`sort_cells`]) and runs
+/// [`Rounds::run`]; a bubble that strays from its voxel ends the pass and
+/// asks for another sort.
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn separate_in<const QUICK: bool>(
     bubbles: &mut Bubbles,
-    mapping: &CellMapping,
-    contact: Option<&Container>,
-    flat: Option<usize>,
-    up: usize,
-    (dt, fresh): (f32, usize),
+    sep: &Separation<'_>,
     s: &mut SeparateScratch,
     dest: &mut Vec<u32>,
 ) -> u32 {
-    if bubbles.len() < 2 || dt.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+    if bubbles.len() < 2 || sep.dt.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
         return 0;
     }
-    let ctx = Push {
-        contact,
-        flat,
-        up,
-        dt,
-    };
     // Voxels at least as large as the largest bubble across: two bubbles
-    // that touch, neither straying, are then in neighbouring voxels
-    // (`CellMapping::strays_from`). The water's voxels unless bubbles are
-    // larger than half of one (a `radius_max` over half of `cell_size`).
+    // that touch, neither straying, are then in neighbouring voxels.
     let coarse;
-    let mapping = match sort_scale(bubbles.radii(), mapping) {
-        1 => mapping,
+    let sep = match sort_scale(bubbles.radii(), sep.mapping) {
+        1 => *sep,
         k => {
-            coarse = mapping.coarsened(k);
-            &coarse
+            coarse = sep.mapping.coarsened(k);
+            Separation {
+                mapping: &coarse,
+                ..*sep
+            }
         }
     };
-    let (mut rounds, mut sweeps) = (0u32, 0usize);
-    // Sorted again (and swept in full) when a bubble strays from its voxel
-    // (`CellMapping::strays_from`): the sweeps meet the pairs of
-    // neighbouring voxels only.
+    let mut count = Count::default();
     let mut again = false;
-    'sorted: loop {
-        sort_cells(bubbles, mapping, (dt, fresh), s, dest, again);
+    loop {
+        sort_cells(bubbles, &sep, s, dest, again);
         again = true;
-        // The summed overlap of the last full sweep (a sweep after a sort meets
-        // pairs the ones before could not).
-        let mut last_sweep = f32::INFINITY;
+        if Rounds::new(bubbles, &sep, s, dest).run::<QUICK>(&mut count) != Next::Resort {
+            return count.rounds;
+        }
+    }
+}
+
+/// What a phase of the rounds leads to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Next {
+    /// Another sweep: the near pairs are apart, but pairs off the list may
+    /// overlap.
+    Sweep,
+    /// A bubble strayed from its voxel: sort again and sweep in full.
+    Resort,
+    /// The step ends.
+    Done,
+}
+
+/// Rounds and sweeps run in one step, over all its sorts: [`ITERATIONS`]
+/// and [`SWEEPS`] bound them.
+#[derive(Clone, Copy, Debug, Default)]
+struct Count {
+    rounds: u32,
+    sweeps: usize,
+}
+
+impl Count {
+    /// Whether the step may run another sweep.
+    fn sweep_left(&self) -> bool {
+        self.sweeps < SWEEPS && (self.rounds as usize) < ITERATIONS
+    }
+}
+
+/// The rounds over one sort of the bubbles. The first sweep meets every
+/// pair of neighbouring voxels and lists the near ones; the rounds after it
+/// go over that list until it is apart; then a sweep meets the pairs of the
+/// bubbles that moved far enough to have come into contact off the list
+/// ([`Moved`]). A bubble a push carries out of its voxel can meet bubbles
+/// of voxels that are not neighbours: then the bubbles are sorted again.
+///
+/// The rounds meet the first `cells.len()` bubbles only: every column is
+/// cut to that length, so that one bounds test covers them all.
+struct Rounds<'a> {
+    push: Push<'a>,
+    mapping: &'a CellMapping,
+    pos: &'a [Vec3],
+    vel: &'a mut [Vec3],
+    radii: &'a [f32],
+    ids: &'a [u64],
+    /// Each bubble's voxel, in store order.
+    cells: &'a [CellKey],
+    /// The near pairs of the last sweeps.
+    pairs: &'a mut Vec<(u32, u32)>,
+    /// How far each bubble moved ([`Moved`]).
+    moved: &'a mut [u32],
+    /// The round in which a push last moved each bubble ([`Track`]).
+    pushed: &'a mut [u8],
+    /// The most pairs the list holds.
+    cap: usize,
+    /// Whether a near pair found the list full: the list may miss pairs,
+    /// and the next sweep meets every pair.
+    capped: bool,
+    /// The summed overlap of the last full sweep.
+    last_sweep: f32,
+}
+
+impl<'a> Rounds<'a> {
+    /// The rounds over the store as [`sort_cells`] left it.
+    fn new(
+        bubbles: &'a mut Bubbles,
+        sep: &Separation<'a>,
+        s: &'a mut SeparateScratch,
+        dest: &'a mut Vec<u32>,
+    ) -> Self {
         let cap = PAIRS_PER_BUBBLE * s.cells.len();
         let SeparateScratch {
             cells,
             pairs,
             pushed,
             ..
-        } = &mut *s;
-        // The rounds meet the first `cells.len()` bubbles only: every array at
-        // that length, so that one bounds test covers them all.
+        } = s;
         let met = cells.len();
         let (pos, vel, radii, ids) = bubbles.separation_mut();
-        let (pos, vel, radii, ids) = (&pos[..met], &mut vel[..met], &radii[..met], &ids[..met]);
-        // The sort's buffer is free now: how far each bubble moved (`Moved`).
+        // The sort's buffer is free now: it holds how far each bubble moved.
         dest.clear();
         dest.resize(met, 0);
-        let moved = &mut dest[..met];
-        // The round in which a push last moved each bubble (`Track`).
         pushed.clear();
         pushed.resize(met, 0);
-        let pushed = &mut pushed[..met];
-        // Whether a bubble's next position strays from its voxel far enough
-        // that the sweeps could miss a pair it is in. One that no push has
-        // moved since the sort (`pushed` 0) is where the sort put it, inside
-        // its voxel.
-        let strays = |vel: &[Vec3], pushed: &[u8]| {
-            (0..met).any(|k| {
-                pushed[k] != 0 && mapping.strays_from(pos[k] + vel[k] * dt, radii[k], cells[k])
-            })
-        };
-        // The next sweep meets every pair (else only the fast bubbles' pairs),
-        // and whether the list holds every near pair the sweeps met.
-        let (mut full, mut capped) = (true, false);
+        Self {
+            push: Push {
+                contact: sep.contact,
+                flat: sep.flat,
+                up: sep.up,
+                dt: sep.dt,
+            },
+            mapping: sep.mapping,
+            pos: &pos[..met],
+            vel: &mut vel[..met],
+            radii: &radii[..met],
+            ids: &ids[..met],
+            cells: &cells[..met],
+            pairs,
+            moved: &mut dest[..met],
+            pushed: &mut pushed[..met],
+            cap,
+            capped: false,
+            last_sweep: f32::INFINITY,
+        }
+    }
+
+    /// Sweeps, each followed by rounds over the near pairs, until the
+    /// bubbles are apart, the rounds stall, a bubble strays, or `count`
+    /// reaches its bounds.
+    fn run<const QUICK: bool>(mut self, count: &mut Count) -> Next {
+        let mut full = true;
         let mut first = true;
-        'step: while sweeps < SWEEPS && (rounds as usize) < ITERATIONS {
-            if !first && strays(vel, pushed) {
-                continue 'sorted;
+        while count.sweep_left() {
+            if !first && self.strays() {
+                return Next::Resort;
             }
             first = false;
-            sweeps += 1;
-            rounds += 1;
-            let mut last = f32::INFINITY;
-            if full {
-                // Every pair of neighbouring voxels, listing the near ones.
-                pairs.clear();
-                moved.fill(0);
-                let mut full_sweep = FullSweep {
-                    track: Track::at(moved, pushed, rounds),
-                    pairs,
-                    cap,
-                    capped: false,
-                    worst: 0.0,
-                    total: 0.0,
-                };
-                if QUICK {
-                    sweep_voxels(cells, |own, after| {
-                        full_sweep.voxel(&ctx, (pos, vel, radii, ids), cells, (own, after));
-                    });
-                } else {
-                    sweep(cells, |a, b| {
-                        full_sweep.meet(&ctx, (pos, vel, radii, ids), a as usize, b as usize);
-                    });
+            count.sweeps += 1;
+            count.rounds += 1;
+            let last = if full {
+                match self.full_sweep::<QUICK>(count.rounds) {
+                    Some(total) => total,
+                    None => return Next::Done,
                 }
-                let FullSweep {
-                    worst,
-                    total,
-                    capped: c,
-                    ..
-                } = full_sweep;
-                capped = c;
-                // Done, or stalled: a crowd pressed together gains little from
-                // more rounds this step.
-                if worst <= MAX_OVERLAP || (total > STALL * last_sweep && worst <= DEEP) {
-                    break;
-                }
-                last_sweep = total;
-                last = total;
             } else {
-                // Only the pairs a fast bubble is in: the others cannot have
-                // come near since the full sweep (`Moved`), and the near ones
-                // are on the list already.
-                for (m, &r) in moved.iter_mut().zip(radii.iter()) {
-                    if *m & FAST != 0 || Moved::distance(*m) >= Moved::LIMIT * r {
-                        *m = FAST;
-                    }
-                }
-                let fast = |m: &[u32], i: u32| m[i as usize] & FAST != 0;
-                pairs.retain(|&(a, b)| !fast(moved, a) && !fast(moved, b));
-                let mut around = Around::new();
-                for i in 0..cells.len() as u32 {
-                    if !fast(moved, i) {
-                        continue;
-                    }
-                    around.visit(cells, i as usize, |j| {
-                        let j = j as u32;
-                        // A pair of two fast bubbles once, from the first.
-                        if j == i || (j < i && moved[j as usize] & FAST != 0) {
-                            return;
-                        }
-                        let (a, b) = (i.min(j), i.max(j));
-                        let (_, near) = ctx.pair(
-                            pos,
-                            vel,
-                            radii,
-                            ids,
-                            &mut Track::at(moved, pushed, rounds),
-                            (a as usize, b as usize),
-                        );
-                        if near {
-                            list(pairs, cap, &mut capped, (a, b));
-                        }
-                    });
-                }
-            }
-            full = capped;
-            // Rounds over the near pairs until they are apart.
-            for k in 1..ITERATIONS / SWEEPS {
-                rounds += 1;
-                let (mut worst, mut total) = (0.0f32, 0.0f32);
-                // After a round over this same list, a pair neither of whose
-                // bubbles a push has moved in that round or since is as it
-                // was when that round found it apart (`Track`).
-                let since = if k > 1 { rounds as u8 - 1 } else { 0 };
-                for &(a, b) in pairs.iter() {
-                    if QUICK && pushed[a as usize] < since && pushed[b as usize] < since {
-                        continue;
-                    }
-                    let (o, _) = ctx.pair(
-                        pos,
-                        vel,
-                        radii,
-                        ids,
-                        &mut Track::at(moved, pushed, rounds),
-                        (a as usize, b as usize),
-                    );
-                    if o > worst {
-                        worst = o;
-                    }
-                    total += o;
-                }
-                if worst <= MAX_OVERLAP {
-                    // Apart. Done if no pair off the list can overlap
-                    // (`Moved`); else the next sweep checks them.
-                    let still = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
-                    if !capped && moved.iter().zip(radii.iter()).all(still) {
-                        if sweeps < SWEEPS && strays(vel, pushed) {
-                            continue 'sorted;
-                        }
-                        break 'step;
-                    }
-                    break;
-                }
-                if total > STALL * last && worst <= DEEP {
-                    break 'step;
-                }
-                last = total;
+                self.fast_sweep(count.rounds);
+                f32::INFINITY
+            };
+            full = self.capped;
+            match self.near_rounds::<QUICK>(count, last) {
+                Next::Sweep => {}
+                next => return next,
             }
         }
-        break;
+        Next::Done
     }
-    rounds
+
+    /// Whether a bubble's next position strays from its voxel far enough
+    /// that the sweeps could miss a pair it is in
+    /// ([`CellMapping::strays_from`]). One that no push has moved since the
+    /// sort (`pushed` 0) is where the sort put it, inside its voxel.
+    fn strays(&self) -> bool {
+        let dt = self.push.dt;
+        (0..self.cells.len()).any(|k| {
+            self.pushed[k] != 0
+                && self.mapping.strays_from(
+                    self.pos[k] + self.vel[k] * dt,
+                    self.radii[k],
+                    self.cells[k],
+                )
+        })
+    }
+
+    /// Every pair of neighbouring voxels (round `round`), listing the near
+    /// ones: the summed overlap, or `None` when the step is done (no pair
+    /// overlaps by more than [`MAX_OVERLAP`]), or stalled (a crowd pressed
+    /// together gains little from more rounds this step).
+    fn full_sweep<const QUICK: bool>(&mut self, round: u32) -> Option<f32> {
+        let Self {
+            push,
+            pos,
+            vel,
+            radii,
+            ids,
+            cells,
+            pairs,
+            moved,
+            pushed,
+            cap,
+            ..
+        } = self;
+        let (pos, vel, radii, ids, cells) = (*pos, &mut **vel, *radii, *ids, *cells);
+        pairs.clear();
+        moved.fill(0);
+        let mut full = FullSweep {
+            track: Track::at(moved, pushed, round),
+            pairs,
+            cap: *cap,
+            capped: false,
+            worst: 0.0,
+            total: 0.0,
+        };
+        if QUICK {
+            sweep_voxels(cells, |own, after| {
+                full.voxel(push, (pos, vel, radii, ids), cells, (own, after));
+            });
+        } else {
+            sweep(cells, |a, b| {
+                full.meet(push, (pos, vel, radii, ids), a as usize, b as usize);
+            });
+        }
+        let FullSweep {
+            worst,
+            total,
+            capped,
+            ..
+        } = full;
+        self.capped = capped;
+        if worst <= MAX_OVERLAP || (total > STALL * self.last_sweep && worst <= DEEP) {
+            return None;
+        }
+        self.last_sweep = total;
+        Some(total)
+    }
+
+    /// The pairs a fast bubble is in (round `round`): the others cannot
+    /// have come near since the full sweep ([`Moved`]), and the near ones
+    /// are on the list already.
+    fn fast_sweep(&mut self, round: u32) {
+        let Self {
+            push,
+            pos,
+            vel,
+            radii,
+            ids,
+            cells,
+            pairs,
+            moved,
+            pushed,
+            cap,
+            capped,
+            ..
+        } = self;
+        let (pos, vel, radii, ids, cells) = (*pos, &mut **vel, *radii, *ids, *cells);
+        for (m, &r) in moved.iter_mut().zip(radii.iter()) {
+            if *m & FAST != 0 || Moved::distance(*m) >= Moved::LIMIT * r {
+                *m = FAST;
+            }
+        }
+        let fast = |m: &[u32], i: u32| m[i as usize] & FAST != 0;
+        pairs.retain(|&(a, b)| !fast(moved, a) && !fast(moved, b));
+        let mut around = Around::new();
+        for i in 0..cells.len() as u32 {
+            if !fast(moved, i) {
+                continue;
+            }
+            around.visit(cells, i as usize, |j| {
+                let j = j as u32;
+                // A pair of two fast bubbles once, from the first.
+                if j == i || (j < i && moved[j as usize] & FAST != 0) {
+                    return;
+                }
+                let (a, b) = (i.min(j), i.max(j));
+                let (_, near) = push.pair(
+                    pos,
+                    vel,
+                    radii,
+                    ids,
+                    &mut Track::at(moved, pushed, round),
+                    (a as usize, b as usize),
+                );
+                if near {
+                    list(pairs, *cap, capped, (a, b));
+                }
+            });
+        }
+    }
+
+    /// Rounds over the near pairs until they are apart, after a sweep
+    /// whose summed overlap was `last`. Apart, the step is done unless a
+    /// pair off the list may overlap ([`Moved`]: then another sweep) or a
+    /// bubble strays ([`Rounds::resort_if_strayed`]). A stall ends the step.
+    fn near_rounds<const QUICK: bool>(&mut self, count: &mut Count, mut last: f32) -> Next {
+        for k in 1..ITERATIONS / SWEEPS {
+            count.rounds += 1;
+            let (worst, total) = self.near_round::<QUICK>(count.rounds, k > 1);
+            if worst <= MAX_OVERLAP {
+                if !self.capped && self.all_slow() {
+                    return self.resort_if_strayed(count);
+                }
+                return Next::Sweep;
+            }
+            if total > STALL * last && worst <= DEEP {
+                return Next::Done;
+            }
+            last = total;
+        }
+        Next::Sweep
+    }
+
+    /// One round (`round`) over the near pairs: the worst overlap (of the
+    /// smaller radius) and the summed overlap. After a round over this
+    /// same list (`again`), a pair neither of whose bubbles a push has
+    /// moved in that round or since is as it was when that round found it
+    /// apart ([`Track`]), and is passed over.
+    #[inline(always)]
+    fn near_round<const QUICK: bool>(&mut self, round: u32, again: bool) -> (f32, f32) {
+        let Self {
+            push,
+            pos,
+            vel,
+            radii,
+            ids,
+            pairs,
+            moved,
+            pushed,
+            ..
+        } = self;
+        let (pos, vel, radii, ids) = (*pos, &mut **vel, *radii, *ids);
+        let (mut worst, mut total) = (0.0f32, 0.0f32);
+        let since = if again { round as u8 - 1 } else { 0 };
+        for &(a, b) in pairs.iter() {
+            if QUICK && pushed[a as usize] < since && pushed[b as usize] < since {
+                continue;
+            }
+            let (o, _) = push.pair(
+                pos,
+                vel,
+                radii,
+                ids,
+                &mut Track::at(moved, pushed, round),
+                (a as usize, b as usize),
+            );
+            if o > worst {
+                worst = o;
+            }
+            total += o;
+        }
+        (worst, total)
+    }
+
+    /// Whether every bubble moved less than [`Moved::LIMIT`] of its radius
+    /// since the full sweep: then no pair off the list can overlap.
+    fn all_slow(&self) -> bool {
+        let slow = |(&m, &r): (&u32, &f32)| Moved::distance(m) < Moved::LIMIT * r;
+        self.moved.iter().zip(self.radii.iter()).all(slow)
+    }
+
+    /// The step ends apart, unless a bubble strays from its voxel while a
+    /// sweep is left: then the bubbles are sorted again.
+    fn resort_if_strayed(&self, count: &Count) -> Next {
+        if count.sweeps < SWEEPS && self.strays() {
+            Next::Resort
+        } else {
+            Next::Done
+        }
+    }
 }
 
 /// Most times the water's voxel the voxels of the sort may be, on each axis:

@@ -50,11 +50,14 @@ fn run_in(bs: &[Bubble], rounds: usize, cell_size: f32) -> Vec<Bubble> {
     for _ in 0..rounds {
         separate(
             &mut store,
-            &CellMapping::new(&p),
-            container.as_ref(),
-            None,
-            1,
-            (1.0, 0),
+            &Separation {
+                mapping: &CellMapping::new(&p),
+                contact: container.as_ref(),
+                flat: None,
+                up: 1,
+                dt: 1.0,
+                fresh: 0,
+            },
             &mut s,
             &mut Vec::new(),
         );
@@ -126,21 +129,27 @@ fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
             let dt = 0.04;
             let quick = separate_in::<true>(
                 &mut store,
-                &mapping,
-                container.as_ref(),
-                flat,
-                1,
-                (dt, 0),
+                &Separation {
+                    mapping: &mapping,
+                    contact: container.as_ref(),
+                    flat,
+                    up: 1,
+                    dt,
+                    fresh: 0,
+                },
                 &mut s1,
                 &mut d1,
             );
             let slow = separate_in::<false>(
                 &mut plain,
-                &mapping,
-                container.as_ref(),
-                flat,
-                1,
-                (dt, 0),
+                &Separation {
+                    mapping: &mapping,
+                    contact: container.as_ref(),
+                    flat,
+                    up: 1,
+                    dt,
+                    fresh: 0,
+                },
                 &mut s2,
                 &mut d2,
             );

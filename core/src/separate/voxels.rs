@@ -6,9 +6,9 @@
 use alloc::vec::Vec;
 use core::ops::Range;
 
-use super::SeparateScratch;
+use super::{SeparateScratch, Separation};
 use crate::bubbles::Bubbles;
-use crate::grid::{CellKey, CellMapping};
+use crate::grid::CellKey;
 
 /// Sort order of voxels: z, then y, then x (x varies fastest), the order of
 /// the store's own spatial sort, so the sort here finds runs in place.
@@ -90,12 +90,14 @@ const NONE: CellKey = CellKey::new(i32::MIN, i32::MIN, i32::MIN);
 /// apart, a comparison sort. Each gives the one (voxel, id) order.
 pub(super) fn sort_cells(
     bubbles: &mut Bubbles,
-    mapping: &CellMapping,
-    (dt, fresh): (f32, usize),
+    sep: &Separation<'_>,
     s: &mut SeparateScratch,
     order_of: &mut Vec<u32>,
     again: bool,
 ) {
+    let Separation {
+        mapping, dt, fresh, ..
+    } = *sep;
     let n = bubbles.len();
     let old = n - fresh.min(n);
     // Each old bubble's voxel, by store index (NONE when left alone).
@@ -344,9 +346,22 @@ pub(super) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
 mod tests {
     use super::*;
     use crate::bubbles::Bubble;
+    use crate::grid::CellMapping;
     use crate::math::Vec3;
     use crate::params::Params;
     use crate::separate::tests::cloud;
+
+    /// A separation over `mapping` with a time step of 1 s and no new bubbles.
+    fn sep_of(mapping: &CellMapping) -> Separation<'_> {
+        Separation {
+            mapping,
+            contact: None,
+            flat: None,
+            up: 1,
+            dt: 1.0,
+            fresh: 0,
+        }
+    }
 
     #[test]
     fn the_sweep_meets_every_overlapping_pair_once() {
@@ -361,8 +376,7 @@ mod tests {
             let mut s = SeparateScratch::default();
             sort_cells(
                 &mut store,
-                &CellMapping::new(&p),
-                (1.0, 0),
+                &sep_of(&CellMapping::new(&p)),
                 &mut s,
                 &mut Vec::new(),
                 false,
@@ -471,8 +485,7 @@ mod tests {
             let mut s = SeparateScratch::default();
             sort_cells(
                 &mut store,
-                &mapping,
-                (1.0, 0),
+                &sep_of(&mapping),
                 &mut s,
                 &mut Vec::new(),
                 false,
@@ -486,7 +499,7 @@ mod tests {
             for again in [true, false] {
                 let mut st = store.clone();
                 let mut sc = s.clone();
-                sort_cells(&mut st, &mapping, (1.0, 0), &mut sc, &mut Vec::new(), again);
+                sort_cells(&mut st, &sep_of(&mapping), &mut sc, &mut Vec::new(), again);
                 sorted.push((st.iter().collect::<Vec<_>>(), sc.cells.clone()));
             }
             assert_eq!(sorted[0], sorted[1], "seed {seed}");

@@ -17,7 +17,7 @@ use sort::SortScratch;
 
 use crate::merge::{MergeScratch, merge};
 use crate::rise::RiseTable;
-use crate::separate::{SeparateScratch, separate};
+use crate::separate::{SeparateScratch, Separation, separate};
 use alloc::vec::Vec;
 
 use crate::air::Air;
@@ -248,13 +248,17 @@ impl BubbleSim {
             return 0;
         }
         let contact = self.grid.container().filter(|_| self.params.contact);
+        let sep = Separation {
+            mapping: self.grid.mapping(),
+            contact,
+            flat: self.params.flat_axis(),
+            up: self.params.up.index(),
+            dt,
+            fresh,
+        };
         separate(
             &mut self.bubbles,
-            self.grid.mapping(),
-            contact,
-            self.params.flat_axis(),
-            self.params.up.index(),
-            (dt, fresh),
+            &sep,
             &mut self.separate,
             self.sort.dest_mut(),
         )
