@@ -1,72 +1,20 @@
 //! Keeping bubbles apart (`Params::separate`).
 //!
-//! Bubbles in tap or sea water rarely coalesce: the surfactants on their
-//! surfaces hold a film of water between two bubbles that touch, and they
-//! bounce. So by default bubbles do not merge, and they do not pass through
-//! each other either. The stage runs last, on where the bubbles are going:
-//! each bubble's next position `x + v dt` (after the velocities stage, so the
-//! water, the rise, the surface and the container are in it). Overlapping
-//! pairs of those positions are pushed apart along the line of their
-//! centres, each by its share of the overlap (the smaller bubble moves more,
-//! by the other's share of their summed volume) times [`OVER_RELAX`], pair
-//! after pair
-//! (Gauss-Seidel rounds, as in position-based dynamics), and the push goes
-//! into the velocity, so the next step's move ends apart. A pair side by
-//! side (a raft held at the surface, whose centres share a height) is
-//! pushed along a line tilted by [`TILT`], the smaller bubble down: pressed
-//! against a lid, a crowd has no other way out, and small bubbles slip
-//! under large ones. Spheres stay clear of the container. Foam points are
-//! left alone, and so are this step's new bubbles, which join the rounds
-//! from the next step.
+//! Bubbles in tap or sea water rarely coalesce: surfactants hold a film of
+//! water between two bubbles that touch, and they bounce. So by default
+//! bubbles neither merge nor pass through each other.
 //!
-//! A round is either a sweep or a pass over a list of near pairs. A sweep
-//! meets every pair of bubbles in the same or neighbouring voxels (the
-//! water's voxels, or blocks of them as large as the largest bubble across,
-//! so that no two touching bubbles are a voxel apart: [`sort_scale`]): the
-//! bubbles sorted by (voxel, id), each voxel against itself and the 13
-//! voxels after it (the other 13 are before it and meet it from their
-//! side), read through four cursors that only move forward. It also lists
-//! the near pairs (centres closer than [`NEAR`] times their summed radii,
-//! at most [`PAIRS_PER_BUBBLE`] a bubble), and the rounds after it go over
-//! that list only, until it is apart; then a sweep again finds the pairs
-//! those pushes brought together. Only the first sweep of a step meets
-//! every pair: how far each bubble moved since is kept (`Moved`), and the
-//! later ones meet only the pairs of the bubbles that moved more than a
-//! quarter of their radius (no other pair of neighbouring voxels can have
-//! come from off the list into contact), found from the sorted voxels by
-//! galloping cursors. The voxels are those of the sort, and a push can
-//! carry a bubble out of its voxel toward one that was not a neighbour: so
-//! before each sweep after the first, and before a step ends apart, a
-//! bubble that strays from its voxel ([`CellMapping::strays_from`]) has
-//! the bubbles sorted again and swept in full (only the bubbles a push has
-//! moved since the sort are tested; the store is then in the last sort's
-//! order but for the strays, and an insertion sort puts it right). A crowd
-//! that needs many rounds (a pocket's air born packed, a raft under the
-//! surface) gets them over its own pairs, not over every bubble. The step ends when the first
-//! sweep finds no pair overlapping by more than [`MAX_OVERLAP`] of the
-//! smaller radius, or when the near pairs are apart and no bubble moved
-//! that far (nor strays), or after [`SWEEPS`] sweeps or [`ITERATIONS`]
-//! rounds, or when a round shrinks the summed overlap by less than 1%
-//! ([`STALL`]) with no pair deeper than [`DEEP`]. A step starts from where
-//! the last one left the bubbles apart, so most steps end on their first
-//! sweep.
+//! The stage runs last in a step, on each bubble's next position `x + v dt`.
+//! Overlapping pairs are pushed apart along their line of centres, pair after
+//! pair (Gauss-Seidel rounds, as in position-based dynamics), and each push
+//! goes into the velocity ([`Push::pair`]). The rounds are sweeps over
+//! neighbouring voxels and passes over a list of near pairs ([`Rounds`]).
+//! Pairs are met in (voxel, id) order, so the result depends on ids,
+//! positions and velocities only, never on store order or thread count.
+//! Foam points and this step's new bubbles are left alone.
 //!
-//! Most pairs a full sweep meets are far apart (centres at least [`NEAR`]
-//! times their summed radii apart): the sweep goes voxel by voxel (a voxel
-//! of one bubble, the most in a sparse crowd, with that bubble's next
-//! position held through all its pairs), and only the pairs not far apart
-//! go through the push ([`FullSweep`]). A round over the near list after
-//! another over the same list passes over the pairs neither of whose
-//! bubbles a push has moved since that round found them apart ([`Track`]).
-//! Both give the bits of the plain way ([`separate_in`] with `QUICK`
-//! false, which the tests compare).
-//!
-//! The sort also puts the store in that order (a refinement of the sort
-//! stage's rows), so the rounds read the bubbles in sequence: a counting
-//! sort by row of voxels, then each row by (x, id), or a comparison sort
-//! when the bubbles' rows are too many (far apart). Pairs are
-//! handled in that order, so the result depends on ids, positions and
-//! velocities only, never on store order or thread count.
+//! Layout: `mod.rs` holds the stage and its phases, `push.rs` the pair kernel
+//! and what a push records, `voxels.rs` the sort and the sweeps' cursors.
 
 mod push;
 #[cfg(test)]
@@ -122,8 +70,8 @@ const DEEP: f32 = 0.25;
 /// complementarity problems in physics-based animation", SIGGRAPH 2013
 /// course notes; it converges for factors between 0 and 2). A pair pushed
 /// once ends apart by half its overlap, which its neighbours' pushes close
-/// in a crowd; the rounds a crowd needs fall by about 40% (1.7 saves more
-/// and leaves larger gaps; `BENCHMARKS.md`, session 15).
+/// in a crowd, so a crowd needs fewer rounds; larger factors leave larger
+/// gaps (`BENCHMARKS.md` compares them).
 const OVER_RELAX: f32 = 1.5;
 
 /// Reused buffers of the separation stage: the voxel of each bubble the
@@ -256,6 +204,14 @@ impl Count {
 /// bubbles that moved far enough to have come into contact off the list
 /// ([`Moved`]). A bubble a push carries out of its voxel can meet bubbles
 /// of voxels that are not neighbours: then the bubbles are sorted again.
+///
+/// The step ends when a full sweep finds no pair overlapping by more than
+/// [`MAX_OVERLAP`] of the smaller radius; when the near pairs are apart
+/// and no bubble moved far enough to matter; after [`SWEEPS`] sweeps or
+/// [`ITERATIONS`] rounds; or when a round shrinks the summed overlap by
+/// less than 1% ([`STALL`]) with no pair deeper than [`DEEP`]. A step
+/// starts from where the last one left the bubbles apart, so most steps end
+/// on their first sweep.
 ///
 /// The rounds meet the first `cells.len()` bubbles only: every column is
 /// cut to that length, so that one bounds test covers them all.

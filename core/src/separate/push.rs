@@ -25,7 +25,7 @@ use crate::params::Container;
 /// pair): its distance counts from there. A fast one (flagged) is met again
 /// with all its neighbours at each later sweep, and its distance counts
 /// from the last one. So once the near pairs are apart and every distance
-/// is under the limit, no pair overlaps by more than [`MAX_OVERLAP`], and
+/// is under the limit, no pair overlaps by more than [`super::MAX_OVERLAP`], and
 /// the sweeps after the first meet only the fast bubbles' pairs.
 pub(super) struct Moved;
 
