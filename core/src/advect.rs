@@ -1,11 +1,9 @@
 //! Stages 2 and 5: moving bubbles (advance), and giving them the water's velocity.
 
-use crate::air::Air;
+use crate::context::StepContext;
 use crate::grid::Grid;
 use crate::math::Vec3;
-use crate::neighbourhood::Neighbourhood;
-use crate::params::{Container, Motion, Params, Surface};
-use crate::rise::RiseTable;
+use crate::params::{Container, Motion, Surface};
 use crate::surface::surface_height;
 
 /// How a bubble meets the container: by its centre (the paper's), or by its
@@ -34,12 +32,9 @@ impl Contact<'_> {
 /// the container) and the velocity that reaches it. This is the method's
 /// one-step look-ahead.
 ///
-/// Always inlined, as is [`Contact::clamp`]: called out of line, the
-/// vectors went by pointer through the stack, and perf put 7% of a step on
-/// the first load of one (most likely a wider load than the stores before
-/// it, which the store cannot be forwarded to). Inlined, the step took
-/// 21.3-21.7 -> 20.2-20.5 ms (`profile_step pool 1000000 20 100000`, not
-/// pushing apart).
+/// Always inlined, as is [`Contact::clamp`]: out of line, the vectors go
+/// by pointer through the stack, and the first load of one stalls on the
+/// stores before it.
 #[inline(always)]
 #[must_use]
 pub(crate) fn look_ahead(
@@ -132,19 +127,6 @@ fn interpolate(
     (total > 0.0).then(|| acc / total)
 }
 
-/// What the velocities stage reads besides the bubbles: this frame's
-/// water, the parameters and the rise table, shared by every chunk.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct VelocityInputs<'a> {
-    pub grid: &'a Grid,
-    pub nb: &'a Neighbourhood,
-    pub params: &'a Params,
-    pub rise: &'a RiseTable,
-    pub dt: f32,
-    pub air: Option<&'a Air>,
-    pub contact: Contact<'a>,
-}
-
 /// Sets every bubble's velocity from this frame's water: the voxel's mean
 /// velocity in a water voxel, else the mean over the water voxels of its
 /// block; plus `buoyancy * radius` along up when enough of the block is
@@ -157,22 +139,23 @@ pub(crate) struct VelocityInputs<'a> {
 /// under them); foam points float on it.
 ///
 /// This is one chunk of the store (the same index in each slice): each
-/// bubble's velocity depends on that bubble and the inputs alone, so any
+/// bubble's velocity depends on that bubble and the context alone, so any
 /// split into chunks gives the same bits.
 #[inline(never)]
 pub(crate) fn set_velocities_chunk(
     (pos, vel, radius, foam): (&[Vec3], &mut [Vec3], &[f32], &[bool]),
-    inputs: &VelocityInputs<'_>,
+    ctx: &StepContext<'_>,
 ) {
-    let VelocityInputs {
+    let StepContext {
         grid,
         nb,
         params,
         rise,
         dt,
         air,
-        contact,
-    } = *inputs;
+        ..
+    } = *ctx;
+    let contact = ctx.contact();
     let lid_on = params.motion == Motion::Physical && params.surface == Surface::Particles;
     let up = params.up.index();
     let flat = params.flat_axis();
@@ -238,7 +221,7 @@ pub(crate) fn set_velocities_chunk(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Vec3;
+    use crate::params::Params;
     use alloc::vec::Vec;
 
     #[test]

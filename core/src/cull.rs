@@ -1,11 +1,10 @@
 //! Stage 3: culling. Bubbles out of bounds, isolated from the water, or at the
 //! surface (by chance, more likely the larger they are) are removed.
 
-use crate::air::Air;
 use crate::bubbles::Bubbles;
-use crate::grid::Grid;
-use crate::math::exp_f32;
-use crate::neighbourhood::Neighbourhood;
+use crate::context::StepContext;
+use crate::grid::CellKey;
+use crate::math::{Vec3, exp_f32};
 use crate::params::{Motion, Params, Surface};
 use crate::rng::burst_unit;
 use crate::surface::{at_surface_tolerance, surface_height, surface_life};
@@ -67,19 +66,15 @@ pub(crate) const ESCAPE_LAYERS: i32 = 4;
 /// [`ESCAPE_LAYERS`] layers for bigger (merged) bubbles and foam points; a
 /// bubble with a longer reach stays.
 #[inline]
-pub(crate) fn escaped(
-    grid: &Grid,
-    nb: &Neighbourhood,
-    params: &Params,
-    key: crate::grid::CellKey,
-    x: crate::math::Vec3,
-    r: f32,
-) -> bool {
+pub(crate) fn escaped(ctx: &StepContext<'_>, key: CellKey, x: Vec3, r: f32) -> bool {
+    let StepContext {
+        grid, nb, params, ..
+    } = *ctx;
     let h = params.cell_size;
     let half = 0.5 * h;
     let reach = r + half;
     let flat = params.flat_axis();
-    let near = |k: crate::grid::CellKey| {
+    let near = |k: CellKey| {
         if !grid.is_water(k) {
             return false;
         }
@@ -125,26 +120,28 @@ pub(crate) fn escaped(
     true
 }
 
-/// Decides the fate of one bubble against this frame's water (and, with
-/// [`crate::Emission::Trapped`], its enclosed air).
-///
-/// Always inlined into its loops, as `advect::look_ahead` is (out of line,
-/// the bubble's position went through the stack): a step not pushing apart
-/// 20.1-20.5 -> 19.6-20.3 ms, seven runs of eight faster
-/// (`profile_step pool 1000000 20 100000`, in turn).
+/// Decides the fate of one bubble at `position` of radius `radius` and id
+/// `id` against this frame's water (and, with
+/// [`crate::Emission::Trapped`], its enclosed air); `foam` is its age when
+/// it is a foam point. Always inlined into its loops, so that the
+/// bubble's vectors stay in registers.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn fate(
-    grid: &Grid,
-    nb: &Neighbourhood,
-    params: &Params,
-    frame: u64,
-    dt: f32,
-    b: (crate::math::Vec3, f32, u64),
+    ctx: &StepContext<'_>,
+    position: Vec3,
+    radius: f32,
+    id: u64,
     foam: Option<f32>,
-    air: Option<&Air>,
 ) -> Fate {
-    let (position, radius, id) = b;
+    let StepContext {
+        grid,
+        nb,
+        params,
+        frame,
+        dt,
+        air,
+        ..
+    } = *ctx;
     if grid.container().is_some_and(|bx| !bx.contains(position)) {
         return Fate::OutOfBounds;
     }
@@ -177,14 +174,14 @@ pub(crate) fn fate(
         if dry >= params.isolated_dry_min {
             return Fate::Isolated;
         }
-        if params.escape && escaped(grid, nb, params, key, position, radius) {
+        if params.escape && escaped(ctx, key, position, radius) {
             return Fate::Isolated;
         }
     }
     if foam.is_some() || (in_water && !params.burst_in_surface_water) {
         return Fate::Keep;
     }
-    let surface = at_surface(grid, nb, params, key, position, radius, air);
+    let surface = at_surface(ctx, key, position, radius);
     if surface == AtSurface::Out
         || (surface == AtSurface::At
             && burst_unit(params.seed, frame, id) < burst_probability(params, radius, dt))
@@ -211,15 +208,14 @@ enum AtSurface {
 /// it, and out when its centre is more than its radius above it; else the
 /// paper's voxel test, enough dry voxels above and water voxels below.
 #[inline]
-fn at_surface(
-    grid: &Grid,
-    nb: &Neighbourhood,
-    params: &Params,
-    key: crate::grid::CellKey,
-    x: crate::math::Vec3,
-    r: f32,
-    air: Option<&Air>,
-) -> AtSurface {
+fn at_surface(ctx: &StepContext<'_>, key: CellKey, x: Vec3, r: f32) -> AtSurface {
+    let StepContext {
+        grid,
+        nb,
+        params,
+        air,
+        ..
+    } = *ctx;
     if params.surface == Surface::Particles && params.motion == Motion::Physical {
         let Some(top) = surface_height(grid, params, key, air) else {
             return AtSurface::No;
@@ -244,58 +240,22 @@ fn at_surface(
     }
 }
 
-/// What the cull reads besides the bubbles, shared by every chunk of a
-/// step in parts.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct CullInputs<'a> {
-    pub grid: &'a Grid,
-    pub nb: &'a Neighbourhood,
-    pub params: &'a Params,
-    pub frame: u64,
-    pub dt: f32,
-    pub air: Option<&'a Air>,
-}
-
-impl CullInputs<'_> {
-    /// The fate of a bubble at `position` of radius `radius` and id `id`,
-    /// with its age when it is a foam point.
-    #[inline]
-    fn fate_of(&self, b: (crate::math::Vec3, f32, u64), foam: Option<f32>) -> Fate {
-        fate(
-            self.grid,
-            self.nb,
-            self.params,
-            self.frame,
-            self.dt,
-            b,
-            foam,
-            self.air,
-        )
-    }
-}
-
 /// The columns the fates read: positions, radii, ids, foam flags and ages
 /// (the same index in each slice).
-pub(crate) type FateColumns<'a> = (
-    &'a [crate::math::Vec3],
-    &'a [f32],
-    &'a [u64],
-    &'a [bool],
-    &'a [f32],
-);
+pub(crate) type FateColumns<'a> = (&'a [Vec3], &'a [f32], &'a [u64], &'a [bool], &'a [f32]);
 
 /// The fate of every bubble of a chunk (the same index in each slice), in
-/// `out`: each depends on that bubble and the inputs alone, so any split
+/// `out`: each depends on that bubble and the context alone, so any split
 /// of the store gives the same fates.
 #[inline(never)]
 pub(crate) fn fates_chunk(
     (pos, radius, ids, foams, ages): FateColumns<'_>,
     out: &mut [Fate],
-    inputs: &CullInputs<'_>,
+    ctx: &StepContext<'_>,
 ) {
     for (k, o) in out.iter_mut().enumerate() {
         let foam = foams[k].then(|| ages[k]);
-        *o = inputs.fate_of((pos[k], radius[k], ids[k]), foam);
+        *o = fate(ctx, pos[k], radius[k], ids[k], foam);
     }
 }
 
@@ -308,7 +268,7 @@ pub(crate) fn fates_chunk(
 #[inline(never)]
 pub(crate) fn cull(
     bubbles: &mut Bubbles,
-    inputs: &CullInputs<'_>,
+    ctx: &StepContext<'_>,
     mut fates: Option<&mut [Fate]>,
 ) -> CullCounts {
     let mut counts = CullCounts::default();
@@ -318,9 +278,9 @@ pub(crate) fn cull(
         let fate = match fates.as_deref() {
             Some(f) => f[i],
             None => {
-                let b = (bubbles.positions()[i], bubbles.radii()[i], bubbles.ids()[i]);
                 let foam = bubbles.foams()[i].then(|| bubbles.ages()[i]);
-                inputs.fate_of(b, foam)
+                let (x, r, id) = (bubbles.positions()[i], bubbles.radii()[i], bubbles.ids()[i]);
+                fate(ctx, x, r, id, foam)
             }
         };
         match fate {

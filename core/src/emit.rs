@@ -8,7 +8,9 @@
 
 use alloc::vec::Vec;
 
+use crate::air::Air;
 use crate::bubbles::{Bubble, Bubbles};
+use crate::context::StepContext;
 use crate::grid::{CellKey, Grid};
 use crate::neighbourhood::Neighbourhood;
 use crate::params::Params;
@@ -73,13 +75,17 @@ pub(crate) fn find_sites(grid: &Grid, nb: &Neighbourhood, params: &Params, out: 
 #[inline(never)]
 pub(crate) fn emit(
     bubbles: &mut Bubbles,
-    grid: &Grid,
-    nb: &Neighbourhood,
-    params: &Params,
-    frame: u64,
+    ctx: &StepContext<'_>,
     next_id: &mut u64,
     sites: &[CellKey],
 ) -> EmitCounts {
+    let StepContext {
+        grid,
+        nb,
+        params,
+        frame,
+        ..
+    } = *ctx;
     let mut counts = EmitCounts::default();
     for &site in sites {
         if bubbles.len() >= params.max_bubbles {
@@ -101,7 +107,7 @@ pub(crate) fn emit(
             }
         }
         // A bubble the cull would call escaped would flicker for a frame.
-        if params.escape && crate::cull::escaped(grid, nb, params, site, position, radius) {
+        if params.escape && crate::cull::escaped(ctx, site, position, radius) {
             continue;
         }
         push_new(bubbles, next_id, &mut counts, position, velocity, radius);
@@ -139,10 +145,11 @@ pub const MAX_BUBBLES_PER_VOXEL: u32 = 1024;
 /// of the radii that split one voxel's air.
 const GOLDEN: f32 = 0.618_034;
 
-/// [`Emission::Trapped`](crate::Emission::Trapped): the sites' air becomes
-/// bubbles. The sites are taken in order, each adding its volume (the
-/// voxel's part inside the container's box, plus its `border_air`, the air
-/// of the partly wet voxels beside it) to the air left; at each, the
+/// [`Emission::Trapped`](crate::Emission::Trapped): the air's sites
+/// ([`Air::sites`]) become bubbles. The sites are taken in order, each
+/// adding its volume (the voxel's part inside the container's box, plus its
+/// border air, [`Air::border_air`]: the air of the partly wet voxels beside
+/// it) to the air left; at each, the
 /// bubbles that the air left can hold are emitted there, radii
 /// [`Params::radius_at`] the quantiles `frac(q0 + k / phi)` (`q0` the first
 /// draw of the first site's [`TrappedStream`], `k = 0, 1, ...` over the
@@ -153,17 +160,20 @@ const GOLDEN: f32 = 0.618_034;
 /// where its sphere fits in that part (in its middle on an axis where it
 /// does not). Ids in site order, then draw order.
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn emit_trapped(
     bubbles: &mut Bubbles,
-    grid: &Grid,
-    nb: &Neighbourhood,
-    params: &Params,
-    frame: u64,
+    ctx: &StepContext<'_>,
     next_id: &mut u64,
-    sites: &[CellKey],
-    border_air: &[f32],
+    air: &Air,
 ) -> EmitCounts {
+    let (sites, border_air) = (air.sites(), air.border_air());
+    let StepContext {
+        grid,
+        nb,
+        params,
+        frame,
+        ..
+    } = *ctx;
     use crate::math::cbrt_f32;
     const K: f32 = 4.0 / 3.0 * core::f32::consts::PI;
     let mut counts = EmitCounts::default();

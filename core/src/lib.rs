@@ -75,6 +75,7 @@ extern crate alloc;
 mod advect;
 mod air;
 mod bubbles;
+mod context;
 mod cull;
 mod emit;
 mod geometry;

@@ -12,7 +12,7 @@ mod tests;
 pub use errors::{RestoreError, StepError, StepStats};
 pub use frame::{FrameError, WaterFrame};
 pub(crate) use parts::BubbleChunk;
-use parts::RunAll;
+use parts::{Borrowed, RunAll};
 use sort::SortScratch;
 
 use crate::merge::{MergeScratch, merge};
@@ -288,29 +288,22 @@ impl BubbleSim {
 
     /// Records bubble occupancy, finds the sites and emits.
     fn emit_stage(&mut self) -> EmitCounts {
-        if self.trapped_air() {
-            return emit_trapped(
-                &mut self.bubbles,
-                &self.grid,
-                &self.nb,
-                &self.params,
-                self.frame,
-                &mut self.next_id,
-                self.air.sites(),
-                self.air.border_air(),
-            );
+        if !self.trapped_air() {
+            self.grid.set_bubbles(self.bubbles.positions());
+            find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
         }
-        self.grid.set_bubbles(self.bubbles.positions());
-        find_sites(&self.grid, &self.nb, &self.params, &mut self.sites);
-        emit(
-            &mut self.bubbles,
-            &self.grid,
-            &self.nb,
-            &self.params,
-            self.frame,
-            &mut self.next_id,
-            &self.sites,
-        )
+        // Emission reads no time step.
+        let Borrowed {
+            ctx,
+            bubbles,
+            next_id,
+            sites,
+            ..
+        } = self.borrowed(0.0);
+        match ctx.air {
+            Some(air) => emit_trapped(bubbles, &ctx, next_id, air),
+            None => emit(bubbles, &ctx, next_id, sites),
+        }
     }
 
     /// True when voxel `key` held enclosed air at the last step: with

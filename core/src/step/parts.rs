@@ -15,10 +15,11 @@ use alloc::vec::Vec;
 
 use super::BubbleSim;
 use super::sort::{SortScratch, rows_chunk};
-use crate::advect::{Contact, VelocityInputs, advance_chunk, set_velocities_chunk};
+use crate::advect::{Contact, advance_chunk, set_velocities_chunk};
 use crate::air::Air;
 use crate::bubbles::Bubbles;
-use crate::cull::{CullCounts, CullInputs, Fate, FateColumns, cull, fates_chunk};
+use crate::context::StepContext;
+use crate::cull::{CullCounts, Fate, FateColumns, cull, fates_chunk};
 use crate::grid::{CellKey, Grid, MAX_PARTS, PartJob, Split};
 use crate::math::Vec3;
 
@@ -57,12 +58,12 @@ pub(crate) enum BubbleChunk<'a> {
     Fates {
         bubbles: FateColumns<'a>,
         out: &'a mut [Fate],
-        inputs: &'a CullInputs<'a>,
+        ctx: &'a StepContext<'a>,
     },
     /// [`set_velocities_chunk`].
     Velocities {
         bubbles: (&'a [Vec3], &'a mut [Vec3], &'a [f32], &'a [bool]),
-        inputs: &'a VelocityInputs<'a>,
+        ctx: &'a StepContext<'a>,
     },
 }
 
@@ -100,13 +101,9 @@ impl BubbleChunk<'_> {
                     sort.sort(bubbles, spare, rows);
                 }
             }
-            BubbleChunk::Fates {
-                bubbles,
-                out,
-                inputs,
-            } => fates_chunk(*bubbles, out, inputs),
-            BubbleChunk::Velocities { bubbles, inputs } => {
-                set_velocities_chunk((bubbles.0, &mut *bubbles.1, bubbles.2, bubbles.3), inputs);
+            BubbleChunk::Fates { bubbles, out, ctx } => fates_chunk(*bubbles, out, ctx),
+            BubbleChunk::Velocities { bubbles, ctx } => {
+                set_velocities_chunk((bubbles.0, &mut *bubbles.1, bubbles.2, bubbles.3), ctx);
             }
         }
     }
@@ -154,14 +151,48 @@ fn run_chunks<'a, C>(
     run_all(&mut jobs[..used]);
 }
 
+/// A step's context beside what the stages change: the store, the fates'
+/// buffer, the next id, and the paper's emission sites.
+pub(crate) struct Borrowed<'a> {
+    pub ctx: StepContext<'a>,
+    pub bubbles: &'a mut Bubbles,
+    pub fates: &'a mut Vec<Fate>,
+    pub next_id: &'a mut u64,
+    pub sites: &'a [CellKey],
+}
+
 impl BubbleSim {
-    /// The container contact of this step's bubbles.
-    fn contact_parts(&self) -> (Option<crate::params::Container>, bool, Option<usize>) {
-        (
-            self.params.container(),
-            self.params.contact,
-            self.params.flat_axis(),
-        )
+    /// This step's context (time step `dt`), and the state the stages change.
+    pub(crate) fn borrowed(&mut self, dt: f32) -> Borrowed<'_> {
+        let trapped = self.trapped_air();
+        let BubbleSim {
+            params,
+            grid,
+            nb,
+            bubbles,
+            sites,
+            frame,
+            next_id,
+            rise,
+            fates,
+            air,
+            ..
+        } = self;
+        Borrowed {
+            ctx: StepContext {
+                grid,
+                nb,
+                params,
+                frame: *frame,
+                dt,
+                air: trapped.then_some(&*air),
+                rise,
+            },
+            bubbles,
+            fates,
+            next_id,
+            sites,
+        }
     }
 
     /// Stage 2 (advance, which also works out each bubble's row for the
@@ -181,7 +212,6 @@ impl BubbleSim {
         run_all: &mut RunAll<'_>,
         with_air: bool,
     ) -> bool {
-        let (container, sphere, flat) = self.contact_parts();
         let air = with_air && self.trapped_air();
         let water = self.grid.water_cell_count();
         let air_job = split.workers > 1 && water >= split.bubble_min_chunk.max(1);
@@ -192,6 +222,7 @@ impl BubbleSim {
         let rows = self.sort_rows();
         let n = self.bubbles.len();
         let BubbleSim {
+            params,
             bubbles,
             grid,
             air,
@@ -201,9 +232,9 @@ impl BubbleSim {
         } = self;
         let grid: &Grid = grid;
         let contact = Contact {
-            container: container.as_ref(),
-            sphere,
-            flat,
+            container: grid.container(),
+            sphere: params.contact,
+            flat: params.flat_axis(),
         };
         if trapped && n <= water {
             let first = BubbleChunk::Air { air, grid };
@@ -255,24 +286,20 @@ impl BubbleSim {
         split: Split,
         run_all: &mut RunAll<'_>,
     ) -> CullCounts {
-        let air = self.trapped_air().then_some(&self.air);
-        let inputs = CullInputs {
-            grid: &self.grid,
-            nb: &self.nb,
-            params: &self.params,
-            frame: self.frame,
-            dt,
-            air,
-        };
-        let n = self.bubbles.len();
+        let Borrowed {
+            ctx,
+            bubbles,
+            fates,
+            ..
+        } = self.borrowed(dt);
+        let n = bubbles.len();
         let Some(size) = chunk_size(n, split) else {
-            return cull(&mut self.bubbles, &inputs, None);
+            return cull(bubbles, &ctx, None);
         };
-        let fates = &mut self.fates;
         fates.clear();
         fates.resize(n, Fate::Keep);
         {
-            let b = &self.bubbles;
+            let b = &*bubbles;
             let chunks = b
                 .positions()
                 .chunks(size)
@@ -284,33 +311,20 @@ impl BubbleSim {
             let fates_of = |(((((p, r), i), f), a), out)| BubbleChunk::Fates {
                 bubbles: (p, r, i, f, a),
                 out,
-                inputs: &inputs,
+                ctx: &ctx,
             };
             run_chunks(None, chunks, fates_of, run_all);
         }
-        cull(&mut self.bubbles, &inputs, Some(fates))
+        cull(bubbles, &ctx, Some(fates))
     }
 
     /// Stage 5 (velocities), in chunks when `split` asks for them.
     pub(crate) fn velocities_stage(&mut self, dt: f32, split: Split, run_all: &mut RunAll<'_>) {
         self.rise.prepare(dt);
-        let (container, sphere, flat) = self.contact_parts();
-        let inputs = VelocityInputs {
-            grid: &self.grid,
-            nb: &self.nb,
-            params: &self.params,
-            rise: &self.rise,
-            dt,
-            air: self.trapped_air().then_some(&self.air),
-            contact: Contact {
-                container: container.as_ref(),
-                sphere,
-                flat,
-            },
-        };
-        let (pos, vel, radius, foam) = self.bubbles.velocities_mut();
+        let Borrowed { ctx, bubbles, .. } = self.borrowed(dt);
+        let (pos, vel, radius, foam) = bubbles.velocities_mut();
         let Some(size) = chunk_size(radius.len(), split) else {
-            set_velocities_chunk((pos, vel, radius, foam), &inputs);
+            set_velocities_chunk((pos, vel, radius, foam), &ctx);
             return;
         };
         let chunks = pos
@@ -320,7 +334,7 @@ impl BubbleSim {
             .zip(foam.chunks(size));
         let velocities = |(((p, v), r), f)| BubbleChunk::Velocities {
             bubbles: (p, v, r, f),
-            inputs: &inputs,
+            ctx: &ctx,
         };
         run_chunks(None, chunks, velocities, run_all);
     }
