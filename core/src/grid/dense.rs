@@ -2,24 +2,50 @@
 //! straight from the particles (no hashing), and the slot arithmetic of the
 //! block queries.
 
-use super::key::{CellKey, KEY_MAX, KEY_MIN};
+use super::key::{CellKey, CellMapping, KEY_MAX, KEY_MIN};
 use super::parts::DensePart;
 use super::quantize::{Acc, ReachTable, SUB_BITS, Skipped, VELOCITY_QUANTA_MAX, quantize_velocity};
 use super::{Cell, Grid};
 use crate::math::{IVec3, Vec3, icomp, set_icomp};
 
+/// Slots a dense box may have beyond its per-voxel or per-particle budget,
+/// so that a small scene always gets the dense index.
+pub(super) const DENSE_SLACK: i64 = 4096;
+
 /// The key box `lo..=hi` grown by one voxel on every axis but a flattened
-/// 2D one: its low corner and its size. Keys are within `[KEY_MIN,
-/// KEY_MAX]`, so the growth cannot overflow.
-fn grown_box(lo: IVec3, hi: IVec3, flat: Option<usize>) -> (IVec3, [i64; 3]) {
-    let (mut lo, mut dim) = (lo, [0i64; 3]);
-    for (axis, d) in dim.iter_mut().enumerate() {
-        let grow = if Some(axis) == flat { 0 } else { 1 };
-        let (l, h) = (icomp(lo, axis) - grow, icomp(hi, axis) + grow);
-        set_icomp(&mut lo, axis, l);
-        *d = i64::from(h) - i64::from(l) + 1;
+/// 2D one (room for the block queries): its low corner and its size.
+#[derive(Clone, Copy, Debug)]
+struct KeyBox {
+    lo: IVec3,
+    dim: [i64; 3],
+}
+
+impl KeyBox {
+    /// The box of the keys `lo..=hi`, grown. Keys are within `[KEY_MIN,
+    /// KEY_MAX]`, so the growth cannot overflow.
+    fn grown(lo: IVec3, hi: IVec3, flat: Option<usize>) -> Self {
+        let (mut lo, mut dim) = (lo, [0i64; 3]);
+        for (axis, d) in dim.iter_mut().enumerate() {
+            let grow = if Some(axis) == flat { 0 } else { 1 };
+            let (l, h) = (icomp(lo, axis) - grow, icomp(hi, axis) + grow);
+            set_icomp(&mut lo, axis, l);
+            *d = i64::from(h) - i64::from(l) + 1;
+        }
+        Self { lo, dim }
     }
-    (lo, dim)
+
+    /// Slots in the box (saturating).
+    fn volume(&self) -> i64 {
+        self.dim[0]
+            .saturating_mul(self.dim[1])
+            .saturating_mul(self.dim[2])
+    }
+
+    /// Whether the box holds at most `per` slots for each of `n` voxels or
+    /// particles, plus [`DENSE_SLACK`].
+    fn fits(&self, n: usize, per: i64) -> bool {
+        self.volume() <= (n as i64).saturating_mul(per) + DENSE_SLACK
+    }
 }
 
 /// `bounds` grown to hold the keys `a..=b`.
@@ -41,6 +67,103 @@ pub(super) const DENSE_MARGIN: i32 = 2;
 pub(super) const NO_CELL: u32 = 0x7fff_ffff;
 /// The bubble bit of a dense slot.
 pub(super) const BUBBLE_BIT: u32 = 0x8000_0000;
+
+/// Where a position falls in the dense box: per axis the origin, the
+/// inverse cell size and the box's low key, with a flattened 2D axis
+/// mapped to 0 (a zero inverse size). With the reach bits (`shift` of
+/// [`SUB_BITS`]), positions are scaled by `2^shift` more: `floor` of that is
+/// the voxel in its high bits and the sub-voxel in its low ones (scaling by
+/// a power of two is exact, so the voxels are the same).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SlotMap {
+    pub origin: [f64; 3],
+    pub inv: [f64; 3],
+    /// `floor(t)` is in `low..low + dim` exactly when `t` is in
+    /// `[t_lo, t_hi)`: a float test, which NaN and infinities fail.
+    pub t_lo: [f64; 3],
+    pub t_hi: [f64; 3],
+    pub low: [i64; 3],
+    pub stride: [i64; 3],
+    pub shift: u32,
+}
+
+impl SlotMap {
+    /// The map of the box at `lo` of `dim` voxels, slots `stride` apart.
+    fn new(
+        mapping: &CellMapping,
+        lo: CellKey,
+        dim: [i64; 3],
+        stride: [i64; 3],
+        shift: u32,
+    ) -> Self {
+        let scale = f64::from(1u32 << shift);
+        let mut origin = mapping.origin;
+        let mut inv = [mapping.inv_cell * scale; 3];
+        if let Some(a) = mapping.flat_axis {
+            origin[a] = 0.0;
+            inv[a] = 0.0;
+        }
+        let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
+        let t_lo = [
+            low[0] as f64 * scale,
+            low[1] as f64 * scale,
+            low[2] as f64 * scale,
+        ];
+        let t_hi = [
+            (low[0] + dim[0]) as f64 * scale,
+            (low[1] + dim[1]) as f64 * scale,
+            (low[2] + dim[2]) as f64 * scale,
+        ];
+        Self {
+            origin,
+            inv,
+            t_lo,
+            t_hi,
+            low,
+            stride,
+            shift,
+        }
+    }
+
+    /// The slot of a position and its sub-voxel, or `None` outside the box
+    /// (or not finite). Inside the box, keys are in the key range, where
+    /// `floor_i64` is exact: the same keys as `CellMapping::cell_of`.
+    #[inline(always)]
+    fn slot_of(&self, p: Vec3) -> Option<(usize, [u32; 3])> {
+        let Self {
+            origin,
+            inv,
+            t_lo,
+            t_hi,
+            low,
+            stride,
+            shift,
+        } = *self;
+        let sub_mask = (1i64 << shift) - 1;
+        let t = [
+            (f64::from(p.x) - origin[0]) * inv[0],
+            (f64::from(p.y) - origin[1]) * inv[1],
+            (f64::from(p.z) - origin[2]) * inv[2],
+        ];
+        let inside = (t[0] >= t_lo[0])
+            & (t[0] < t_hi[0])
+            & (t[1] >= t_lo[1])
+            & (t[1] < t_hi[1])
+            & (t[2] >= t_lo[2])
+            & (t[2] < t_hi[2]);
+        if !inside {
+            return None;
+        }
+        let mut slot = 0i64;
+        let mut sub = [0u32; 3];
+        for axis in 0..3 {
+            let m = crate::math::floor_i64(t[axis]);
+            slot += ((m >> shift) - low[axis]) * stride[axis];
+            sub[axis] = (m & sub_mask) as u32;
+        }
+        Some((slot as usize, sub))
+    }
+}
 
 impl Grid {
     /// Turns the dense index on over the box at `lo` of size `dim` (`volume`
@@ -157,10 +280,9 @@ impl Grid {
             lo = lo.min(*k);
             hi = hi.max(*k);
         }
-        let (lo, dim) = grown_box(lo, hi, self.mapping.flat_axis);
-        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
-        let limit = (n as i64).saturating_mul(DENSE_CELLS_PER_WATER as i64) + 4096;
-        if volume > limit || volume > i64::from(i32::MAX) {
+        let grown = KeyBox::grown(lo, hi, self.mapping.flat_axis);
+        let (lo, dim, volume) = (grown.lo, grown.dim, grown.volume());
+        if !grown.fits(n, DENSE_CELLS_PER_WATER as i64) || volume > i64::from(i32::MAX) {
             return;
         }
         self.reset_dense(lo, dim, volume as usize);
@@ -226,10 +348,8 @@ impl Grid {
         // The choice of path depends on the binned particles alone (not on
         // the box binned in): the grown key box of their voxels must hold at
         // most 4 slots a particle.
-        let (_, dim) = grown_box(lo, hi, self.mapping.flat_axis);
-        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
-        let limit = (binned.binned as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
-        if volume > limit {
+        let grown = KeyBox::grown(lo, hi, self.mapping.flat_axis);
+        if !grown.fits(binned.binned, DENSE_CELLS_PER_PARTICLE) {
             self.clear();
             return None;
         }
@@ -277,10 +397,10 @@ impl Grid {
                 bounds?
             }
         };
-        let (_, dim) = grown_box(lo, hi, m.flat_axis);
-        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
-        let limit = (count as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
-        (volume <= limit).then_some((lo, hi))
+        let grown = KeyBox::grown(lo, hi, m.flat_axis);
+        grown
+            .fits(count, DENSE_CELLS_PER_PARTICLE)
+            .then_some((lo, hi))
     }
 
     /// Bins the particles into a dense index over the key box `lo..=hi`
@@ -309,69 +429,16 @@ impl Grid {
                 set_icomp(&mut hi, axis, h.saturating_add(margin).min(KEY_MAX));
             }
         }
-        let (lo, dim) = grown_box(lo, hi, mapping.flat_axis);
-        let volume = dim[0].saturating_mul(dim[1]).saturating_mul(dim[2]);
-        let limit = (total as i64).saturating_mul(DENSE_CELLS_PER_PARTICLE) + 4096;
-        if volume > limit || volume > i64::from(i32::MAX) {
+        let grown = KeyBox::grown(lo, hi, mapping.flat_axis);
+        let (lo, dim, volume) = (grown.lo, grown.dim, grown.volume());
+        if !grown.fits(total, DENSE_CELLS_PER_PARTICLE) || volume > i64::from(i32::MAX) {
             return None;
         }
         self.reset_dense(lo, dim, volume as usize);
 
-        // Per axis: origin, inverse cell size and the box's low key, with a
-        // flattened 2D axis mapped to 0 (a zero inverse size). With the reach
-        // bits, positions are scaled by `2^SUB_BITS` more: `floor` of that
-        // is the voxel in its high bits and the sub-voxel in its low ones
-        // (scaling by a power of two is exact, so the voxels are the same).
         let shift = if REACH { SUB_BITS } else { 0 };
-        let scale = f64::from(1u32 << shift);
-        let mut origin = mapping.origin;
-        let mut inv = [mapping.inv_cell * scale; 3];
-        if let Some(a) = mapping.flat_axis {
-            origin[a] = 0.0;
-            inv[a] = 0.0;
-        }
-        let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
-        // `floor(t)` is in `low..low + dim` exactly when `t` is in
-        // `[low, low + dim)`: a float test, which NaN and infinities fail.
-        let t_lo = [
-            low[0] as f64 * scale,
-            low[1] as f64 * scale,
-            low[2] as f64 * scale,
-        ];
-        let t_hi = [
-            (low[0] + dim[0]) as f64 * scale,
-            (low[1] + dim[1]) as f64 * scale,
-            (low[2] + dim[2]) as f64 * scale,
-        ];
-        let stride = self.dense_stride;
-        let sub_mask = (1i64 << shift) - 1;
-        // The slot of a position and its sub-voxel, or `None` outside the
-        // box (or not finite). Inside the box, keys are in the key range,
-        // where `floor_i64` is exact: the same keys as `CellMapping::cell_of`.
-        let slot_of = |p: Vec3| -> Option<(usize, [u32; 3])> {
-            let t = [
-                (f64::from(p.x) - origin[0]) * inv[0],
-                (f64::from(p.y) - origin[1]) * inv[1],
-                (f64::from(p.z) - origin[2]) * inv[2],
-            ];
-            let inside = (t[0] >= t_lo[0])
-                & (t[0] < t_hi[0])
-                & (t[1] >= t_lo[1])
-                & (t[1] < t_hi[1])
-                & (t[2] >= t_lo[2])
-                & (t[2] < t_hi[2]);
-            if !inside {
-                return None;
-            }
-            let mut slot = 0i64;
-            let mut sub = [0u32; 3];
-            for axis in 0..3 {
-                let m = crate::math::floor_i64(t[axis]);
-                slot += ((m >> shift) - low[axis]) * stride[axis];
-                sub[axis] = (m & sub_mask) as u32;
-            }
-            Some((slot as usize, sub))
-        };
+        let slots = SlotMap::new(&mapping, lo, dim, self.dense_stride, shift);
+        let slot_of = |p: Vec3| slots.slot_of(p);
         let table = self.reach_table.as_ref();
         let inv_q = self.inv_quantum;
         let mut skipped = Skipped::default();
@@ -425,16 +492,7 @@ impl Grid {
         let first = 0;
         #[cfg(target_arch = "x86_64")]
         let first = {
-            let kernel = super::pair::PairKernel::new(
-                origin,
-                inv,
-                (t_lo, t_hi),
-                low,
-                stride,
-                shift,
-                inv_q,
-                VELOCITY_QUANTA_MAX,
-            );
+            let kernel = super::pair::PairKernel::new(&slots, inv_q, VELOCITY_QUANTA_MAX);
             let (pairs_p, pairs_v) = (positions.as_chunks::<2>().0, velocities.as_chunks::<2>().0);
             let mut k = 0;
             // The pairs until one fails a test; that one a particle at a

@@ -13,6 +13,7 @@ use safe_arch::{
     shl_all_u64_m128i, shr_all_u64_m128i, sub_i64_m128i, sub_m128d, unpack_high_i64_m128i,
 };
 
+use super::dense::SlotMap;
 use super::quantize::SUB_BITS;
 use crate::math::{MAGIC, Vec3};
 
@@ -44,17 +45,18 @@ pub(super) struct PairKernel {
 }
 
 impl PairKernel {
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn new(
-        origin: [f64; 3],
-        inv: [f64; 3],
-        (t_lo, t_hi): ([f64; 3], [f64; 3]),
-        low: [i64; 3],
-        stride: [i64; 3],
-        shift: u32,
-        inv_q: f64,
-        q_max: f64,
-    ) -> Self {
+    /// The kernel of the dense box `slots`, velocities quantized by
+    /// `inv_q` up to `q_max` quanta.
+    pub(super) fn new(slots: &SlotMap, inv_q: f64, q_max: f64) -> Self {
+        let SlotMap {
+            origin,
+            inv,
+            t_lo,
+            t_hi,
+            low,
+            stride,
+            shift,
+        } = *slots;
         let splat = set_splat_m128d;
         let isplat = set_splat_i64_m128i;
         Self {
