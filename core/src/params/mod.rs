@@ -4,6 +4,7 @@
 //! The neighbour-count thresholds default to the values of the original method
 //! (J. Green, 2006); [`Params::for_dimension`] rescales them for 2D.
 
+mod canonical;
 mod enums;
 pub mod named;
 #[cfg(test)]

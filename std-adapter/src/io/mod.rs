@@ -180,40 +180,12 @@ pub fn file_hash(path: &Path) -> Result<u64, IoError> {
     Ok(content_hash(&raw))
 }
 
-/// A fast 64-bit hash of bytes, to tell whether a file changed: any flipped
-/// bit or cut changes it. Four independent multiply-xorshift lanes over
-/// 32-byte blocks (so the multiplications overlap), folded at the end. Not
-/// cryptographic.
+/// A fast 64-bit hash of bytes, to tell whether a file changed: XXH3-64
+/// (seed 0), a specified hash with a stable output across versions and
+/// platforms. Not cryptographic.
 #[must_use]
 pub fn content_hash(bytes: &[u8]) -> u64 {
-    const K: u64 = 0x9e37_79b9_7f4a_7c15;
-    let mix = |h: u64, w: u64| {
-        let h = (h ^ w).wrapping_mul(K);
-        h ^ (h >> 29)
-    };
-    let word = |c: &[u8]| u64::from_le_bytes(c.try_into().unwrap_or_default());
-    let mut lanes = [
-        0xcbf2_9ce4_8422_2325u64,
-        0x8422_2325_cbf2_9ce4,
-        0x1000_0000_01b3_0001,
-        bytes.len() as u64,
-    ];
-    let mut blocks = bytes.chunks_exact(32);
-    for b in &mut blocks {
-        for (k, lane) in lanes.iter_mut().enumerate() {
-            *lane = mix(*lane, word(&b[8 * k..8 * k + 8]));
-        }
-    }
-    let mut h = lanes.iter().fold(bytes.len() as u64, |h, &l| mix(h, l));
-    let rest = blocks.remainder();
-    let mut words = rest.chunks_exact(8);
-    for w in &mut words {
-        h = mix(h, word(w));
-    }
-    for &b in words.remainder() {
-        h = mix(h, u64::from(b));
-    }
-    mix(h, 0x0100_0000_01b3)
+    xxhash_rust::xxh3::xxh3_64(bytes)
 }
 
 /// A particle file's format (by extension), its bytes into `raw`.

@@ -21,13 +21,13 @@ pub(super) struct Checkpoint {
     pub(super) inputs: Vec<u64>,
 }
 
-const CHECKPOINT_MAGIC: &[u8; 16] = b"aerate-resume-v3";
+const CHECKPOINT_MAGIC: &[u8; 16] = b"aerate-resume-v4";
 
 /// The start of every version's magic, before the version.
 const MAGIC_STEM: &[u8] = b"aerate-resume-";
 
 /// This version of the format, as the magic ends.
-pub(super) const FORMAT: &str = "v3";
+pub(super) const FORMAT: &str = "v4";
 
 /// The version of a checkpoint of another format version than this one
 /// (its magic's `v` and digits), if `data` starts as one does.
@@ -47,20 +47,32 @@ fn checksum(bytes: &[u8]) -> u64 {
 /// Bytes per bubble in a checkpoint: 8 f32 bit patterns, the id, the foam flag.
 const BUBBLE_RECORD_BYTES: usize = 41;
 
-/// Encodes a checkpoint into `out` (cleared first): the header's words,
-/// the bubbles, the input hashes, the checksum. One writer for the run's
-/// state ([`encode_run`]) and for a [`Checkpoint`] value.
-#[allow(clippy::too_many_arguments)]
-fn encode_parts(
-    out: &mut Vec<u8>,
+/// A checkpoint's header: what it saves besides the bubbles and the input
+/// hashes.
+struct Header<'a> {
     fingerprint: u64,
     last_frame: i64,
     sim_frame: u64,
     next_id: u64,
-    t: &Totals,
+    totals: &'a Totals,
+}
+
+/// Encodes a checkpoint into `out` (cleared first): the header's words,
+/// the bubbles, the input hashes, the checksum. One writer for the run's
+/// state ([`encode_run`]) and for a [`Checkpoint`] value.
+fn encode_parts(
+    out: &mut Vec<u8>,
+    header: &Header<'_>,
     bubbles: impl ExactSizeIterator<Item = Bubble>,
     inputs: &[u64],
 ) {
+    let Header {
+        fingerprint,
+        last_frame,
+        sim_frame,
+        next_id,
+        totals: t,
+    } = *header;
     out.clear();
     out.reserve(128 + bubbles.len() * BUBBLE_RECORD_BYTES + 8 * inputs.len());
     out.extend_from_slice(CHECKPOINT_MAGIC);
@@ -114,32 +126,28 @@ pub(super) fn encode_run(
     totals: &Totals,
     inputs: &[u64],
 ) {
-    encode_parts(
-        out,
+    let header = Header {
         fingerprint,
         last_frame,
-        sim.frame(),
-        sim.next_id(),
+        sim_frame: sim.frame(),
+        next_id: sim.next_id(),
         totals,
-        sim.bubbles().iter(),
-        inputs,
-    );
+    };
+    encode_parts(out, &header, sim.bubbles().iter(), inputs);
 }
 
 impl Checkpoint {
     #[cfg(test)]
     pub(super) fn encode(&self) -> Vec<u8> {
         let mut b = Vec::new();
-        encode_parts(
-            &mut b,
-            self.fingerprint,
-            self.last_frame,
-            self.sim_frame,
-            self.next_id,
-            &self.totals,
-            self.bubbles.iter().copied(),
-            &self.inputs,
-        );
+        let header = Header {
+            fingerprint: self.fingerprint,
+            last_frame: self.last_frame,
+            sim_frame: self.sim_frame,
+            next_id: self.next_id,
+            totals: &self.totals,
+        };
+        encode_parts(&mut b, &header, self.bubbles.iter().copied(), &self.inputs);
         b
     }
 

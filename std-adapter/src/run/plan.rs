@@ -46,11 +46,64 @@ pub(super) struct Plan {
     pub(super) prefetched: Vec<Prefetched>,
 }
 
-/// FNV-1a over a canonical description of everything that shapes the output.
-fn fingerprint(text: &str) -> u64 {
-    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+/// What shapes a run's output besides the input files' bytes (their hashes
+/// are checked one by one).
+struct Shaping<'a> {
+    input: &'a str,
+    output: &'a str,
+    /// The switches that choose the output's encoding with its extension.
+    ascii: bool,
+    big_endian: bool,
+    params: &'a aerate_core::Params,
+    fps: f32,
+    scale: f32,
+    derive: bool,
+    frames: &'a [i64],
+    uni: Option<crate::io::uni::Domain>,
+}
+
+impl Shaping<'_> {
+    /// XXH3-64 of a canonical encoding: a tag naming the layout, each text
+    /// length-prefixed, numbers as little-endian bits, the parameters as
+    /// [`aerate_core::Params::canonical_bytes`]. No `Debug` text goes in, so
+    /// the fingerprint changes only when something that shapes the output
+    /// does.
+    fn fingerprint(&self) -> u64 {
+        let mut b = Vec::with_capacity(256 + 8 * self.frames.len());
+        b.extend_from_slice(b"aerate-run-1\0");
+        for text in [self.input, self.output] {
+            b.extend_from_slice(&(text.len() as u64).to_le_bytes());
+            b.extend_from_slice(text.as_bytes());
+        }
+        b.extend([
+            u8::from(self.ascii),
+            u8::from(self.big_endian),
+            u8::from(self.derive),
+        ]);
+        self.params.canonical_bytes(&mut b);
+        for x in [self.fps, self.scale] {
+            b.extend_from_slice(&x.to_bits().to_le_bytes());
+        }
+        b.extend_from_slice(&(self.frames.len() as u64).to_le_bytes());
+        for f in self.frames {
+            b.extend_from_slice(&f.to_le_bytes());
+        }
+        match self.uni {
+            None => b.push(0),
+            Some(d) => {
+                b.push(1);
+                for x in d
+                    .min
+                    .into_iter()
+                    .chain(d.max)
+                    .chain([d.time_units_per_second])
+                {
+                    b.extend_from_slice(&x.to_bits().to_le_bytes());
+                }
+            }
+        }
+        xxhash_rust::xxh3::xxh3_64(&b)
+    }
 }
 
 pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
@@ -148,13 +201,20 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     // One checkpoint per output pattern: `b_####.vtk` and `b_####.ply` in
     // one folder are two runs.
     let checkpoint = dir.join(format!(".{stem}{}.aerate-resume", out.suffix));
-    let fp = fingerprint(&format!(
-        "{input}|{output}|{format:?}|{params:?}|{fps}|{scale}|{}|{:?}{}",
-        s.derive_velocity,
-        seq.frames.iter().map(|f| f.frame).collect::<Vec<_>>(),
-        // Only a Mantaflow domain adds to it (older checkpoints stay valid).
-        units.uni.map(|d| format!("|{d:?}")).unwrap_or_default()
-    ));
+    let frame_numbers: Vec<i64> = seq.frames.iter().map(|f| f.frame).collect();
+    let fp = Shaping {
+        input: &input,
+        output: &output,
+        ascii: s.ascii,
+        big_endian: s.big_endian,
+        params: &params,
+        fps,
+        scale,
+        derive: s.derive_velocity,
+        frames: &frame_numbers,
+        uni: units.uni,
+    }
+    .fingerprint();
     let prefetched = prefetch(&seq.frames, sampled);
     Ok(Plan {
         dir,

@@ -186,18 +186,22 @@ fn a_checkpoint_of_another_aerate_is_named_not_called_damaged() {
         .map(|e| e.unwrap().path())
         .find(|p| p.to_string_lossy().ends_with(".aerate-resume"))
         .expect("a checkpoint");
-    // The magic's version, as an older aerate wrote it.
+    // The magic's version, as the aerate before v4 (its XXH3 fingerprint)
+    // wrote it: refused, with the way out.
     let mut bytes = std::fs::read(&checkpoint).unwrap();
-    assert!(bytes.starts_with(b"aerate-resume-v"));
+    assert!(bytes.starts_with(b"aerate-resume-v4"));
     let ours = bytes[15];
-    bytes[15] = b'1';
+    bytes[15] = b'3';
     std::fs::write(&checkpoint, &bytes).unwrap();
     let e = run_err(&["run", "-q", "-i", &i, "-o", &o, "--resume"]);
     assert!(
-        e.contains("format v1") && e.contains("another version of aerate"),
+        e.contains("format v3") && e.contains("another version of aerate"),
         "{e}"
     );
-    assert!(!e.contains("damaged") && e.contains("hint:"), "{e}");
+    assert!(
+        !e.contains("damaged") && e.contains("without --resume"),
+        "{e}"
+    );
     // Damaged elsewhere, it is damaged.
     bytes[15] = ours;
     let at = bytes.len() / 2;
