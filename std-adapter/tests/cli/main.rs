@@ -9,6 +9,7 @@
 mod config;
 mod defaults;
 mod demo;
+mod docs;
 mod errors;
 mod resume;
 mod run;
@@ -69,7 +70,12 @@ pub(crate) fn tmp(name: &str) -> TempDir {
 }
 
 pub(crate) fn run_ok(args: &[&str]) -> Output {
-    let out = bin().args(args).output().unwrap();
+    run_ok_in(Path::new("."), args)
+}
+
+/// [`run_ok`] with `dir` as the working directory.
+pub(crate) fn run_ok_in(dir: &Path, args: &[&str]) -> Output {
+    let out = bin().current_dir(dir).args(args).output().unwrap();
     assert!(
         out.status.success(),
         "aerate {args:?} failed:\n{}",
