@@ -12,6 +12,7 @@ use crate::air::Air;
 use crate::bubbles::{Bubble, Bubbles};
 use crate::context::StepContext;
 use crate::grid::{CellKey, Grid};
+use crate::math::Vec3;
 use crate::neighbourhood::Neighbourhood;
 use crate::params::Params;
 use crate::rng::{TrappedStream, emission_units};
@@ -175,9 +176,8 @@ pub(crate) fn emit_trapped(
         ..
     } = *ctx;
     use crate::math::cbrt_f32;
-    const K: f32 = 4.0 / 3.0 * core::f32::consts::PI;
+    const FOUR_THIRDS_PI: f32 = 4.0 / 3.0 * core::f32::consts::PI;
     let mut counts = EmitCounts::default();
-    let h = params.cell_size;
     let flat = params.flat_axis();
     let mapping = grid.mapping();
     let Some(&first) = sites.first() else {
@@ -196,9 +196,73 @@ pub(crate) fn emit_trapped(
             continue;
         }
         let velocity = grid.surroundings(site, nb.block()).mean_velocity;
-        // The voxel's part inside the container holds the air.
+        let part = SitePart::of(ctx, site);
+        let (lo, hi, volume) = (part.lo, part.hi, part.volume);
+        let mut rng = TrappedStream::new(params.seed, frame, site);
+        // The first draw is the quantile phase (the first site's is used).
+        let _ = rng.unit();
+        left += volume + border_air.get(i).copied().unwrap_or(0.0);
+        let last_site = i + 1 == sites.len();
+        for _ in 0..MAX_BUBBLES_PER_VOXEL {
+            let mut radius = params.radius_at(q);
+            let mut v_bubble = FOUR_THIRDS_PI * radius * radius * radius;
+            if v_bubble > left {
+                // Carried to the next site; the last site's rest makes one
+                // bubble of its own volume, if that is not below radius_min.
+                if !last_site || cbrt_f32(left / FOUR_THIRDS_PI) < params.radius_min {
+                    break;
+                }
+                radius = cbrt_f32(left / FOUR_THIRDS_PI);
+                v_bubble = left;
+            }
+            q += GOLDEN;
+            if q >= 1.0 {
+                q -= 1.0;
+            }
+            // A sphere wider than the voxel's part inside the container is
+            // made to fit it (down to radius_min); the air it leaves stays.
+            let fit = (0..3)
+                .filter(|&a| Some(a) != flat)
+                .map(|a| 0.5 * (hi[a] - lo[a]))
+                .fold(f32::INFINITY, f32::min);
+            if radius > fit {
+                radius = fit.max(params.radius_min);
+                v_bubble = FOUR_THIRDS_PI * radius * radius * radius;
+            }
+            left -= v_bubble;
+            let w = [rng.unit(), rng.unit(), rng.unit()];
+            let position = part.place(ctx, site, radius, w);
+            if bubbles.len() >= params.max_bubbles {
+                counts.capped += 1;
+            } else {
+                push_new(bubbles, next_id, &mut counts, position, velocity, radius);
+            }
+            if left <= 0.0 {
+                break;
+            }
+        }
+    }
+    counts
+}
+
+/// The part of a trapped-air site's voxel inside the container's box, which
+/// holds its air: its corners (m; the voxel's on a flattened 2D axis) and
+/// its volume (m^3, a voxel's depth on that axis).
+struct SitePart {
+    centre: Vec3,
+    lo: Vec3,
+    hi: Vec3,
+    volume: f32,
+}
+
+impl SitePart {
+    /// The part of voxel `site`.
+    fn of(ctx: &StepContext<'_>, site: CellKey) -> Self {
+        let h = ctx.params.cell_size;
+        let flat = ctx.params.flat_axis();
+        let centre = ctx.grid.mapping().centre(site);
         let (mut lo, mut hi) = (centre - 0.5 * h, centre + 0.5 * h);
-        if let Some(c) = grid.container() {
+        if let Some(c) = ctx.grid.container() {
             for axis in 0..3 {
                 if Some(axis) != flat {
                     lo[axis] = lo[axis].max(c.aabb.min[axis]);
@@ -214,91 +278,65 @@ pub(crate) fn emit_trapped(
                 hi[axis] - lo[axis]
             };
         }
-        let mut rng = TrappedStream::new(params.seed, frame, site);
-        // The first draw is the quantile phase (the first site's is used).
-        let _ = rng.unit();
-        left += volume + border_air.get(i).copied().unwrap_or(0.0);
-        let last_site = i + 1 == sites.len();
-        for _ in 0..MAX_BUBBLES_PER_VOXEL {
-            let mut radius = params.radius_at(q);
-            let mut v_bubble = K * radius * radius * radius;
-            if v_bubble > left {
-                // Carried to the next site; the last site's rest makes one
-                // bubble of its own volume, if that is not below radius_min.
-                if !last_site || cbrt_f32(left / K) < params.radius_min {
-                    break;
-                }
-                radius = cbrt_f32(left / K);
-                v_bubble = left;
-            }
-            q += GOLDEN;
-            if q >= 1.0 {
-                q -= 1.0;
-            }
-            // A sphere wider than the voxel's part inside the container is
-            // made to fit it (down to radius_min); the air it leaves stays.
-            let fit = (0..3)
-                .filter(|&a| Some(a) != flat)
-                .map(|a| 0.5 * (hi[a] - lo[a]))
-                .fold(f32::INFINITY, f32::min);
-            if radius > fit {
-                radius = fit.max(params.radius_min);
-                v_bubble = K * radius * radius * radius;
-            }
-            left -= v_bubble;
-            let w = [rng.unit(), rng.unit(), rng.unit()];
-            let mut position = centre;
-            for axis in 0..3 {
-                if Some(axis) == flat {
-                    continue;
-                }
-                let room = hi[axis] - lo[axis] - 2.0 * radius;
-                position[axis] = if room > 0.0 {
-                    lo[axis] + radius + w[axis] * room
-                } else {
-                    0.5 * (lo[axis] + hi[axis])
-                };
-            }
-            if mapping.cell_of(position) != Some(site) {
-                position = centre;
-            }
-            if let Some(c) = grid.container() {
-                // A cylinder's wall cuts the voxel: the sphere inside (with
-                // contact; else its centre). Where that would leave the
-                // voxel, the same from the voxel's centre, else the centre
-                // itself (a voxel that is not wall has it inside).
-                let inside = |p: crate::math::Vec3| {
-                    if params.contact {
-                        c.clamp_sphere(p, radius, flat)
-                    } else {
-                        c.clamp(p)
-                    }
-                };
-                let q = inside(position);
-                position = if mapping.cell_of(q) == Some(site) {
-                    q
-                } else {
-                    let q = inside(centre);
-                    if mapping.cell_of(q) == Some(site) {
-                        q
-                    } else {
-                        centre
-                    }
-                };
-                // 2D bubbles stay in the plane.
-                if let Some(a) = flat {
-                    position[a] = centre[a];
-                }
-            }
-            if bubbles.len() >= params.max_bubbles {
-                counts.capped += 1;
-            } else {
-                push_new(bubbles, next_id, &mut counts, position, velocity, radius);
-            }
-            if left <= 0.0 {
-                break;
-            }
+        Self {
+            centre,
+            lo,
+            hi,
+            volume,
         }
     }
-    counts
+
+    /// Where a bubble of radius `radius` goes in the part of voxel `site`:
+    /// uniformly where its sphere fits (`w`, three uniform draws), in the
+    /// middle on an axis where it does not, and kept in the voxel and the
+    /// container.
+    fn place(&self, ctx: &StepContext<'_>, site: CellKey, radius: f32, w: [f32; 3]) -> Vec3 {
+        let Self { centre, lo, hi, .. } = *self;
+        let (params, mapping) = (ctx.params, ctx.grid.mapping());
+        let flat = params.flat_axis();
+        let mut position = centre;
+        for axis in 0..3 {
+            if Some(axis) == flat {
+                continue;
+            }
+            let room = hi[axis] - lo[axis] - 2.0 * radius;
+            position[axis] = if room > 0.0 {
+                lo[axis] + radius + w[axis] * room
+            } else {
+                0.5 * (lo[axis] + hi[axis])
+            };
+        }
+        if mapping.cell_of(position) != Some(site) {
+            position = centre;
+        }
+        if let Some(c) = ctx.grid.container() {
+            // A cylinder's wall cuts the voxel: the sphere inside (with
+            // contact; else its centre). Where that would leave the
+            // voxel, the same from the voxel's centre, else the centre
+            // itself (a voxel that is not wall has it inside).
+            let inside = |p: Vec3| {
+                if params.contact {
+                    c.clamp_sphere(p, radius, flat)
+                } else {
+                    c.clamp(p)
+                }
+            };
+            let q = inside(position);
+            position = if mapping.cell_of(q) == Some(site) {
+                q
+            } else {
+                let q = inside(centre);
+                if mapping.cell_of(q) == Some(site) {
+                    q
+                } else {
+                    centre
+                }
+            };
+            // 2D bubbles stay in the plane.
+            if let Some(a) = flat {
+                position[a] = centre[a];
+            }
+        }
+        position
+    }
 }

@@ -26,13 +26,16 @@ enum Cells {
 /// Most table slots a particle [`Cells`] takes before it uses a map.
 const CELLS_PER_POINT: i64 = 4;
 
+/// Table slots any cloud may take beyond [`CELLS_PER_POINT`] a particle.
+const SLACK_CELLS: i64 = 4096;
+
 impl Cells {
     /// No cell in the table.
     const NONE: u32 = u32::MAX;
 
     fn new(dims: [i64; 3], points: usize, seed: u64) -> Self {
         let volume = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
-        if volume <= (points as i64).saturating_mul(CELLS_PER_POINT) + 4096 {
+        if volume <= (points as i64).saturating_mul(CELLS_PER_POINT) + SLACK_CELLS {
             return Self::Table {
                 dims,
                 slots: alloc::vec![Self::NONE; volume as usize],
@@ -134,6 +137,20 @@ fn robust_box(points: &[Vec3]) -> (Vec3, Vec3) {
 /// and a thin sheet (whose box is mostly empty) is not underestimated.
 #[must_use]
 pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
+    let (finite, lo, hi) = robust_points(positions)?;
+    let (cell, flat) = search_cell(lo, hi, finite.len())?;
+    let nn = median_nearest(&finite, lo, hi, cell)?;
+    // The volume per particle in the water's interior is the spacing's
+    // definition; the nearest neighbour is nearer in a disordered fluid
+    // (SPH, FLIP) than in the lattice it started from, so it is only the
+    // fallback for water with no interior (a sheet, spray).
+    Some(interior_spacing(&finite, (lo, hi), nn, &flat).unwrap_or(nn))
+}
+
+/// The finite particles within the box of all but the farthest 1% a side on
+/// each axis (from [`ROBUST_MIN`] particles on), and that box; `None` when
+/// fewer than two are left.
+fn robust_points(positions: &[Vec3]) -> Option<(Vec<Vec3>, Vec3, Vec3)> {
     let finite: Vec<Vec3> = positions
         .iter()
         .copied()
@@ -157,9 +174,16 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
     if finite.len() < 2 {
         return None;
     }
+    Some((finite, lo, hi))
+}
+
+/// The search grid's cell (m) for `n` particles in the box `lo..hi`: the
+/// spacing a uniform fill of it would have, a flat extent (a 2D cloud)
+/// taken as one layer; and which axes are flat. `None` when every axis is.
+fn search_cell(lo: Vec3, hi: Vec3, n: usize) -> Option<(f64, [bool; 3])> {
     let ext = (hi - lo).max(Vec3::splat(1e-12));
     // Treat flat extents (a 2D cloud) as one layer thick.
-    let n = finite.len() as f64;
+    let n = n as f64;
     let mut volume = 1.0f64;
     let mut dims = 0;
     let mut flat = [true; 3];
@@ -174,6 +198,13 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
         return None;
     }
     let cell = crate::math::pow_f64(volume / n, 1.0 / f64::from(dims)).max(1e-9);
+    Some((cell, flat))
+}
+
+/// The median nearest-neighbour distance over up to [`SAMPLES`] evenly
+/// spaced particles of `finite` (all in the box `lo..=hi`), searched in a
+/// grid of `cell`; `None` when no sampled particle has a neighbour.
+fn median_nearest(finite: &[Vec3], lo: Vec3, hi: Vec3, cell: f64) -> Option<f32> {
     let inv = 1.0 / cell;
     let key = |p: Vec3| {
         IVec3::new(
@@ -254,12 +285,7 @@ pub fn estimate_spacing(positions: &[Vec3]) -> Option<f32> {
         return None;
     }
     nearest.sort_unstable_by(f32::total_cmp);
-    let nn = nearest[nearest.len() / 2];
-    // The volume per particle in the water's interior is the spacing's
-    // definition; the nearest neighbour is nearer in a disordered fluid
-    // (SPH, FLIP) than in the lattice it started from, so it is only the
-    // fallback for water with no interior (a sheet, spray).
-    Some(interior_spacing(&finite, (lo, hi), nn, &flat).unwrap_or(nn))
+    Some(nearest[nearest.len() / 2])
 }
 
 /// The spacing from the number of particles per interior cell: cells of

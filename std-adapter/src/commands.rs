@@ -87,105 +87,9 @@ pub fn inspect(args: &InspectArgs) -> Result<(), CliError> {
             }
         );
     }
-    let mut counts = Vec::new();
-    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    let mut non_finite = 0usize;
-    let mut failures = Vec::new();
-    let mut first_cloud = None;
-    // The spacing as `aerate run` measures it: the median over frames
-    // sampled across the sequence.
-    let picks: Vec<usize> = evenly_spaced(seq.frames.len(), 16).collect();
-    let mut spacings = Vec::new();
-    for (i, f) in seq.frames.iter().enumerate() {
-        match io::read(&f.path) {
-            Ok((format, cloud)) => {
-                if picks.binary_search(&i).is_ok() {
-                    let p: Vec<Vec3> = cloud
-                        .positions
-                        .iter()
-                        .map(|p| Vec3::from_array(*p))
-                        .collect();
-                    spacings.extend(estimate_spacing(&p));
-                }
-                for p in &cloud.positions {
-                    let v = Vec3::from_array(*p);
-                    if v.is_finite() {
-                        lo = lo.min(v);
-                        hi = hi.max(v);
-                    } else {
-                        non_finite += 1;
-                    }
-                }
-                counts.push(cloud.len());
-                if first_cloud.is_none() {
-                    first_cloud = Some((format, cloud));
-                }
-            }
-            Err(e) => failures.push(format!("frame {}: {e}", f.frame)),
-        }
-    }
-    if let Some((format, cloud)) = &first_cloud {
-        out!("format:     {}", format.name());
-        let (min, max) = (
-            counts.iter().min().unwrap_or(&0),
-            counts.iter().max().unwrap_or(&0),
-        );
-        if min == max {
-            out!("particles:  {min} in every frame");
-        } else {
-            out!("particles:  {min} to {max} per frame");
-        }
-        out!("attributes: position (float x 3)");
-        for a in &cloud.attributes {
-            out!(
-                "            {} ({} x {})",
-                a.name,
-                a.values.type_name(),
-                a.components
-            );
-        }
-        out!(
-            "velocity:   {}",
-            if velocity_of(cloud).is_some() {
-                "found"
-            } else {
-                "none: `aerate run` needs --derive-velocity (ids or a stable order)"
-            }
-        );
-        out!(
-            "ids:        {}",
-            if ids_of(cloud).is_some() {
-                "found"
-            } else {
-                "none"
-            }
-        );
-        if lo.x <= hi.x {
-            out!(
-                "bounds:     ({}, {}, {}) to ({}, {}, {})",
-                lo.x,
-                lo.y,
-                lo.z,
-                hi.x,
-                hi.y,
-                hi.z
-            );
-        }
-        if non_finite > 0 {
-            out!("non-finite: {non_finite} particle positions (skipped by the engine)");
-        }
-        spacings.sort_unstable_by(f32::total_cmp);
-        match spacings.get(spacings.len().saturating_sub(1) / 2) {
-            Some(s) => out!(
-                "spacing:    {s} (volume per particle, the median over {} sampled frames)\ncell size:  {} suggested (2 x spacing)",
-                spacings.len(),
-                2.0 * s
-            ),
-            None => {
-                out!("spacing:    cannot be measured (no particle has a neighbour near enough)")
-            }
-        }
-    }
+    let scan = Scan::of(&seq);
+    scan.print()?;
+    let failures = scan.failures;
     if failures.is_empty() {
         Ok(())
     } else {
@@ -200,6 +104,149 @@ pub fn inspect(args: &InspectArgs) -> Result<(), CliError> {
             ),
             "the frames that failed are listed above",
         ))
+    }
+}
+
+/// What `inspect` reads from every frame: the particle counts, the finite
+/// positions' bounds, the non-finite ones, the frames that failed, the
+/// first cloud read, and the spacing of frames sampled across the sequence.
+struct Scan {
+    counts: Vec<usize>,
+    lo: Vec3,
+    hi: Vec3,
+    non_finite: usize,
+    failures: Vec<String>,
+    first_cloud: Option<(Format, crate::io::PointCloud)>,
+    spacings: Vec<f32>,
+}
+
+impl Scan {
+    /// Reads every frame of `seq`.
+    fn of(seq: &Sequence) -> Self {
+        let mut counts = Vec::new();
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let mut non_finite = 0usize;
+        let mut failures = Vec::new();
+        let mut first_cloud = None;
+        // The spacing as `aerate run` measures it: the median over frames
+        // sampled across the sequence.
+        let picks: Vec<usize> = evenly_spaced(seq.frames.len(), 16).collect();
+        let mut spacings = Vec::new();
+        for (i, f) in seq.frames.iter().enumerate() {
+            match io::read(&f.path) {
+                Ok((format, cloud)) => {
+                    if picks.binary_search(&i).is_ok() {
+                        let p: Vec<Vec3> = cloud
+                            .positions
+                            .iter()
+                            .map(|p| Vec3::from_array(*p))
+                            .collect();
+                        spacings.extend(estimate_spacing(&p));
+                    }
+                    for p in &cloud.positions {
+                        let v = Vec3::from_array(*p);
+                        if v.is_finite() {
+                            lo = lo.min(v);
+                            hi = hi.max(v);
+                        } else {
+                            non_finite += 1;
+                        }
+                    }
+                    counts.push(cloud.len());
+                    if first_cloud.is_none() {
+                        first_cloud = Some((format, cloud));
+                    }
+                }
+                Err(e) => failures.push(format!("frame {}: {e}", f.frame)),
+            }
+        }
+        Self {
+            counts,
+            lo,
+            hi,
+            non_finite,
+            failures,
+            first_cloud,
+            spacings,
+        }
+    }
+
+    /// Prints what the first cloud and the scan found (and stops quietly
+    /// when stdout is closed).
+    fn print(&self) -> Result<(), CliError> {
+        let Scan {
+            counts,
+            lo,
+            hi,
+            non_finite,
+            first_cloud,
+            ..
+        } = self;
+        let (lo, hi, non_finite) = (*lo, *hi, *non_finite);
+        let mut spacings = self.spacings.clone();
+        if let Some((format, cloud)) = &first_cloud {
+            out!("format:     {}", format.name());
+            let (min, max) = (
+                counts.iter().min().unwrap_or(&0),
+                counts.iter().max().unwrap_or(&0),
+            );
+            if min == max {
+                out!("particles:  {min} in every frame");
+            } else {
+                out!("particles:  {min} to {max} per frame");
+            }
+            out!("attributes: position (float x 3)");
+            for a in &cloud.attributes {
+                out!(
+                    "            {} ({} x {})",
+                    a.name,
+                    a.values.type_name(),
+                    a.components
+                );
+            }
+            out!(
+                "velocity:   {}",
+                if velocity_of(cloud).is_some() {
+                    "found"
+                } else {
+                    "none: `aerate run` needs --derive-velocity (ids or a stable order)"
+                }
+            );
+            out!(
+                "ids:        {}",
+                if ids_of(cloud).is_some() {
+                    "found"
+                } else {
+                    "none"
+                }
+            );
+            if lo.x <= hi.x {
+                out!(
+                    "bounds:     ({}, {}, {}) to ({}, {}, {})",
+                    lo.x,
+                    lo.y,
+                    lo.z,
+                    hi.x,
+                    hi.y,
+                    hi.z
+                );
+            }
+            if non_finite > 0 {
+                out!("non-finite: {non_finite} particle positions (skipped by the engine)");
+            }
+            spacings.sort_unstable_by(f32::total_cmp);
+            match spacings.get(spacings.len().saturating_sub(1) / 2) {
+                Some(s) => out!(
+                    "spacing:    {s} (volume per particle, the median over {} sampled frames)\ncell size:  {} suggested (2 x spacing)",
+                    spacings.len(),
+                    2.0 * s
+                ),
+                None => {
+                    out!("spacing:    cannot be measured (no particle has a neighbour near enough)")
+                }
+            }
+        }
+        Ok(())
     }
 }
 

@@ -61,122 +61,31 @@ pub fn parse_with(data: &[u8], d: Dialect, spare: &mut Spare) -> Result<PointClo
         ParseError::at_line(line, "not UTF-8 text")
     })?;
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
-    let mut header: Option<Vec<String>> = None;
-    let mut first_row: Option<(usize, &str)> = None;
-    match d {
-        Dialect::Csv => {
-            for (n, l) in lines.by_ref() {
-                if l.is_empty() || l.starts_with('#') {
-                    continue;
-                }
-                header = Some(
-                    split(l, d)
-                        .iter()
-                        .map(|s| s.trim_matches('"').to_owned())
-                        .collect(),
-                );
-                let _ = n;
-                break;
-            }
-        }
-        Dialect::Xyz => {
-            for (n, l) in lines.by_ref() {
-                if l.is_empty() {
-                    continue;
-                }
-                if let Some(rest) = l.strip_prefix('#') {
-                    if header.is_none() && rest.split_ascii_whitespace().any(|w| w == "x") {
-                        header = Some(split(rest, d).iter().map(|s| (*s).to_owned()).collect());
-                    }
-                    continue;
-                }
-                first_row = Some((n, l));
-                break;
-            }
-        }
-    }
-    let rows_iter = first_row
+    let (header, first_row) = read_header(&mut lines, d);
+    let rows = first_row
         .into_iter()
         .chain(lines.filter(|(_, l)| !l.is_empty() && !l.starts_with('#')));
-    let mut width = header.as_ref().map(Vec::len);
     // Room for as many rows as the text has lines, so the columns do not
     // grow (a pass over the bytes: cheap next to parsing the numbers).
     let lines_in = text.bytes().filter(|&b| b == b'\n').count() + 1;
-    let mut cols: Vec<Vec<f64>> = Vec::new();
-    let mut int_col: Vec<bool> = Vec::new();
-    if let Some(w) = width {
-        cols.extend((0..w).map(|_| spare.doubles(lines_in)));
-        int_col = vec![true; w];
-    }
-    let give_back = |cols: Vec<Vec<f64>>, spare: &mut Spare| {
-        for c in cols {
-            spare.give_doubles(c);
-        }
+    let mut table = Table {
+        width: header.as_ref().map(Vec::len),
+        cols: Vec::new(),
+        int_col: Vec::new(),
+        rows: lines_in,
     };
-    for (n, l) in rows_iter {
-        let w = match width {
-            Some(w) => w,
-            None => *width.insert(fields(l, d).count()),
-        };
-        if cols.is_empty() {
-            cols.extend((0..w).map(|_| spare.doubles(lines_in)));
-            int_col = vec![true; w];
-        }
-        // One pass over the fields; a row of the wrong width is told as
-        // such, before any field that is not a number.
-        let mut k = 0;
-        let mut bad = None;
-        let mut more = false;
-        for tok in fields(l, d) {
-            if k == w {
-                more = true;
-                break;
+    if let Some(w) = table.width {
+        table.columns(w, spare);
+    }
+    for (n, l) in rows {
+        if let Err(e) = table.push_row(n, l, d, spare) {
+            for c in table.cols {
+                spare.give_doubles(c);
             }
-            let Some(v) = parse_float(tok) else {
-                bad = Some((k, tok));
-                break;
-            };
-            if int_col[k] && tok.parse::<i64>().is_err() {
-                int_col[k] = false;
-            }
-            cols[k].push(v);
-            k += 1;
-        }
-        if bad.is_some() || more || k != w {
-            let found = fields(l, d).count();
-            give_back(cols, spare);
-            if found != w {
-                return Err(ParseError::at_line(
-                    n,
-                    format!("{found} fields, expected {w}"),
-                ));
-            }
-            let (k, tok) = bad.unwrap_or((0, ""));
-            return Err(ParseError::at_line(
-                n,
-                format!(
-                    "field {} `{}` is not a number",
-                    k + 1,
-                    super::number::excerpt(tok)
-                ),
-            ));
+            return Err(e);
         }
     }
-    let width = width.unwrap_or(0);
-    let names: Vec<String> = match header {
-        Some(h) => h,
-        None => (0..width)
-            .map(|k| match k {
-                0 => "x".into(),
-                1 => "y".into(),
-                2 => "z".into(),
-                3 => "vx".into(),
-                4 => "vy".into(),
-                5 => "vz".into(),
-                k => format!("c{k}"),
-            })
-            .collect(),
-    };
+    let names = header.unwrap_or_else(|| default_names(table.width.unwrap_or(0)));
     let find = |cands: &[&str]| {
         names
             .iter()
@@ -193,6 +102,7 @@ pub fn parse_with(data: &[u8], d: Dialect, spare: &mut Spare) -> Result<PointClo
         ));
     };
     // An empty column has no type to infer: call it float.
+    let Table { cols, int_col, .. } = table;
     let columns: Vec<(String, bool)> = names
         .iter()
         .enumerate()
@@ -200,6 +110,139 @@ pub fn parse_with(data: &[u8], d: Dialect, spare: &mut Spare) -> Result<PointClo
         .collect();
     let cloud = super::cloud_from_columns(cols, &columns, [ix, iy, iz], spare);
     Ok(cloud)
+}
+
+/// The header's names, if the file has a header, and (XYZ) the first data
+/// row, which the search for a header comment read; `lines` is left after
+/// them.
+fn read_header<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+    d: Dialect,
+) -> (Option<Vec<String>>, Option<(usize, &'a str)>) {
+    let mut header = None;
+    match d {
+        Dialect::Csv => {
+            for (_, l) in lines.by_ref() {
+                if l.is_empty() || l.starts_with('#') {
+                    continue;
+                }
+                header = Some(
+                    split(l, d)
+                        .iter()
+                        .map(|s| s.trim_matches('"').to_owned())
+                        .collect(),
+                );
+                break;
+            }
+            (header, None)
+        }
+        Dialect::Xyz => {
+            for (n, l) in lines.by_ref() {
+                if l.is_empty() {
+                    continue;
+                }
+                if let Some(rest) = l.strip_prefix('#') {
+                    if header.is_none() && rest.split_ascii_whitespace().any(|w| w == "x") {
+                        header = Some(split(rest, d).iter().map(|s| (*s).to_owned()).collect());
+                    }
+                    continue;
+                }
+                return (header, Some((n, l)));
+            }
+            (header, None)
+        }
+    }
+}
+
+/// The names of a file without a header: `x y z vx vy vz`, then `c6`, ...
+fn default_names(width: usize) -> Vec<String> {
+    (0..width)
+        .map(|k| match k {
+            0 => "x".into(),
+            1 => "y".into(),
+            2 => "z".into(),
+            3 => "vx".into(),
+            4 => "vy".into(),
+            5 => "vz".into(),
+            k => format!("c{k}"),
+        })
+        .collect()
+}
+
+/// The columns parsed so far: their width (the header's, else the first
+/// row's), each column's numbers, and whether every field of it was a whole
+/// number.
+struct Table {
+    width: Option<usize>,
+    cols: Vec<Vec<f64>>,
+    int_col: Vec<bool>,
+    /// Rows to make room for (the text's lines).
+    rows: usize,
+}
+
+impl Table {
+    /// `w` empty columns, from `spare`.
+    fn columns(&mut self, w: usize, spare: &mut Spare) {
+        self.cols.extend((0..w).map(|_| spare.doubles(self.rows)));
+        self.int_col = vec![true; w];
+    }
+
+    /// Parses row `l` (line `n`) into the columns, which come from `spare`
+    /// at the first row. A row of the wrong width is told as such, before
+    /// any field that is not a number.
+    fn push_row(
+        &mut self,
+        n: usize,
+        l: &str,
+        d: Dialect,
+        spare: &mut Spare,
+    ) -> Result<(), ParseError> {
+        let w = match self.width {
+            Some(w) => w,
+            None => *self.width.insert(fields(l, d).count()),
+        };
+        if self.cols.is_empty() {
+            self.columns(w, spare);
+        }
+        // One pass over the fields.
+        let mut k = 0;
+        let mut bad = None;
+        let mut more = false;
+        for tok in fields(l, d) {
+            if k == w {
+                more = true;
+                break;
+            }
+            let Some(v) = parse_float(tok) else {
+                bad = Some((k, tok));
+                break;
+            };
+            if self.int_col[k] && tok.parse::<i64>().is_err() {
+                self.int_col[k] = false;
+            }
+            self.cols[k].push(v);
+            k += 1;
+        }
+        if bad.is_none() && !more && k == w {
+            return Ok(());
+        }
+        let found = fields(l, d).count();
+        if found != w {
+            return Err(ParseError::at_line(
+                n,
+                format!("{found} fields, expected {w}"),
+            ));
+        }
+        let (k, tok) = bad.unwrap_or((0, ""));
+        Err(ParseError::at_line(
+            n,
+            format!(
+                "field {} `{}` is not a number",
+                k + 1,
+                super::number::excerpt(tok)
+            ),
+        ))
+    }
 }
 
 /// Encodes a cloud as CSV (with a header) or XYZ (a `#` header comment).

@@ -126,14 +126,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         );
     }
     refuse_overwriting_the_input(&seq, &out)?;
-    let fps = s.fps.unwrap_or(24.0);
-    if !(fps.is_finite() && fps > 0.0) {
-        return Err(RunError::Fps(fps));
-    }
-    let scale = s.scale.unwrap_or(1.0);
-    if !(scale.is_finite() && scale > 0.0) {
-        return Err(RunError::Scale(scale));
-    }
+    let (fps, scale) = fps_and_scale(s)?;
     let units = super::Units {
         scale,
         uni: uni_domain(s)?,
@@ -145,19 +138,8 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     // it starts from; voxels sized from the settled spacing show sampling
     // holes along walls as air, until water is classified by coverage.)
     let auto_bounds = s.bounds.as_deref().unwrap_or("auto") == "auto";
-    let need_spacing = s.cell_size.is_none() || s.radius_min.is_none() || s.radius_max.is_none();
     let whole = Sequence::find(&input, FrameRange::default()).map_err(RunError::Sequence)?;
-    let samples = if auto_bounds || need_spacing {
-        // Only the first frame when only the spacing is wanted.
-        let count = if auto_bounds { SAMPLE_FRAMES } else { 1 };
-        sample_frames(&whole, count, units)?
-    } else {
-        Samples {
-            kept: Vec::new(),
-            bounds: None,
-            count: 0,
-        }
-    };
+    let samples = samples_for_defaults(s, &whole, units)?;
     let spacing = samples
         .kept
         .first()
@@ -188,19 +170,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     }
     params.validate().map_err(RunError::Params)?;
     let threads = s.threads.unwrap_or(0);
-    let dir = out
-        .path(seq.frames[0].frame)
-        .parent()
-        .map(Path::to_path_buf)
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or_else(|| PathBuf::from("."));
-    let stem: String = Path::new(&out.prefix)
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // One checkpoint per output pattern: `b_####.vtk` and `b_####.ply` in
-    // one folder are two runs.
-    let checkpoint = dir.join(format!(".{stem}{}.aerate-resume", out.suffix));
+    let (dir, checkpoint) = checkpoint_path(&out, seq.frames[0].frame);
     let frame_numbers: Vec<i64> = seq.frames.iter().map(|f| f.frame).collect();
     let fp = Shaping {
         input: &input,
@@ -235,6 +205,59 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         spacing_frame: sampled_from,
         gravity,
     })
+}
+
+/// The frame rate (24 by default) and the scale to metres (1 by default),
+/// each refused when not a positive number.
+fn fps_and_scale(s: &Settings) -> Result<(f32, f32), RunError> {
+    let fps = s.fps.unwrap_or(24.0);
+    if !(fps.is_finite() && fps > 0.0) {
+        return Err(RunError::Fps(fps));
+    }
+    let scale = s.scale.unwrap_or(1.0);
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(RunError::Scale(scale));
+    }
+    Ok((fps, scale))
+}
+
+/// The frames read to choose the defaults: [`SAMPLE_FRAMES`] across the
+/// whole sequence for the auto bounds, only its first for the spacing
+/// alone, none when the settings give both.
+fn samples_for_defaults(
+    s: &Settings,
+    whole: &Sequence,
+    units: super::Units,
+) -> Result<Samples, RunError> {
+    let auto_bounds = s.bounds.as_deref().unwrap_or("auto") == "auto";
+    let need_spacing = s.cell_size.is_none() || s.radius_min.is_none() || s.radius_max.is_none();
+    if !(auto_bounds || need_spacing) {
+        return Ok(Samples {
+            kept: Vec::new(),
+            bounds: None,
+            count: 0,
+        });
+    }
+    let count = if auto_bounds { SAMPLE_FRAMES } else { 1 };
+    sample_frames(whole, count, units)
+}
+
+/// The output folder (of the first frame's file) and the checkpoint in it:
+/// one checkpoint per output pattern, so `b_####.vtk` and `b_####.ply` in
+/// one folder are two runs.
+fn checkpoint_path(out: &Pattern, first_frame: i64) -> (PathBuf, PathBuf) {
+    let dir = out
+        .path(first_frame)
+        .parent()
+        .map(Path::to_path_buf)
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or_else(|| PathBuf::from("."));
+    let stem: String = Path::new(&out.prefix)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let checkpoint = dir.join(format!(".{stem}{}.aerate-resume", out.suffix));
+    (dir, checkpoint)
 }
 
 /// Says (even with `--quiet`) when the cache's fall disagrees with the up
