@@ -571,11 +571,21 @@ fn run<'py>(
     Ok(d)
 }
 
-/// A run's error as the Python exception of its kind.
+/// A run's error as the Python exception of its kind: `OSError` for what
+/// the file system refused or holds damaged (input frames, outputs, the
+/// output folder, the checkpoint, the stats file), `ValueError` for the
+/// settings and the data.
 fn run_error(e: RunError) -> PyErr {
     let text = e.to_string();
     match e {
-        RunError::Read { .. } | RunError::Write { .. } => PyOSError::new_err(text),
+        RunError::Read { .. }
+        | RunError::Write { .. }
+        | RunError::OutputDir { .. }
+        | RunError::NoCheckpoint { .. }
+        | RunError::DamagedCheckpoint { .. }
+        | RunError::CheckpointVersion { .. }
+        | RunError::Checkpoint { .. }
+        | RunError::Stats(_) => PyOSError::new_err(text),
         _ => PyValueError::new_err(text),
     }
 }

@@ -277,6 +277,27 @@ def test_run_refuses_unknown_settings_and_names_missing_input(tmp_path):
         aerate.run(input=str(tmp_path / "nothing_here_{}.bgeo"), output=str(tmp_path / "b_{}.bgeo"))
 
 
+def test_checkpoint_and_output_folder_failures_raise_oserror(tmp_path):
+    pattern = str(FIXTURE / "ParticleData_Fluid_{}.bgeo")
+    # --resume with no checkpoint beside the outputs.
+    with pytest.raises(OSError, match="checkpoint"):
+        aerate.run(input=pattern, output=str(tmp_path / "none" / "b_####.bgeo"), fps=25, resume=True)
+    # A damaged checkpoint.
+    out = tmp_path / "b_####.bgeo"
+    aerate.run(input=pattern, output=str(out), fps=25)
+    (checkpoint,) = tmp_path.glob(".*.aerate-resume")
+    data = bytearray(checkpoint.read_bytes())
+    data[len(data) // 2] ^= 0x40
+    checkpoint.write_bytes(bytes(data))
+    with pytest.raises(OSError, match="damaged"):
+        aerate.run(input=pattern, output=str(out), fps=25, resume=True)
+    # An output folder under a file.
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    with pytest.raises(OSError):
+        aerate.run(input=pattern, output=str(blocker / "b_####.bgeo"), fps=25)
+
+
 def test_the_houdini_recipe_data_flow_without_houdini():
     # docs/houdini.md reads P and v as bytes (read-only numpy views) and writes
     # the bubbles back as bytes: the same calls, without hou.

@@ -329,12 +329,13 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     }
     let out_pattern = Pattern::parse(&args.output);
     if seq.frames.len() > 1 && out_pattern.is_none() {
-        return Err(format!(
-            "{} frames in, one file out: give the output a frame placeholder, such as out_####.{}",
-            seq.frames.len(),
-            args.output.rsplit('.').next().unwrap_or("bgeo")
-        )
-        .into());
+        return Err(CliError::new(
+            format!("{} frames in, one file out", seq.frames.len()),
+            format!(
+                "give the output a frame placeholder, such as out_####.{}",
+                args.output.rsplit('.').next().unwrap_or("bgeo")
+            ),
+        ));
     }
     for f in &seq.frames {
         let (_, mut cloud) = io::read(&f.path).map_err(|e| CliError::frame(f.frame, &e))?;
@@ -442,10 +443,20 @@ impl From<crate::sequence::RangeError> for CliError {
     }
 }
 
-/// The messages of the commands that have no typed error of their own yet
-/// (render, plot, the demo): a cause and no hint.
-impl From<String> for CliError {
-    fn from(cause: String) -> Self {
-        Self { cause, hint: None }
+impl From<crate::render::DrawError> for CliError {
+    fn from(e: crate::render::DrawError) -> Self {
+        Self {
+            cause: e.to_string(),
+            hint: e.hint().map(Cow::Borrowed),
+        }
+    }
+}
+
+impl From<crate::demo::DemoError> for CliError {
+    fn from(e: crate::demo::DemoError) -> Self {
+        Self {
+            cause: e.to_string(),
+            hint: e.hint().map(Cow::Borrowed),
+        }
     }
 }

@@ -43,7 +43,36 @@ pub fn stats_row_into(row: &mut String, frame: i64, time: f32, s: &StepStats, ms
     );
 }
 
-pub(crate) fn open_stats(path: &Path, resume_after: Option<i64>) -> Result<fs::File, RunError> {
+/// The stats CSV a run appends its rows to.
+#[derive(Debug)]
+pub(crate) struct StatsFile {
+    path: std::path::PathBuf,
+    file: fs::File,
+}
+
+impl StatsFile {
+    /// Appends `row` and flushes it.
+    pub(crate) fn append(&mut self, row: &str) -> Result<(), RunError> {
+        use std::io::Write as _;
+        self.file
+            .write_all(row.as_bytes())
+            .and_then(|()| self.file.flush())
+            .map_err(|e| RunError::Stats(self.error(&e)))
+    }
+
+    /// The file and `e`, as a write error.
+    fn error(&self, e: &std::io::Error) -> io::IoError {
+        io::IoError {
+            path: self.path.clone(),
+            at: None,
+            message: format!("cannot write: {e}"),
+        }
+    }
+}
+
+/// Opens the stats CSV at `path` for a run: the header and, when resuming
+/// after frame `resume_after`, the rows it kept up to that frame.
+pub(crate) fn open_stats(path: &Path, resume_after: Option<i64>) -> Result<StatsFile, RunError> {
     let mut kept = String::from(STATS_HEADER);
     if let Some(last) = resume_after
         && let Ok(old) = fs::read_to_string(path)
@@ -60,9 +89,19 @@ pub(crate) fn open_stats(path: &Path, resume_after: Option<i64>) -> Result<fs::F
             }
         }
     }
-    io::write_atomic(path, kept.as_bytes()).map_err(|e| RunError::Stats(e.to_string()))?;
-    fs::OpenOptions::new()
+    io::write_atomic(path, kept.as_bytes()).map_err(RunError::Stats)?;
+    let file = fs::OpenOptions::new()
         .append(true)
         .open(path)
-        .map_err(|e| RunError::Stats(format!("{}: {e}", path.display())))
+        .map_err(|e| {
+            RunError::Stats(io::IoError {
+                path: path.to_owned(),
+                at: None,
+                message: format!("cannot open: {e}"),
+            })
+        })?;
+    Ok(StatsFile {
+        path: path.to_owned(),
+        file,
+    })
 }

@@ -20,6 +20,10 @@ use crate::io::{self, Format, PointCloud};
 use crate::water::bubble_cloud;
 use pbf::{Fluid, Glass, Jet};
 
+mod error;
+
+pub use error::DemoError;
+
 /// The demo's scene: a glass, a pool in it and a jet above it.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -119,20 +123,15 @@ pub struct DemoArgs {
 const SPACING_RANGE: std::ops::RangeInclusive<f32> = 0.004..=0.04;
 
 /// Refuses settings the demo cannot run (before any work).
-fn check_args(args: &DemoArgs) -> Result<(), String> {
+fn check_args(args: &DemoArgs) -> Result<(), DemoError> {
     if !SPACING_RANGE.contains(&args.spacing) {
-        return Err(format!(
-            "--spacing {} is outside {} to {} m\n  hint: the glass is 0.4 m across; the default 0.01 m fills it with 25,000 particles",
-            args.spacing,
-            SPACING_RANGE.start(),
-            SPACING_RANGE.end()
-        ));
+        return Err(DemoError::Spacing {
+            spacing: args.spacing,
+            range: SPACING_RANGE,
+        });
     }
     if !(1..=100_000).contains(&args.frames) {
-        return Err(format!(
-            "--frames {} must be 1 or more (at most 100,000)\n  hint: the default 96 frames are 4 s at 24 fps",
-            args.frames
-        ));
+        return Err(DemoError::Frames(args.frames));
     }
     Ok(())
 }
@@ -195,31 +194,55 @@ fn water_cloud(f: &Fluid) -> PointCloud {
 /// Runs the demo; returns the output directory's main files.
 ///
 /// # Errors
-/// A file that cannot be written.
-pub fn demo(args: &DemoArgs) -> Result<(), String> {
+/// Settings out of range, a file that cannot be written.
+pub fn demo(args: &DemoArgs) -> Result<(), DemoError> {
     check_args(args)?;
     let started = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| DemoError::Threads(e.to_string()))?;
     pool.install(|| demo_in_pool(args, started))
 }
 
-fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
+/// Where the demo writes: the caches' patterns and the pictures' folder.
+struct Outputs {
+    water: String,
+    bubbles: String,
+    pictures: PathBuf,
+}
+
+/// What the frames of a pour add up to.
+#[derive(Default)]
+struct Tally {
+    /// Seconds in the liquid solver and in the bubble engine.
+    solver_s: f64,
+    bubble_s: f64,
+    /// Most bubbles alive in a frame.
+    peak: u64,
+    /// The worst mean and maximum density over the frames (of rest).
+    density_mean: f32,
+    density_max: f32,
+    /// The stats CSV.
+    stats: String,
+}
+
+fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), DemoError> {
     let out = &args.out;
     let (wdir, bdir, pdir) = (out.join("water"), out.join("bubbles"), out.join("pictures"));
     for d in [&wdir, &bdir, &pdir] {
-        std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
+        std::fs::create_dir_all(d).map_err(|source| DemoError::Folder {
+            path: d.clone(),
+            source,
+        })?;
     }
+    let outputs = Outputs {
+        water: water_pattern(out),
+        bubbles: format!("{}/bubbles_####.bgeo", bdir.display()),
+        pictures: pdir,
+    };
     let mut scene = Scene::pour(args.spacing, args.two_d);
     let params = bubble_params(&scene, args.seed);
-    let mut sim = BubbleSim::new(params.clone()).map_err(|e| e.to_string())?;
-    let water_pattern = water_pattern(out);
-    let bubble_pattern = format!("{}/bubbles_####.bgeo", bdir.display());
-    let wpat = crate::sequence::Pattern::parse(&water_pattern).expect("has ####");
-    let bpat = crate::sequence::Pattern::parse(&bubble_pattern).expect("has ####");
-    let mut stats = String::from(crate::stats::STATS_HEADER);
     if !args.quiet {
         eprintln!(
             "aerate demo: water poured into a glass ({}, spacing {} m, {} particles at the start), {} frames at {FPS} fps",
@@ -230,37 +253,118 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
         );
     }
     let (n0, h0) = (scene.fluid.len(), scene.fluid.surface());
-    let mut solver_s = 0.0;
-    let mut bubble_s = 0.0;
-    let mut peak = 0;
-    let (mut density_mean, mut density_max) = (0.0f32, 0.0f32);
+    let tally = pour(args, &mut scene, &params, &outputs)?;
+    let stats_path = out.join("stats.csv");
+    io::write_atomic(&stats_path, tally.stats.as_bytes())?;
+    let config_path = out.join("aerate.toml");
+    io::write_atomic(
+        &config_path,
+        // Paths relative to the config file's folder, so the file works from
+        // anywhere (and the folder can be moved).
+        replay_config(&params, "water/water_####.bgeo", "replay/bubbles_####.bgeo").as_bytes(),
+    )?;
+    let mut pictures = None;
+    if !args.no_render {
+        let t = Instant::now();
+        let r = crate::render::render(
+            &outputs.water,
+            Some(&outputs.bubbles),
+            &outputs.pictures,
+            crate::sequence::FrameRange::default(),
+            480,
+            aerate_core::UpAxis::Y,
+        )?;
+        crate::render::plot(&stats_path, &outputs.pictures.join("stats.png"))?;
+        pictures = Some((r, t.elapsed().as_secs_f64()));
+    }
+    let Tally {
+        solver_s,
+        bubble_s,
+        peak,
+        density_mean,
+        density_max,
+        ..
+    } = tally;
+    println!(
+        "aerate demo done in {:.1} s (liquid {solver_s:.1} s, bubbles {bubble_s:.2} s)",
+        started.elapsed().as_secs_f64()
+    );
+    println!(
+        "  water:    {} ({} particles at the end; density at most {density_mean:.3} of rest on average, {density_max:.3} at worst)",
+        outputs.water,
+        scene.fluid.len()
+    );
+    // Volume: the glass has straight walls, so the surface should rise in
+    // proportion to the particle count from the settled pool of frame 1.
+    let expected = h0 * scene.fluid.len() as f32 / n0.max(1) as f32;
+    let h = scene.fluid.surface();
+    println!(
+        "  volume:   surface {h:.4} m at the end; the settled pool ({h0:.4} m, {n0} particles) predicts {expected:.4} m ({:+.1}%)",
+        (h / expected - 1.0) * 100.0
+    );
+    println!("  bubbles:  {} (at most {peak} alive)", outputs.bubbles);
+    println!("  stats:    {}", stats_path.display());
+    println!(
+        "  replay:   aerate run --config {}   (same bubbles, from the water cache)",
+        config_path.display()
+    );
+    if let Some((r, secs)) = pictures {
+        let pdir = &outputs.pictures;
+        println!(
+            "  pictures: {} frames in {} ({secs:.1} s)",
+            r.frames.len(),
+            pdir.display()
+        );
+        if let (Some(sheet), Some(gif)) = (r.sheet, r.gif) {
+            println!("            {} and {}", sheet.display(), gif.display());
+        }
+        println!("            {}", pdir.join("stats.png").display());
+    }
+    Ok(())
+}
+
+/// The pour's frames: the liquid solver's step, the bubble engine's step in
+/// its loop (live mode), and both caches written.
+fn pour(
+    args: &DemoArgs,
+    scene: &mut Scene,
+    params: &Params,
+    outputs: &Outputs,
+) -> Result<Tally, DemoError> {
+    let engine = |e: &dyn std::fmt::Display| DemoError::Engine(e.to_string());
+    let mut sim = BubbleSim::new(params.clone()).map_err(|e| engine(&e))?;
+    let wpat = crate::sequence::Pattern::parse(&outputs.water).expect("has ####");
+    let bpat = crate::sequence::Pattern::parse(&outputs.bubbles).expect("has ####");
+    let mut tally = Tally {
+        stats: String::from(crate::stats::STATS_HEADER),
+        ..Tally::default()
+    };
     let dt = 1.0 / FPS;
     for f in 1..=i64::from(args.frames) {
         let t = Instant::now();
         let fs = scene.fluid.step_frame(dt);
-        solver_s += t.elapsed().as_secs_f64();
-        density_mean = density_mean.max(fs.mean_density);
-        density_max = density_max.max(fs.max_density);
+        tally.solver_s += t.elapsed().as_secs_f64();
+        tally.density_mean = tally.density_mean.max(fs.mean_density);
+        tally.density_max = tally.density_max.max(fs.max_density);
         let t = Instant::now();
-        let water =
-            WaterFrame::try_new(&scene.fluid.x, &scene.fluid.v).map_err(|e| e.to_string())?;
-        let s = sim.step(&water, dt).map_err(|e| e.to_string())?;
+        let water = WaterFrame::try_new(&scene.fluid.x, &scene.fluid.v).map_err(|e| engine(&e))?;
+        let s = sim.step(&water, dt).map_err(|e| engine(&e))?;
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        bubble_s += ms / 1e3;
-        peak = peak.max(s.alive);
+        tally.bubble_s += ms / 1e3;
+        tally.peak = tally.peak.max(s.alive);
         io::write(
             &wpat.path(f),
             Format::Bgeo { gzip: false },
             &water_cloud(&scene.fluid),
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         io::write(
             &bpat.path(f),
             Format::Bgeo { gzip: false },
             &bubble_cloud(sim.bubbles(), Format::Bgeo { gzip: false }, 1.0),
-        )
-        .map_err(|e| e.to_string())?;
-        stats.push_str(&crate::stats::stats_row(f, f as f32 / FPS, &s, ms));
+        )?;
+        tally
+            .stats
+            .push_str(&crate::stats::stats_row(f, f as f32 / FPS, &s, ms));
         if !args.quiet && (f % 10 == 0 || f == i64::from(args.frames)) {
             let foam_alive = sim.bubbles().foams().iter().filter(|&&x| x).count() as u64;
             eprintln!(
@@ -277,64 +381,7 @@ fn demo_in_pool(args: &DemoArgs, started: Instant) -> Result<(), String> {
             );
         }
     }
-    let stats_path = out.join("stats.csv");
-    io::write_atomic(&stats_path, stats.as_bytes()).map_err(|e| e.to_string())?;
-    let config_path = out.join("aerate.toml");
-    io::write_atomic(
-        &config_path,
-        // Paths relative to the config file's folder, so the file works from
-        // anywhere (and the folder can be moved).
-        replay_config(&params, "water/water_####.bgeo", "replay/bubbles_####.bgeo").as_bytes(),
-    )
-    .map_err(|e| e.to_string())?;
-    let mut pictures = None;
-    if !args.no_render {
-        let t = Instant::now();
-        let r = crate::render::render(
-            &water_pattern,
-            Some(&bubble_pattern),
-            &pdir,
-            crate::sequence::FrameRange::default(),
-            480,
-            aerate_core::UpAxis::Y,
-        )?;
-        crate::render::plot(&stats_path, &pdir.join("stats.png"))?;
-        pictures = Some((r, t.elapsed().as_secs_f64()));
-    }
-    println!(
-        "aerate demo done in {:.1} s (liquid {solver_s:.1} s, bubbles {bubble_s:.2} s)",
-        started.elapsed().as_secs_f64()
-    );
-    println!(
-        "  water:    {water_pattern} ({} particles at the end; density at most {density_mean:.3} of rest on average, {density_max:.3} at worst)",
-        scene.fluid.len()
-    );
-    // Volume: the glass has straight walls, so the surface should rise in
-    // proportion to the particle count from the settled pool of frame 1.
-    let expected = h0 * scene.fluid.len() as f32 / n0.max(1) as f32;
-    let h = scene.fluid.surface();
-    println!(
-        "  volume:   surface {h:.4} m at the end; the settled pool ({h0:.4} m, {n0} particles) predicts {expected:.4} m ({:+.1}%)",
-        (h / expected - 1.0) * 100.0
-    );
-    println!("  bubbles:  {bubble_pattern} (at most {peak} alive)");
-    println!("  stats:    {}", stats_path.display());
-    println!(
-        "  replay:   aerate run --config {}   (same bubbles, from the water cache)",
-        config_path.display()
-    );
-    if let Some((r, secs)) = pictures {
-        println!(
-            "  pictures: {} frames in {} ({secs:.1} s)",
-            r.frames.len(),
-            pdir.display()
-        );
-        if let (Some(sheet), Some(gif)) = (r.sheet, r.gif) {
-            println!("            {} and {}", sheet.display(), gif.display());
-        }
-        println!("            {}", pdir.join("stats.png").display());
-    }
-    Ok(())
+    Ok(tally)
 }
 
 /// The water cache pattern the demo writes under `out`.

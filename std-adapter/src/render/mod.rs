@@ -8,6 +8,10 @@ use std::path::{Path, PathBuf};
 
 use aerate_core::{Aabb, UpAxis, Vec3};
 
+mod error;
+
+pub use error::DrawError;
+
 use crate::io;
 use crate::sequence::{FrameRange, Pattern, Sequence, evenly_spaced};
 use crate::water::{LENGTH_NAMES, water_of};
@@ -181,19 +185,20 @@ impl Canvas {
     ///
     /// # Errors
     /// Encoding or writing failed.
-    pub fn save_png(&self, path: &Path) -> Result<(), String> {
+    pub fn save_png(&self, path: &Path) -> Result<(), DrawError> {
+        let encode = |e: png::EncodingError| DrawError::Encode {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
         let mut bytes = Vec::new();
         {
             let mut enc = png::Encoder::new(&mut bytes, self.width as u32, self.height as u32);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);
-            let mut w = enc
-                .write_header()
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            w.write_image_data(&self.rgb8())
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+            let mut w = enc.write_header().map_err(encode)?;
+            w.write_image_data(&self.rgb8()).map_err(encode)?;
         }
-        io::write_atomic(path, &bytes).map_err(|e| e.to_string())
+        io::write_atomic(path, &bytes).map_err(DrawError::Write)
     }
 }
 
@@ -335,34 +340,22 @@ pub fn render(
     range: FrameRange,
     panel: usize,
     up: UpAxis,
-) -> Result<Rendered, String> {
-    let seq = Sequence::find(water, range).map_err(|e| e.to_string())?;
+) -> Result<Rendered, DrawError> {
+    let seq = Sequence::find(water, range).map_err(DrawError::Sequence)?;
     let bub = bubbles
         .map(|b| {
-            Pattern::parse(b).ok_or_else(|| format!("bubbles `{b}` needs a frame placeholder"))
+            Pattern::parse(b).ok_or_else(|| DrawError::NoPlaceholder {
+                pattern: b.to_owned(),
+            })
         })
         .transpose()?;
-    fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    // One frame of the box for the whole sequence, from sampled frames.
-    let mut frame_box: Option<Aabb> = None;
+    fs::create_dir_all(out).map_err(|source| DrawError::File {
+        path: out.to_owned(),
+        doing: "cannot create",
+        source,
+    })?;
+    let (lo, hi, spacing) = framing(&seq)?;
     let n = seq.frames.len();
-    let mut spacing = None;
-    for k in evenly_spaced(n, 12) {
-        let f = &seq.frames[k];
-        let (_, c) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
-        let w = water_of(&c, 1.0);
-        if spacing.is_none() {
-            spacing = aerate_core::estimate_spacing(&w.positions);
-        }
-        if let Some(b) = Aabb::of_finite(w.positions.iter().copied()) {
-            frame_box = Some(frame_box.map_or(b, |f| f.union(b)));
-        }
-    }
-    let Some(Aabb { min: lo, max: hi }) = frame_box else {
-        return Err("no finite water positions to frame the pictures".into());
-    };
-    let pad = (hi - lo).max_element() * 0.03;
-    let (lo, hi) = (lo - pad, hi + pad);
     let mut done = Rendered::default();
     let mut thumbs: Vec<Canvas> = Vec::new();
     let picks: Vec<usize> = evenly_spaced(n, 12).collect();
@@ -370,36 +363,26 @@ pub fn render(
     let mut gif_bytes = Vec::new();
     {
         let (gw, gh) = (panel as u16, (panel / 2) as u16);
-        let mut enc = gif::Encoder::new(&mut gif_bytes, gw, gh, &[]).map_err(|e| e.to_string())?;
-        enc.set_repeat(gif::Repeat::Infinite)
-            .map_err(|e| e.to_string())?;
+        let gif_error = |e: gif::EncodingError| DrawError::Encode {
+            path: gif_path.clone(),
+            message: e.to_string(),
+        };
+        let mut enc = gif::Encoder::new(&mut gif_bytes, gw, gh, &[]).map_err(gif_error)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(gif_error)?;
         for (i, f) in seq.frames.iter().enumerate() {
-            let (_, wc) = io::read(&f.path).map_err(|e| format!("frame {}: {e}", f.frame))?;
+            let (_, wc) = read_frame(f.frame, &f.path)?;
             let w = water_of(&wc, 1.0);
-            let (bp, br, bf) = match &bub {
-                Some(p) => {
-                    let path = p.path(f.frame);
-                    let (_, bc) = io::read(&path).map_err(|e| format!("frame {}: {e}", f.frame))?;
-                    let r = radii_of(&bc);
-                    let foam: Vec<bool> = bc
-                        .ints(&["type"])
-                        .map(|(_, t)| t.iter().map(|&t| t == 1).collect())
-                        .unwrap_or_default();
-                    (
-                        bc.positions.iter().map(|p| Vec3::from_array(*p)).collect(),
-                        r,
-                        foam,
-                    )
-                }
-                None => (Vec::new(), Vec::new(), Vec::new()),
+            let b = match &bub {
+                Some(p) => BubbleFrame::read(f.frame, &p.path(f.frame))?,
+                None => BubbleFrame::default(),
             };
             let canvas = draw(
                 &Scene {
                     frame: f.frame,
                     water: &w.positions,
-                    bubbles: &bp,
-                    radii: &br,
-                    foam: &bf,
+                    bubbles: &b.positions,
+                    radii: &b.radii,
+                    foam: &b.foam,
                     spacing,
                     up,
                 },
@@ -419,13 +402,13 @@ pub fn render(
                 .collect();
             let mut frame = gif::Frame::from_rgba_speed(gw, gh, &mut rgba, 20);
             frame.delay = 4;
-            enc.write_frame(&frame).map_err(|e| e.to_string())?;
+            enc.write_frame(&frame).map_err(gif_error)?;
             if picks.contains(&i) {
                 thumbs.push(small);
             }
         }
     }
-    io::write_atomic(&gif_path, &gif_bytes).map_err(|e| e.to_string())?;
+    io::write_atomic(&gif_path, &gif_bytes).map_err(DrawError::Write)?;
     done.gif = Some(gif_path);
     // Contact sheet: up to 12 evenly spaced frames, 3 per row.
     let cols = 3;
@@ -440,26 +423,90 @@ pub fn render(
     Ok(done)
 }
 
+/// Frame `frame`'s file at `path`.
+fn read_frame(frame: i64, path: &Path) -> Result<(io::Format, io::PointCloud), DrawError> {
+    io::read(path).map_err(|source| DrawError::Frame { frame, source })
+}
+
+/// The box that frames every picture of `seq` (the water's over 12 frames
+/// sampled across it, padded by 3%), and the water's spacing.
+fn framing(seq: &Sequence) -> Result<(Vec3, Vec3, Option<f32>), DrawError> {
+    let mut frame_box: Option<Aabb> = None;
+    let mut spacing = None;
+    for k in evenly_spaced(seq.frames.len(), 12) {
+        let f = &seq.frames[k];
+        let (_, c) = read_frame(f.frame, &f.path)?;
+        let w = water_of(&c, 1.0);
+        if spacing.is_none() {
+            spacing = aerate_core::estimate_spacing(&w.positions);
+        }
+        if let Some(b) = Aabb::of_finite(w.positions.iter().copied()) {
+            frame_box = Some(frame_box.map_or(b, |f| f.union(b)));
+        }
+    }
+    let Some(Aabb { min: lo, max: hi }) = frame_box else {
+        return Err(DrawError::NoWater);
+    };
+    let pad = (hi - lo).max_element() * 0.03;
+    Ok((lo - pad, hi + pad, spacing))
+}
+
+/// One frame's bubbles as drawn: positions, radii, and which are foam
+/// points (`type` 1).
+#[derive(Default)]
+struct BubbleFrame {
+    positions: Vec<Vec3>,
+    radii: Vec<f32>,
+    foam: Vec<bool>,
+}
+
+impl BubbleFrame {
+    /// The bubbles of frame `frame` in the file at `path`.
+    fn read(frame: i64, path: &Path) -> Result<Self, DrawError> {
+        let (_, bc) = read_frame(frame, path)?;
+        Ok(Self {
+            radii: radii_of(&bc),
+            foam: bc
+                .ints(&["type"])
+                .map(|(_, t)| t.iter().map(|&t| t == 1).collect())
+                .unwrap_or_default(),
+            positions: bc.positions.iter().map(|p| Vec3::from_array(*p)).collect(),
+        })
+    }
+}
+
 /// Draws `aerate run --stats` output: bubbles alive, emitted and burst per frame.
 ///
 /// # Errors
 /// An unreadable or malformed CSV, an unwritable PNG.
-pub fn plot(stats: &Path, out: &Path) -> Result<(), String> {
+pub fn plot(stats: &Path, out: &Path) -> Result<(), DrawError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+        fs::create_dir_all(dir).map_err(|source| DrawError::File {
+            path: dir.to_owned(),
+            doing: "cannot create",
+            source,
+        })?;
     }
-    let text = fs::read_to_string(stats).map_err(|e| format!("{}: {e}", stats.display()))?;
+    let text = fs::read_to_string(stats).map_err(|source| DrawError::File {
+        path: stats.to_owned(),
+        doing: "cannot read",
+        source,
+    })?;
+    let bad = |message: String| DrawError::Stats {
+        path: stats.to_owned(),
+        message,
+    };
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()
-        .ok_or_else(|| format!("{}: empty", stats.display()))?
+        .ok_or_else(|| bad("empty".into()))?
         .split(',')
         .collect();
     let col = |n: &str| {
         header
             .iter()
             .position(|h| *h == n)
-            .ok_or_else(|| format!("{}: no `{n}` column", stats.display()))
+            .ok_or_else(|| bad(format!("no `{n}` column")))
     };
     let (cf, ca, ce, cb) = (col("frame")?, col("alive")?, col("emitted")?, col("burst")?);
     // Bursts that became foam (`--foam`); older files have no such column.
@@ -470,7 +517,7 @@ pub fn plot(stats: &Path, out: &Path) -> Result<(), String> {
         let get = |c: usize| {
             f.get(c)
                 .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| format!("{}: line {}: bad number", stats.display(), i + 2))
+                .ok_or_else(|| bad(format!("line {}: bad number", i + 2)))
         };
         let foamed = match cfoam {
             Some(k) => get(k)?,
@@ -479,7 +526,7 @@ pub fn plot(stats: &Path, out: &Path) -> Result<(), String> {
         rows.push([get(cf)?, get(ca)?, get(ce)?, get(cb)?, foamed]);
     }
     if rows.is_empty() {
-        return Err(format!("{}: no rows", stats.display()));
+        return Err(bad("no rows".into()));
     }
     let (w, h) = (960usize, 480usize);
     let mut c = Canvas::new(w, h, BG);

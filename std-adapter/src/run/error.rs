@@ -199,7 +199,7 @@ pub enum RunError {
         source: IoError,
     },
     /// The stats CSV cannot be written.
-    Stats(String),
+    Stats(IoError),
     /// The writer stopped before the run ended; its own error says why
     /// (a run reports that one instead, when it has it).
     WriterStopped,
@@ -391,30 +391,21 @@ impl fmt::Display for RunError {
     }
 }
 
-impl std::error::Error for RunError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            RunError::Spacing(e) | RunError::Params(e) => Some(e),
-            RunError::OutputDir { source, .. } | RunError::Thread { source, .. } => Some(source),
-            RunError::Threads { source, .. } => Some(source),
-            RunError::Restore { source, .. } => Some(source),
-            RunError::Frame { source, .. } => Some(source),
-            RunError::Encode { source, .. } => Some(source),
-            RunError::Derive { source, .. } => Some(source),
-            RunError::Frames(source) => Some(source),
-            RunError::Setting(source) | RunError::Config(source) => Some(source),
-            RunError::Sequence(source) => Some(source),
-            RunError::Read { source, .. } | RunError::Write { source, .. } => Some(source),
-            RunError::Checkpoint { source, .. } => Some(source),
-            RunError::Step { source, .. } => Some(source),
-            _ => None,
-        }
-    }
-}
+/// The message carries each inner error, so `source` does not repeat it:
+/// a reporter that walks the chain prints every cause once.
+impl std::error::Error for RunError {}
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_inner_error_is_said_once() {
+        use std::error::Error as _;
+        let e = RunError::Frames(crate::sequence::FrameRange::parse("9-x").unwrap_err());
+        assert!(e.source().is_none());
+        assert!(e.to_string().contains("9-x"), "{e}");
+    }
 
     #[test]
     fn every_error_has_a_cause_line_and_a_hint() {

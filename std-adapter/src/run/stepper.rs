@@ -5,7 +5,7 @@
 use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Instant;
 
-use aerate_core::{BubbleSim, WaterFrame};
+use aerate_core::{BubbleSim, StepStats, WaterFrame};
 
 use super::checkpoint::encode_run;
 use super::plan::Plan;
@@ -104,34 +104,7 @@ impl Stepper<'_> {
         }
         let plan = self.plan;
         let f = &plan.frames[i];
-        let t = |k: usize| plan.frames[k].frame as f32 / plan.fps;
-        if plan.derive && self.note_kept_velocity && water.velocities.len() == water.positions.len()
-        {
-            self.note_kept_velocity = false;
-            self.bar.suspend(|| {
-                eprintln!(
-                    "note: frame {} has velocities: --derive-velocity keeps them, and derives only for frames without",
-                    f.frame
-                );
-            });
-        }
-        if water.velocities.len() != water.positions.len() {
-            if !plan.derive {
-                return Err(RunError::NoVelocity {
-                    frame: f.frame,
-                    path: f.path.clone(),
-                });
-            }
-            let prev = before.map(|w| (w, t(i - 1) - t(i)));
-            let next = after.map(|w| (w, t(i + 1) - t(i)));
-            if prev.is_none() && next.is_none() {
-                return Err(RunError::NoNeighbour { frame: f.frame });
-            }
-            derive_velocity(water, prev, next).map_err(|source| RunError::Derive {
-                frame: f.frame,
-                source,
-            })?;
-        }
+        self.ensure_velocity(i, water, before, after)?;
         let dt = self
             .prev_frame
             .map_or(1.0 / plan.fps, |p| (f.frame - p) as f32 / plan.fps);
@@ -153,19 +126,77 @@ impl Stepper<'_> {
         self.prev_frame = Some(f.frame);
         self.totals += &s;
         self.inputs.push(hash);
-        if s.water_cells > 0 {
-            // Voxels that emitted: trapped air's sites, or the paper's
-            // one bubble a voxel.
-            let born = if s.trapped_cells > 0 {
-                s.trapped_cells
-            } else {
-                s.emitted
-            };
-            let share = born as f64 / s.water_cells as f64;
-            if self.most_births.is_none_or(|(_, m)| share > m) {
-                self.most_births = Some((f.frame, share));
-            }
+        self.note_births(f.frame, &s);
+        self.send(i, &s, ms)?;
+        self.report(i, &s)
+    }
+
+    /// Gives frame `i` velocities when it has none: derived from its
+    /// neighbours with `--derive-velocity`, else an error.
+    fn ensure_velocity(
+        &mut self,
+        i: usize,
+        water: &mut Water,
+        before: Option<&Water>,
+        after: Option<&Water>,
+    ) -> Result<(), RunError> {
+        let plan = self.plan;
+        let f = &plan.frames[i];
+        let t = |k: usize| plan.frames[k].frame as f32 / plan.fps;
+        if plan.derive && self.note_kept_velocity && water.velocities.len() == water.positions.len()
+        {
+            self.note_kept_velocity = false;
+            self.bar.suspend(|| {
+                eprintln!(
+                    "note: frame {} has velocities: --derive-velocity keeps them, and derives only for frames without",
+                    f.frame
+                );
+            });
         }
+        if water.velocities.len() == water.positions.len() {
+            return Ok(());
+        }
+        if !plan.derive {
+            return Err(RunError::NoVelocity {
+                frame: f.frame,
+                path: f.path.clone(),
+            });
+        }
+        let prev = before.map(|w| (w, t(i - 1) - t(i)));
+        let next = after.map(|w| (w, t(i + 1) - t(i)));
+        if prev.is_none() && next.is_none() {
+            return Err(RunError::NoNeighbour { frame: f.frame });
+        }
+        derive_velocity(water, prev, next).map_err(|source| RunError::Derive {
+            frame: f.frame,
+            source,
+        })?;
+        Ok(())
+    }
+
+    /// Keeps the frame whose births took the largest share of the water's
+    /// voxels (for the warning of a cell too small).
+    fn note_births(&mut self, frame: i64, s: &StepStats) {
+        if s.water_cells == 0 {
+            return;
+        }
+        // Voxels that emitted: trapped air's sites, or the paper's one
+        // bubble a voxel.
+        let born = if s.trapped_cells > 0 {
+            s.trapped_cells
+        } else {
+            s.emitted
+        };
+        let share = born as f64 / s.water_cells as f64;
+        if self.most_births.is_none_or(|(_, m)| share > m) {
+            self.most_births = Some((frame, share));
+        }
+    }
+
+    /// Hands frame `i`'s bubbles, checkpoint and stats row to the writer.
+    fn send(&mut self, i: usize, s: &StepStats, ms: f64) -> Result<(), RunError> {
+        let plan = self.plan;
+        let f = &plan.frames[i];
         let (mut cloud, mut checkpoint, mut stats_row) = self.job_buffers()?;
         let sim = &self.sim;
         bubble_cloud_into(sim.bubbles(), plan.format, plan.scale, &mut cloud);
@@ -178,7 +209,8 @@ impl Stepper<'_> {
             &self.inputs,
         );
         if plan.stats.is_some() {
-            stats_row_into(&mut stats_row, f.frame, t(i), &s, ms);
+            let time = f.frame as f32 / plan.fps;
+            stats_row_into(&mut stats_row, f.frame, time, s, ms);
         } else {
             stats_row.clear();
         }
@@ -189,9 +221,14 @@ impl Stepper<'_> {
             checkpoint,
             stats_row,
         };
-        if self.jobs.send(job).is_err() {
-            return Err(RunError::WriterStopped);
-        }
+        self.jobs.send(job).map_err(|_| RunError::WriterStopped)
+    }
+
+    /// The progress bar and the caller's progress callback after frame `i`;
+    /// a callback that returns false stops the run.
+    fn report(&self, i: usize, s: &StepStats) -> Result<(), RunError> {
+        let plan = self.plan;
+        let f = &plan.frames[i];
         if !self.bar.is_hidden() {
             self.bar
                 .set_message(format!("{} ({} bubbles)", f.frame, s.alive));

@@ -4,14 +4,13 @@
 //! when done with ([`Spent`]), so frames after the first few allocate no
 //! buffers.
 
-use std::fs;
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread;
 
 use super::RunError;
 use crate::io::{self, Format};
+use crate::stats::StatsFile;
 
 /// A frame for the writer thread.
 pub(super) struct Job {
@@ -43,7 +42,7 @@ pub(super) const SPENT_KEPT: usize = 2 * super::stepper::JOB_BUFFERS;
 pub(super) fn writer(
     plan_format: Format,
     checkpoint: PathBuf,
-    stats: Option<fs::File>,
+    stats: Option<StatsFile>,
     jobs: Receiver<Job>,
     spent: SyncSender<Spent>,
 ) -> Result<(), RunError> {
@@ -121,7 +120,7 @@ struct Commit {
 /// flushed on the committer's own thread.
 fn committer(
     checkpoint: PathBuf,
-    mut stats: Option<fs::File>,
+    mut stats: Option<StatsFile>,
     commits: Receiver<Commit>,
     spent: &SyncSender<Spent>,
 ) -> Result<(), RunError> {
@@ -177,9 +176,7 @@ fn committer(
             if let Some(f) = stats.as_mut()
                 && !c.stats_row.is_empty()
             {
-                f.write_all(c.stats_row.as_bytes())
-                    .and_then(|()| f.flush())
-                    .map_err(|e| RunError::Stats(format!("stats file: {e}")))?;
+                f.append(&c.stats_row)?;
             }
             if let Some((_, bytes, row)) = last.replace((c.frame, c.checkpoint, c.stats_row)) {
                 give_back(bytes, row);
