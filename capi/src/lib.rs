@@ -24,7 +24,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use aerate_core::named::{OwnedValue, Value};
-use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Params, StepStats, Vec3, WaterFrame};
 
 /// What a call did.
 #[repr(C)]
@@ -100,6 +100,25 @@ pub struct AerateStepStats {
     pub alive: u64,
     /// Water particles skipped (not finite, or out of range).
     pub skipped: u64,
+}
+
+impl From<&StepStats> for AerateStepStats {
+    /// The C mirror of a step's statistics: each field the engine's of the
+    /// same name, `skipped` the two skipped counts summed.
+    fn from(st: &StepStats) -> Self {
+        Self {
+            frame: st.frame,
+            emitted: st.emitted,
+            culled_out_of_bounds: st.culled_out_of_bounds,
+            culled_isolated: st.culled_isolated,
+            burst: st.burst,
+            merged: st.merged,
+            foamed: st.foamed,
+            foam_expired: st.foam_expired,
+            alive: st.alive,
+            skipped: st.skipped_non_finite + st.skipped_out_of_range,
+        }
+    }
 }
 
 thread_local! {
@@ -388,18 +407,7 @@ pub unsafe extern "C" fn aerate_sim_step(
             Ok(st) => {
                 // SAFETY: null or valid (the contract).
                 if let Some(out) = unsafe { stats.as_mut() } {
-                    *out = AerateStepStats {
-                        frame: st.frame,
-                        emitted: st.emitted,
-                        culled_out_of_bounds: st.culled_out_of_bounds,
-                        culled_isolated: st.culled_isolated,
-                        burst: st.burst,
-                        merged: st.merged,
-                        foamed: st.foamed,
-                        foam_expired: st.foam_expired,
-                        alive: st.alive,
-                        skipped: st.skipped_non_finite + st.skipped_out_of_range,
-                    };
+                    *out = AerateStepStats::from(&st);
                 }
                 AerateStatus::Ok
             }
@@ -494,3 +502,68 @@ pub unsafe extern "C" fn aerate_sim_foams(sim: *const AerateSim) -> *const bool 
 
 // `Vec3` is three f32 in a row: the columns and the water are read as floats.
 const _: () = assert!(core::mem::size_of::<Vec3>() == 12 && core::mem::align_of::<Vec3>() == 4);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The C struct's fields by name (the mirror's layout, in order).
+    fn named(c: &AerateStepStats) -> [(&'static str, u64); 10] {
+        [
+            ("frame", c.frame),
+            ("emitted", c.emitted),
+            ("culled_out_of_bounds", c.culled_out_of_bounds),
+            ("culled_isolated", c.culled_isolated),
+            ("burst", c.burst),
+            ("merged", c.merged),
+            ("foamed", c.foamed),
+            ("foam_expired", c.foam_expired),
+            ("alive", c.alive),
+            ("skipped", c.skipped),
+        ]
+    }
+
+    #[test]
+    fn the_c_mirror_holds_the_engine_fields_of_its_names() {
+        // Every field a different value, so a field copied from the wrong
+        // one is caught.
+        let st = StepStats {
+            frame: 1,
+            emitted: 2,
+            emission_capped: 3,
+            culled_out_of_bounds: 4,
+            culled_isolated: 5,
+            burst: 6,
+            merged: 7,
+            foamed: 8,
+            foam_expired: 9,
+            alive: 10,
+            water_particles: 11,
+            water_cells: 12,
+            enclosed_cells: 13,
+            trapped_cells: 14,
+            air_skipped: true,
+            skipped_non_finite: 15,
+            skipped_out_of_range: 16,
+        };
+        let c = AerateStepStats::from(&st);
+        let fields = named(&c);
+        // The list here covers the whole struct: a field added to it and
+        // not here fails.
+        assert_eq!(fields.len() * 8, std::mem::size_of::<AerateStepStats>());
+        let engine = st.fields();
+        for (name, value) in fields {
+            let want = if name == "skipped" {
+                st.skipped_non_finite + st.skipped_out_of_range
+            } else {
+                engine
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .unwrap_or_else(|| panic!("{name} is no field of StepStats"))
+                    .1
+                    .as_u64()
+            };
+            assert_eq!(value, want, "{name}");
+        }
+    }
+}

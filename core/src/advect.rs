@@ -1,5 +1,6 @@
 //! Stages 2 and 5: moving bubbles (advance), and giving them the water's velocity.
 
+use crate::bubbles::{MotionView, VelocityView};
 use crate::context::StepContext;
 use crate::grid::Grid;
 use crate::math::Vec3;
@@ -67,7 +68,12 @@ pub(crate) fn look_ahead(
 /// store into chunks gives the same bits.
 #[inline(never)]
 pub(crate) fn advance_chunk(
-    (pos, vel, age, radius): (&mut [Vec3], &mut [Vec3], &mut [f32], &[f32]),
+    MotionView {
+        position: pos,
+        velocity: vel,
+        age,
+        radius,
+    }: MotionView<'_>,
     contact: Contact<'_>,
     dt: f32,
 ) {
@@ -143,7 +149,12 @@ fn interpolate(
 /// split into chunks gives the same bits.
 #[inline(never)]
 pub(crate) fn set_velocities_chunk(
-    (pos, vel, radius, foam): (&[Vec3], &mut [Vec3], &[f32], &[bool]),
+    VelocityView {
+        position: pos,
+        velocity: vel,
+        radius,
+        foam,
+    }: VelocityView<'_>,
     ctx: &StepContext<'_>,
 ) {
     let StepContext {

@@ -5,33 +5,200 @@ use alloc::vec::Vec;
 
 use crate::math::{IVec3, Vec3};
 
-/// One bubble, as a plain value (the store keeps its fields in columns).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bubble {
-    /// Centre (m).
-    pub position: Vec3,
-    /// Velocity (m/s) used for the next step; also what renderers need for
-    /// motion blur.
-    pub velocity: Vec3,
-    /// Radius (m).
-    pub radius: f32,
-    /// Time since emission (s).
-    pub age: f32,
-    /// Unique id, never reused within a simulation.
-    pub id: u64,
-    /// A foam point riding the surface (with `Params::foam`), not a bubble.
-    pub foam: bool,
+/// Declares [`Bubble`] and [`Bubbles`] from one list of fields: each field
+/// is a member of the value and a column of the store, and every method
+/// that touches all columns (capacity, push, get, swap-remove, swap,
+/// truncate, the length check) is generated from the list, so a new field
+/// is one line.
+macro_rules! columns {
+    ($( $(#[$doc:meta])* $field:ident : $ty:ty ),+ $(,)?) => {
+        /// One bubble, as a plain value (the store keeps its fields in
+        /// columns).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Bubble {
+            $( $(#[$doc])* pub $field: $ty, )+
+        }
+
+        /// Bubbles in struct-of-arrays layout: one column per field of
+        /// [`Bubble`], all of one length.
+        #[derive(Clone, Debug, Default, PartialEq)]
+        pub struct Bubbles {
+            $( $field: Vec<$ty>, )+
+        }
+
+        impl Bubbles {
+            /// An empty store with room for `n` bubbles.
+            #[must_use]
+            pub fn with_capacity(n: usize) -> Self {
+                Self { $( $field: Vec::with_capacity(n), )+ }
+            }
+
+            /// Number of bubbles the columns hold without reallocating.
+            #[must_use]
+            pub fn capacity(&self) -> usize {
+                usize::MAX $( .min(self.$field.capacity()) )+
+            }
+
+            /// Reserves room for `additional` more bubbles.
+            pub fn reserve(&mut self, additional: usize) {
+                $( self.$field.reserve(additional); )+
+            }
+
+            /// Appends a bubble.
+            pub fn push(&mut self, b: Bubble) {
+                $( self.$field.push(b.$field); )+
+                self.check();
+            }
+
+            /// Shortens the store to `len` bubbles.
+            pub fn truncate(&mut self, len: usize) {
+                $( self.$field.truncate(len); )+
+                self.check();
+            }
+
+            /// Every column has the store's length (checked in debug
+            /// builds).
+            #[inline]
+            fn check(&self) {
+                let n = self.position.len();
+                debug_assert!(
+                    true $( && self.$field.len() == n )+,
+                    "bubble columns differ in length"
+                );
+            }
+
+            /// Bubble `i` as a value (`i` in range).
+            #[inline]
+            fn row(&self, i: usize) -> Bubble {
+                Bubble { $( $field: self.$field[i], )+ }
+            }
+
+            /// Overwrites bubble `i` (`i` in range).
+            #[inline]
+            fn set_row(&mut self, i: usize, b: Bubble) {
+                $( self.$field[i] = b.$field; )+
+            }
+
+            /// Removes bubble `i` from every column by swap-remove.
+            fn swap_remove_row(&mut self, i: usize) {
+                $( self.$field.swap_remove(i); )+
+            }
+
+            /// Swaps bubbles `i` and `j`, every column.
+            fn swap_rows(&mut self, i: usize, j: usize) {
+                $( self.$field.swap(i, j); )+
+            }
+        }
+    };
 }
 
-/// Bubbles in struct-of-arrays layout: one column per field, all of one length.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Bubbles {
-    position: Vec<Vec3>,
-    velocity: Vec<Vec3>,
-    radius: Vec<f32>,
-    age: Vec<f32>,
-    id: Vec<u64>,
-    foam: Vec<bool>,
+columns! {
+    /// Centre (m).
+    position: Vec3,
+    /// Velocity (m/s) used for the next step; also what renderers need for
+    /// motion blur.
+    velocity: Vec3,
+    /// Radius (m).
+    radius: f32,
+    /// Time since emission (s).
+    age: f32,
+    /// Unique id, never reused within a simulation.
+    id: u64,
+    /// A foam point riding the surface (with `Params::foam`), not a bubble.
+    foam: bool,
+}
+
+/// The columns the advance moves: positions, velocities and ages, with the
+/// radii read (the same index in each).
+#[derive(Debug)]
+pub(crate) struct MotionView<'a> {
+    pub position: &'a mut [Vec3],
+    pub velocity: &'a mut [Vec3],
+    pub age: &'a mut [f32],
+    pub radius: &'a [f32],
+}
+
+/// The columns the velocities stage reads and writes: velocities written;
+/// positions, radii and foam flags read.
+#[derive(Debug)]
+pub(crate) struct VelocityView<'a> {
+    pub position: &'a [Vec3],
+    pub velocity: &'a mut [Vec3],
+    pub radius: &'a [f32],
+    pub foam: &'a [bool],
+}
+
+/// The columns pushing apart reads and writes: velocities written;
+/// positions, radii and ids read.
+#[derive(Debug)]
+pub(crate) struct SeparationView<'a> {
+    pub position: &'a [Vec3],
+    pub velocity: &'a mut [Vec3],
+    pub radius: &'a [f32],
+    pub id: &'a [u64],
+}
+
+/// The columns the cull's fates read.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FateView<'a> {
+    pub position: &'a [Vec3],
+    pub radius: &'a [f32],
+    pub id: &'a [u64],
+    pub foam: &'a [bool],
+    pub age: &'a [f32],
+}
+
+impl<'a> MotionView<'a> {
+    /// The view cut into chunks of `size` bubbles (the last shorter).
+    pub(crate) fn chunks(self, size: usize) -> impl Iterator<Item = MotionView<'a>> {
+        self.position
+            .chunks_mut(size)
+            .zip(self.velocity.chunks_mut(size))
+            .zip(self.age.chunks_mut(size))
+            .zip(self.radius.chunks(size))
+            .map(|(((position, velocity), age), radius)| MotionView {
+                position,
+                velocity,
+                age,
+                radius,
+            })
+    }
+}
+
+impl<'a> VelocityView<'a> {
+    /// The view cut into chunks of `size` bubbles (the last shorter).
+    pub(crate) fn chunks(self, size: usize) -> impl Iterator<Item = VelocityView<'a>> {
+        self.position
+            .chunks(size)
+            .zip(self.velocity.chunks_mut(size))
+            .zip(self.radius.chunks(size))
+            .zip(self.foam.chunks(size))
+            .map(|(((position, velocity), radius), foam)| VelocityView {
+                position,
+                velocity,
+                radius,
+                foam,
+            })
+    }
+}
+
+impl<'a> FateView<'a> {
+    /// The view cut into chunks of `size` bubbles (the last shorter).
+    pub(crate) fn chunks(self, size: usize) -> impl Iterator<Item = FateView<'a>> {
+        self.position
+            .chunks(size)
+            .zip(self.radius.chunks(size))
+            .zip(self.id.chunks(size))
+            .zip(self.foam.chunks(size))
+            .zip(self.age.chunks(size))
+            .map(|((((position, radius), id), foam), age)| FateView {
+                position,
+                radius,
+                id,
+                foam,
+                age,
+            })
+    }
 }
 
 impl Bubbles {
@@ -39,31 +206,6 @@ impl Bubbles {
     #[must_use]
     pub fn new() -> Self {
         Self::default()
-    }
-
-    /// An empty store with room for `n` bubbles.
-    #[must_use]
-    pub fn with_capacity(n: usize) -> Self {
-        Self {
-            position: Vec::with_capacity(n),
-            velocity: Vec::with_capacity(n),
-            radius: Vec::with_capacity(n),
-            age: Vec::with_capacity(n),
-            id: Vec::with_capacity(n),
-            foam: Vec::with_capacity(n),
-        }
-    }
-
-    #[inline]
-    fn check(&self) {
-        debug_assert!(
-            self.velocity.len() == self.position.len()
-                && self.radius.len() == self.position.len()
-                && self.age.len() == self.position.len()
-                && self.id.len() == self.position.len()
-                && self.foam.len() == self.position.len(),
-            "bubble columns differ in length"
-        );
     }
 
     /// Number of bubbles.
@@ -81,50 +223,10 @@ impl Bubbles {
         self.len() == 0
     }
 
-    /// Number of bubbles the columns hold without reallocating.
-    #[must_use]
-    pub fn capacity(&self) -> usize {
-        self.position
-            .capacity()
-            .min(self.velocity.capacity())
-            .min(self.radius.capacity())
-            .min(self.age.capacity())
-            .min(self.id.capacity())
-            .min(self.foam.capacity())
-    }
-
-    /// Reserves room for `additional` more bubbles.
-    pub fn reserve(&mut self, additional: usize) {
-        self.position.reserve(additional);
-        self.velocity.reserve(additional);
-        self.radius.reserve(additional);
-        self.age.reserve(additional);
-        self.id.reserve(additional);
-        self.foam.reserve(additional);
-    }
-
-    /// Appends a bubble.
-    pub fn push(&mut self, b: Bubble) {
-        self.position.push(b.position);
-        self.velocity.push(b.velocity);
-        self.radius.push(b.radius);
-        self.age.push(b.age);
-        self.id.push(b.id);
-        self.foam.push(b.foam);
-        self.check();
-    }
-
     /// The bubble at `index`, if any.
     #[must_use]
     pub fn get(&self, index: usize) -> Option<Bubble> {
-        (index < self.len()).then(|| Bubble {
-            position: self.position[index],
-            velocity: self.velocity[index],
-            radius: self.radius[index],
-            age: self.age[index],
-            id: self.id[index],
-            foam: self.foam[index],
-        })
+        (index < self.len()).then(|| self.row(index))
     }
 
     /// Removes the bubble at `index` by moving the last bubble into its place.
@@ -136,12 +238,7 @@ impl Bubbles {
     pub fn swap_remove(&mut self, index: usize) -> Option<usize> {
         let last = self.len() - 1;
         assert!(index <= last, "swap_remove index {index} out of range");
-        self.position.swap_remove(index);
-        self.velocity.swap_remove(index);
-        self.radius.swap_remove(index);
-        self.age.swap_remove(index);
-        self.id.swap_remove(index);
-        self.foam.swap_remove(index);
+        self.swap_remove_row(index);
         self.check();
         (index != last).then_some(last)
     }
@@ -149,12 +246,7 @@ impl Bubbles {
     /// Overwrites bubble `index` (no-op when out of range).
     pub(crate) fn set(&mut self, index: usize, b: Bubble) {
         if index < self.len() {
-            self.position[index] = b.position;
-            self.velocity[index] = b.velocity;
-            self.radius[index] = b.radius;
-            self.age[index] = b.age;
-            self.id[index] = b.id;
-            self.foam[index] = b.foam;
+            self.set_row(index, b);
         }
     }
 
@@ -280,51 +372,18 @@ impl Bubbles {
         true
     }
 
-    /// Swaps bubbles `i` and `j`, every column.
-    fn swap_rows(&mut self, i: usize, j: usize) {
-        self.position.swap(i, j);
-        self.velocity.swap(i, j);
-        self.radius.swap(i, j);
-        self.age.swap(i, j);
-        self.id.swap(i, j);
-        self.foam.swap(i, j);
-    }
-
     /// Keeps the bubbles for which `keep` returns true. Order of the kept
     /// bubbles is preserved.
     pub fn retain(&mut self, mut keep: impl FnMut(&Bubble) -> bool) {
         let mut write = 0;
         for read in 0..self.len() {
-            let b = Bubble {
-                position: self.position[read],
-                velocity: self.velocity[read],
-                radius: self.radius[read],
-                age: self.age[read],
-                id: self.id[read],
-                foam: self.foam[read],
-            };
+            let b = self.row(read);
             if keep(&b) {
-                self.position[write] = b.position;
-                self.velocity[write] = b.velocity;
-                self.radius[write] = b.radius;
-                self.age[write] = b.age;
-                self.id[write] = b.id;
-                self.foam[write] = b.foam;
+                self.set_row(write, b);
                 write += 1;
             }
         }
         self.truncate(write);
-    }
-
-    /// Shortens the store to `len` bubbles.
-    pub fn truncate(&mut self, len: usize) {
-        self.position.truncate(len);
-        self.velocity.truncate(len);
-        self.radius.truncate(len);
-        self.age.truncate(len);
-        self.id.truncate(len);
-        self.foam.truncate(len);
-        self.check();
     }
 
     /// Removes every bubble, keeping the storage.
@@ -334,14 +393,7 @@ impl Bubbles {
 
     /// Iterates over the bubbles as values, in store order.
     pub fn iter(&self) -> impl ExactSizeIterator<Item = Bubble> + '_ {
-        (0..self.len()).map(|i| Bubble {
-            position: self.position[i],
-            velocity: self.velocity[i],
-            radius: self.radius[i],
-            age: self.age[i],
-            id: self.id[i],
-            foam: self.foam[i],
-        })
+        (0..self.len()).map(|i| self.row(i))
     }
 
     /// Centres (m).
@@ -386,25 +438,46 @@ impl Bubbles {
         self.age[index] = 0.0;
     }
 
-    /// Mutable access to the columns the engine moves: positions, velocities
-    /// and ages. Radii and ids are not handed out mutably.
-    pub(crate) fn motion_mut(&mut self) -> (&mut [Vec3], &mut [Vec3], &mut [f32], &[f32]) {
-        (
-            &mut self.position,
-            &mut self.velocity,
-            &mut self.age,
-            &self.radius,
-        )
+    /// The columns the engine moves: positions, velocities and ages. Radii
+    /// and ids are not handed out mutably.
+    pub(crate) fn motion_mut(&mut self) -> MotionView<'_> {
+        MotionView {
+            position: &mut self.position,
+            velocity: &mut self.velocity,
+            age: &mut self.age,
+            radius: &self.radius,
+        }
     }
 
     /// Mutable velocities with read-only positions, radii and ids.
-    pub(crate) fn separation_mut(&mut self) -> (&[Vec3], &mut [Vec3], &[f32], &[u64]) {
-        (&self.position, &mut self.velocity, &self.radius, &self.id)
+    pub(crate) fn separation_mut(&mut self) -> SeparationView<'_> {
+        SeparationView {
+            position: &self.position,
+            velocity: &mut self.velocity,
+            radius: &self.radius,
+            id: &self.id,
+        }
     }
 
-    /// Mutable velocities with read-only positions and radii.
-    pub(crate) fn velocities_mut(&mut self) -> (&[Vec3], &mut [Vec3], &[f32], &[bool]) {
-        (&self.position, &mut self.velocity, &self.radius, &self.foam)
+    /// Mutable velocities with read-only positions, radii and foam flags.
+    pub(crate) fn velocities_mut(&mut self) -> VelocityView<'_> {
+        VelocityView {
+            position: &self.position,
+            velocity: &mut self.velocity,
+            radius: &self.radius,
+            foam: &self.foam,
+        }
+    }
+
+    /// The columns the cull's fates read.
+    pub(crate) fn fates_view(&self) -> FateView<'_> {
+        FateView {
+            position: &self.position,
+            radius: &self.radius,
+            id: &self.id,
+            foam: &self.foam,
+            age: &self.age,
+        }
     }
 }
 

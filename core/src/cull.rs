@@ -1,7 +1,7 @@
 //! Stage 3: culling. Bubbles out of bounds, isolated from the water, or at the
 //! surface (by chance, more likely the larger they are) are removed.
 
-use crate::bubbles::Bubbles;
+use crate::bubbles::{Bubbles, FateView};
 use crate::context::StepContext;
 use crate::grid::CellKey;
 use crate::math::{Vec3, exp_f32};
@@ -240,16 +240,18 @@ fn at_surface(ctx: &StepContext<'_>, key: CellKey, x: Vec3, r: f32) -> AtSurface
     }
 }
 
-/// The columns the fates read: positions, radii, ids, foam flags and ages
-/// (the same index in each slice).
-pub(crate) type FateColumns<'a> = (&'a [Vec3], &'a [f32], &'a [u64], &'a [bool], &'a [f32]);
-
 /// The fate of every bubble of a chunk (the same index in each slice), in
 /// `out`: each depends on that bubble and the context alone, so any split
 /// of the store gives the same fates.
 #[inline(never)]
 pub(crate) fn fates_chunk(
-    (pos, radius, ids, foams, ages): FateColumns<'_>,
+    FateView {
+        position: pos,
+        radius,
+        id: ids,
+        foam: foams,
+        age: ages,
+    }: FateView<'_>,
     out: &mut [Fate],
     ctx: &StepContext<'_>,
 ) {

@@ -100,7 +100,7 @@ pub use params::{
     Surface, UpAxis,
 };
 pub use spacing::estimate_spacing;
-pub use step::{BubbleSim, FrameError, RestoreError, StepError, StepStats, WaterFrame};
+pub use step::{BubbleSim, FrameError, RestoreError, StatValue, StepError, StepStats, WaterFrame};
 
 /// The method's definitions, for reference implementations and tests: how a
 /// point maps to a voxel, how velocities are quantised, the random streams

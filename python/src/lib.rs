@@ -16,7 +16,7 @@ use aerate::io::{self, Format, PointCloud, Values};
 use aerate::run::{Progress, RunArgs, RunError, Tick};
 use aerate::settings::Settings;
 use aerate_core::named::{self, Kind, OwnedValue, Value};
-use aerate_core::{Aabb, BubbleSim, Params, Vec3, WaterFrame};
+use aerate_core::{Aabb, BubbleSim, Params, StatValue, Vec3, WaterFrame};
 use numpy::{
     PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -136,26 +136,16 @@ fn as_vec3<'a>(a: &'a PyReadonlyArray2<'_, f32>) -> PyResult<&'a [Vec3]> {
     Ok(bytemuck::cast_slice(flat))
 }
 
-/// The step's statistics as a dict (the names of `aerate_core::StepStats`).
+/// The step's statistics as a dict (the names of `aerate_core::StepStats`,
+/// from its field list): counts as ints, flags as bools.
 fn stats_dict<'py>(py: Python<'py>, s: &aerate_core::StepStats) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("frame", s.frame)?;
-    d.set_item("emitted", s.emitted)?;
-    d.set_item("emission_capped", s.emission_capped)?;
-    d.set_item("culled_out_of_bounds", s.culled_out_of_bounds)?;
-    d.set_item("culled_isolated", s.culled_isolated)?;
-    d.set_item("burst", s.burst)?;
-    d.set_item("merged", s.merged)?;
-    d.set_item("foamed", s.foamed)?;
-    d.set_item("foam_expired", s.foam_expired)?;
-    d.set_item("alive", s.alive)?;
-    d.set_item("water_particles", s.water_particles)?;
-    d.set_item("water_cells", s.water_cells)?;
-    d.set_item("enclosed_cells", s.enclosed_cells)?;
-    d.set_item("trapped_cells", s.trapped_cells)?;
-    d.set_item("air_skipped", s.air_skipped)?;
-    d.set_item("skipped_non_finite", s.skipped_non_finite)?;
-    d.set_item("skipped_out_of_range", s.skipped_out_of_range)?;
+    for (name, value) in s.fields() {
+        match value {
+            StatValue::Count(n) => d.set_item(name, n)?,
+            StatValue::Flag(b) => d.set_item(name, b)?,
+        }
+    }
     Ok(d)
 }
 
@@ -556,18 +546,9 @@ fn run<'py>(
         Err(e) => return Err(run_error(e)),
     };
     let d = PyDict::new(py);
-    d.set_item("frames", totals.frames)?;
-    d.set_item("emitted", totals.emitted)?;
-    d.set_item("burst", totals.burst)?;
-    d.set_item("culled_isolated", totals.culled_isolated)?;
-    d.set_item("culled_out_of_bounds", totals.culled_out_of_bounds)?;
-    d.set_item("merged", totals.merged)?;
-    d.set_item("foamed", totals.foamed)?;
-    d.set_item("foam_expired", totals.foam_expired)?;
-    d.set_item("alive", totals.alive)?;
-    d.set_item("peak_alive", totals.peak_alive)?;
-    d.set_item("skipped", totals.skipped)?;
-    d.set_item("air_skipped", totals.air_skipped)?;
+    for (name, value) in totals.fields() {
+        d.set_item(name, value)?;
+    }
     Ok(d)
 }
 

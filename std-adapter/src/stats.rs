@@ -9,8 +9,40 @@ use aerate_core::StepStats;
 use crate::io;
 use crate::run::RunError;
 
-/// The header of a stats CSV (`--stats`, and the demo's `stats.csv`).
-pub const STATS_HEADER: &str = "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,foamed,foam_expired,alive,water_particles,skipped,enclosed_cells,trapped_cells,step_ms\n";
+/// Declares the stats CSV's columns from one list: between `frame,time_s`
+/// and `step_ms`, one column a [`StepStats`] count, named as its field, or
+/// (`name(a b)`) the sum of the fields `a` and `b`. Both [`STATS_HEADER`]
+/// and each row ([`stats_row_into`]) come from it.
+macro_rules! stats_columns {
+    ($( $name:ident $(($($src:ident)+))? ),+ $(,)?) => {
+        /// The header of a stats CSV (`--stats`, and the demo's `stats.csv`).
+        pub const STATS_HEADER: &str =
+            concat!("frame,time_s,", $( stringify!($name), ",", )+ "step_ms\n");
+
+        /// The counts of one row, each followed by a comma.
+        fn write_counts(row: &mut String, s: &StepStats) {
+            use std::fmt::Write as _;
+            $( let _ = write!(row, "{},", stats_columns!(@value s $name $(($($src)+))?)); )+
+        }
+    };
+    (@value $s:ident $name:ident) => { $s.$name };
+    (@value $s:ident $name:ident ($($src:ident)+)) => { 0 $(+ $s.$src)+ };
+}
+
+stats_columns! {
+    emitted,
+    culled_out_of_bounds,
+    culled_isolated,
+    burst,
+    merged,
+    foamed,
+    foam_expired,
+    alive,
+    water_particles,
+    skipped(skipped_non_finite skipped_out_of_range),
+    enclosed_cells,
+    trapped_cells,
+}
 
 /// One row of a stats CSV, matching [`STATS_HEADER`].
 #[must_use]
@@ -25,22 +57,9 @@ pub fn stats_row(frame: i64, time: f32, s: &StepStats, ms: f64) -> String {
 pub fn stats_row_into(row: &mut String, frame: i64, time: f32, s: &StepStats, ms: f64) {
     use std::fmt::Write as _;
     row.clear();
-    let _ = writeln!(
-        row,
-        "{frame},{time},{},{},{},{},{},{},{},{},{},{},{},{},{ms:.3}",
-        s.emitted,
-        s.culled_out_of_bounds,
-        s.culled_isolated,
-        s.burst,
-        s.merged,
-        s.foamed,
-        s.foam_expired,
-        s.alive,
-        s.water_particles,
-        s.skipped_non_finite + s.skipped_out_of_range,
-        s.enclosed_cells,
-        s.trapped_cells,
-    );
+    let _ = write!(row, "{frame},{time},");
+    write_counts(row, s);
+    let _ = writeln!(row, "{ms:.3}");
 }
 
 /// The stats CSV a run appends its rows to.
@@ -104,4 +123,28 @@ pub(crate) fn open_stats(path: &Path, resume_after: Option<i64>) -> Result<Stats
         path: path.to_owned(),
         file,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_is_the_published_one_and_a_row_fills_it() {
+        // The layout users parse: a change here is a change of format.
+        assert_eq!(
+            STATS_HEADER,
+            "frame,time_s,emitted,culled_out_of_bounds,culled_isolated,burst,merged,foamed,foam_expired,alive,water_particles,skipped,enclosed_cells,trapped_cells,step_ms\n"
+        );
+        let s = StepStats {
+            emitted: 3,
+            skipped_non_finite: 2,
+            skipped_out_of_range: 5,
+            trapped_cells: 11,
+            ..StepStats::default()
+        };
+        let row = stats_row(7, 0.28, &s, 1.5);
+        assert_eq!(row, "7,0.28,3,0,0,0,0,0,0,0,0,7,0,11,1.500\n");
+        assert_eq!(row.split(',').count(), STATS_HEADER.split(',').count());
+    }
 }

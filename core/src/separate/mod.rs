@@ -23,7 +23,7 @@ mod voxels;
 
 use alloc::vec::Vec;
 
-use crate::bubbles::Bubbles;
+use crate::bubbles::{Bubbles, SeparationView};
 use crate::grid::{CellKey, CellMapping};
 use crate::math::Vec3;
 use crate::params::Container;
@@ -255,7 +255,12 @@ impl<'a> Rounds<'a> {
             ..
         } = s;
         let met = cells.len();
-        let (pos, vel, radii, ids) = bubbles.separation_mut();
+        let SeparationView {
+            position: pos,
+            velocity: vel,
+            radius: radii,
+            id: ids,
+        } = bubbles.separation_mut();
         // The sort's buffer is free now: it holds how far each bubble moved.
         dest.clear();
         dest.resize(met, 0);

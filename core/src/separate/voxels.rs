@@ -491,7 +491,7 @@ mod tests {
                 false,
             );
             let mut next = crate::math::test_units(seed + 10);
-            let (_, vel, _, _) = store.separation_mut();
+            let vel = store.separation_mut().velocity;
             for v in vel.iter_mut().step_by(moved_every) {
                 *v = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.3;
             }

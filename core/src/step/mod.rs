@@ -6,14 +6,16 @@ mod parts;
 mod sort;
 #[cfg(feature = "bench-stages")]
 mod stages;
+mod stats;
 #[cfg(test)]
 mod tests;
 
-pub use errors::{RestoreError, StepError, StepStats};
+pub use errors::{RestoreError, StepError};
 pub use frame::{FrameError, WaterFrame};
 pub(crate) use parts::BubbleChunk;
 use parts::{Borrowed, RunAll};
 use sort::SortScratch;
+pub use stats::{StatValue, StepStats};
 
 use crate::merge::{MergeScratch, merge};
 use crate::rise::RiseTable;

@@ -17,11 +17,10 @@ use super::BubbleSim;
 use super::sort::{SortScratch, rows_chunk};
 use crate::advect::{Contact, advance_chunk, set_velocities_chunk};
 use crate::air::Air;
-use crate::bubbles::Bubbles;
+use crate::bubbles::{Bubbles, FateView, MotionView, VelocityView};
 use crate::context::StepContext;
-use crate::cull::{CullCounts, Fate, FateColumns, cull, fates_chunk};
+use crate::cull::{CullCounts, Fate, cull, fates_chunk};
 use crate::grid::{CellKey, Grid, MAX_PARTS, PartJob, Split};
-use crate::math::Vec3;
 
 /// The caller's job runner (see [`BubbleSim::step_in_parts`]).
 pub(crate) type RunAll<'r> = dyn FnMut(&mut [PartJob<'_>]) + 'r;
@@ -34,7 +33,7 @@ pub(crate) enum BubbleChunk<'a> {
     /// ([`rows_chunk`]: the grid, its rows, and the chunk's part of the
     /// sort's buffer), when the store is sorted this step.
     Advance {
-        motion: (&'a mut [Vec3], &'a mut [Vec3], &'a mut [f32], &'a [f32]),
+        motion: MotionView<'a>,
         contact: Contact<'a>,
         dt: f32,
         rows: Option<(&'a Grid, usize, &'a mut [u32])>,
@@ -56,13 +55,13 @@ pub(crate) enum BubbleChunk<'a> {
     },
     /// [`fates_chunk`].
     Fates {
-        bubbles: FateColumns<'a>,
+        bubbles: FateView<'a>,
         out: &'a mut [Fate],
         ctx: &'a StepContext<'a>,
     },
     /// [`set_velocities_chunk`].
     Velocities {
-        bubbles: (&'a [Vec3], &'a mut [Vec3], &'a [f32], &'a [bool]),
+        bubbles: VelocityView<'a>,
         ctx: &'a StepContext<'a>,
     },
 }
@@ -77,13 +76,15 @@ impl BubbleChunk<'_> {
                 dt,
                 rows,
             } => {
-                advance_chunk(
-                    (&mut *motion.0, &mut *motion.1, &mut *motion.2, motion.3),
-                    *contact,
-                    *dt,
-                );
+                let view = MotionView {
+                    position: &mut *motion.position,
+                    velocity: &mut *motion.velocity,
+                    age: &mut *motion.age,
+                    radius: motion.radius,
+                };
+                advance_chunk(view, *contact, *dt);
                 if let Some((grid, rows, out)) = rows {
-                    rows_chunk(grid, *rows, motion.0, out);
+                    rows_chunk(grid, *rows, motion.position, out);
                 }
             }
             BubbleChunk::Air { air, grid } => air.classify(grid),
@@ -103,7 +104,11 @@ impl BubbleChunk<'_> {
             }
             BubbleChunk::Fates { bubbles, out, ctx } => fates_chunk(*bubbles, out, ctx),
             BubbleChunk::Velocities { bubbles, ctx } => {
-                set_velocities_chunk((bubbles.0, &mut *bubbles.1, bubbles.2, bubbles.3), ctx);
+                let view = VelocityView {
+                    velocity: &mut *bubbles.velocity,
+                    ..*bubbles
+                };
+                set_velocities_chunk(view, ctx);
             }
         }
     }
@@ -111,11 +116,11 @@ impl BubbleChunk<'_> {
     /// Bubbles in the chunk (water voxels, for trapped air).
     pub(crate) fn len(&self) -> usize {
         match self {
-            BubbleChunk::Advance { motion, .. } => motion.3.len(),
+            BubbleChunk::Advance { motion, .. } => motion.radius.len(),
             BubbleChunk::Air { grid, .. } => grid.water_cell_count(),
             BubbleChunk::AdvanceSort { bubbles, .. } => bubbles.len(),
             BubbleChunk::Fates { out, .. } => out.len(),
-            BubbleChunk::Velocities { bubbles, .. } => bubbles.2.len(),
+            BubbleChunk::Velocities { bubbles, .. } => bubbles.radius.len(),
         }
     }
 }
@@ -250,31 +255,38 @@ impl BubbleSim {
             return true;
         }
         let dest = sort.rows_for(n, rows);
-        let (pos, vel, age, radius) = bubbles.motion_mut();
-        let size = chunk_size(radius.len(), split);
+        let motion = bubbles.motion_mut();
+        let size = chunk_size(motion.radius.len(), split);
         if size.is_none() && !trapped {
-            advance_chunk((&mut *pos, vel, age, radius), contact, dt);
+            let MotionView {
+                position,
+                velocity,
+                age,
+                radius,
+            } = motion;
+            let view = MotionView {
+                position: &mut *position,
+                velocity,
+                age,
+                radius,
+            };
+            advance_chunk(view, contact, dt);
             if let Some(rows) = rows {
-                rows_chunk(grid, rows, pos, dest);
+                rows_chunk(grid, rows, position, dest);
             }
             return false;
         }
         let size = size.unwrap_or(n).max(1);
         // A store not sorted this step has no rows: no chunk of them.
         let mut dest = dest.chunks_mut(size);
-        let chunks = pos
-            .chunks_mut(size)
-            .zip(vel.chunks_mut(size))
-            .zip(age.chunks_mut(size))
-            .zip(radius.chunks(size));
-        let advance = |(((p, v), a), r)| BubbleChunk::Advance {
-            motion: (p, v, a, r),
+        let advance = |motion| BubbleChunk::Advance {
+            motion,
             contact,
             dt,
             rows: rows.zip(dest.next()).map(|(rows, out)| (grid, rows, out)),
         };
         let first = trapped.then_some(BubbleChunk::Air { air, grid });
-        run_chunks(first, chunks, advance, run_all);
+        run_chunks(first, motion.chunks(size), advance, run_all);
         false
     }
 
@@ -299,17 +311,12 @@ impl BubbleSim {
         fates.clear();
         fates.resize(n, Fate::Keep);
         {
-            let b = &*bubbles;
-            let chunks = b
-                .positions()
+            let chunks = bubbles
+                .fates_view()
                 .chunks(size)
-                .zip(b.radii().chunks(size))
-                .zip(b.ids().chunks(size))
-                .zip(b.foams().chunks(size))
-                .zip(b.ages().chunks(size))
                 .zip(fates.chunks_mut(size));
-            let fates_of = |(((((p, r), i), f), a), out)| BubbleChunk::Fates {
-                bubbles: (p, r, i, f, a),
+            let fates_of = |(bubbles, out)| BubbleChunk::Fates {
+                bubbles,
                 out,
                 ctx: &ctx,
             };
@@ -322,20 +329,12 @@ impl BubbleSim {
     pub(crate) fn velocities_stage(&mut self, dt: f32, split: Split, run_all: &mut RunAll<'_>) {
         self.rise.prepare(dt);
         let Borrowed { ctx, bubbles, .. } = self.borrowed(dt);
-        let (pos, vel, radius, foam) = bubbles.velocities_mut();
-        let Some(size) = chunk_size(radius.len(), split) else {
-            set_velocities_chunk((pos, vel, radius, foam), &ctx);
+        let view = bubbles.velocities_mut();
+        let Some(size) = chunk_size(view.radius.len(), split) else {
+            set_velocities_chunk(view, &ctx);
             return;
         };
-        let chunks = pos
-            .chunks(size)
-            .zip(vel.chunks_mut(size))
-            .zip(radius.chunks(size))
-            .zip(foam.chunks(size));
-        let velocities = |(((p, v), r), f)| BubbleChunk::Velocities {
-            bubbles: (p, v, r, f),
-            ctx: &ctx,
-        };
-        run_chunks(None, chunks, velocities, run_all);
+        let velocities = |bubbles| BubbleChunk::Velocities { bubbles, ctx: &ctx };
+        run_chunks(None, view.chunks(size), velocities, run_all);
     }
 }

@@ -44,6 +44,11 @@ fn other_version(data: &[u8]) -> Option<String> {
 fn checksum(bytes: &[u8]) -> u64 {
     crate::io::content_hash(bytes)
 }
+/// Words of a checkpoint's header before the bubble count: the fingerprint,
+/// the last frame, the steps, the next id, and the totals it keeps
+/// ([`Totals::KEPT`]).
+const HEADER_WORDS: usize = 4 + Totals::KEPT.len();
+
 /// Bytes per bubble in a checkpoint: 8 f32 bit patterns, the id, the foam flag.
 const BUBBLE_RECORD_BYTES: usize = 41;
 
@@ -76,22 +81,11 @@ fn encode_parts(
     out.clear();
     out.reserve(128 + bubbles.len() * BUBBLE_RECORD_BYTES + 8 * inputs.len());
     out.extend_from_slice(CHECKPOINT_MAGIC);
-    for v in [
-        fingerprint,
-        last_frame as u64,
-        sim_frame,
-        next_id,
-        t.emitted,
-        t.culled_out_of_bounds,
-        t.culled_isolated,
-        t.burst,
-        t.peak_alive,
-        t.skipped,
-        t.merged,
-        t.foamed,
-        t.foam_expired,
-        bubbles.len() as u64,
-    ] {
+    let words = [fingerprint, last_frame as u64, sim_frame, next_id]
+        .into_iter()
+        .chain(t.kept())
+        .chain([bubbles.len() as u64]);
+    for v in words {
         out.extend_from_slice(&v.to_le_bytes());
     }
     for x in bubbles {
@@ -164,10 +158,11 @@ impl Checkpoint {
                 rest.get(8 * i..8 * i + 8)?.try_into().ok()?,
             ))
         };
-        let n = usize::try_from(u(13)?).ok()?;
+        let n = usize::try_from(u(HEADER_WORDS)?).ok()?;
         let records = n.checked_mul(BUBBLE_RECORD_BYTES)?;
-        let body = rest.get(112..112usize.checked_add(records)?)?;
-        let tail = &rest[112 + records..];
+        let start = 8 * (HEADER_WORDS + 1);
+        let body = rest.get(start..start.checked_add(records)?)?;
+        let tail = &rest[start + records..];
         let m = usize::try_from(u64::from_le_bytes(tail.get(..8)?.try_into().ok()?)).ok()?;
         let hashes = tail.get(8..)?;
         if hashes.len() != m.checked_mul(8)? {
@@ -203,18 +198,7 @@ impl Checkpoint {
             last_frame: u(1)? as i64,
             sim_frame: u(2)?,
             next_id: u(3)?,
-            totals: Totals {
-                emitted: u(4)?,
-                culled_out_of_bounds: u(5)?,
-                culled_isolated: u(6)?,
-                burst: u(7)?,
-                peak_alive: u(8)?,
-                skipped: u(9)?,
-                merged: u(10)?,
-                foamed: u(11)?,
-                foam_expired: u(12)?,
-                ..Totals::default()
-            },
+            totals: Totals::from_kept(core::array::from_fn(|k| u(4 + k).unwrap_or(0))),
             bubbles,
             inputs,
         })

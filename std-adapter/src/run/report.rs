@@ -4,52 +4,99 @@ use aerate_core::{Dimension, StepStats};
 
 use super::plan::Plan;
 
-/// Totals of a run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Totals {
-    /// Frames written by this invocation.
-    pub frames: u64,
-    /// Bubbles emitted over the whole run (resumed runs included).
-    pub emitted: u64,
-    /// Bubbles culled outside the container.
-    pub culled_out_of_bounds: u64,
-    /// Bubbles culled as isolated.
-    pub culled_isolated: u64,
-    /// Bubbles burst at the surface.
-    pub burst: u64,
-    /// Pairs merged into one (`--merge`).
-    pub merged: u64,
-    /// Bubbles turned into foam at the surface (`--foam`).
-    pub foamed: u64,
-    /// Foam points removed at the end of their life.
-    pub foam_expired: u64,
-    /// Most bubbles alive at once.
-    pub peak_alive: u64,
-    /// Bubbles alive after the last frame.
-    pub alive: u64,
-    /// Water particles skipped (non-finite or out of range).
-    pub skipped: u64,
-    /// Frames of this invocation where trapped air was not looked for: the
-    /// water too sparse in the test's box (`StepStats::air_skipped`).
-    pub air_skipped: u64,
+/// Declares [`Totals`] from one list: each field, and how a step adds to
+/// it (`frames`: one a step; `sum(a b)`: the step's `a + b`; `peak(a)`: the
+/// most `a` so far; `last(a)`: the step's `a`; `count(a)`: the steps whose
+/// flag `a` is set). The `kept` fields cover the whole run, resumed runs
+/// included, and are the checkpoint's block ([`Totals::KEPT`]); the
+/// `this_run` fields are this invocation's.
+macro_rules! totals {
+    (
+        kept { $( $(#[$kdoc:meta])* $kept:ident : $kkind:ident ($($ksrc:ident)*) ),+ $(,)? }
+        this_run { $( $(#[$rdoc:meta])* $run:ident : $rkind:ident ($($rsrc:ident)*) ),+ $(,)? }
+    ) => {
+        /// Totals of a run.
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct Totals {
+            $( $(#[$kdoc])* pub $kept: u64, )+
+            $( $(#[$rdoc])* pub $run: u64, )+
+        }
+
+        impl Totals {
+            /// The fields a checkpoint keeps (the whole run's), in order.
+            pub const KEPT: &'static [&'static str] = &[$( stringify!($kept), )+];
+
+            /// Every field with its name, in declaration order.
+            #[must_use]
+            pub fn fields(&self) -> Vec<(&'static str, u64)> {
+                vec![
+                    $( (stringify!($kept), self.$kept), )+
+                    $( (stringify!($run), self.$run), )+
+                ]
+            }
+
+            /// The values of [`Totals::KEPT`], in order.
+            #[must_use]
+            pub fn kept(&self) -> [u64; Totals::KEPT.len()] {
+                [$( self.$kept, )+]
+            }
+
+            /// Totals with the kept fields from `words` (in the order of
+            /// [`Totals::KEPT`]) and the others 0.
+            #[must_use]
+            pub fn from_kept(words: [u64; Totals::KEPT.len()]) -> Self {
+                let [$( $kept, )+] = words;
+                Self {
+                    $( $kept, )+
+                    ..Self::default()
+                }
+            }
+        }
+
+        impl core::ops::AddAssign<&StepStats> for Totals {
+            /// Adds one step, each field as the list says.
+            fn add_assign(&mut self, s: &StepStats) {
+                $( totals!(@add $kkind self s $kept ($($ksrc)*)); )+
+                $( totals!(@add $rkind self s $run ($($rsrc)*)); )+
+            }
+        }
+    };
+    (@add frames $t:ident $s:ident $f:ident ()) => { $t.$f += 1 };
+    (@add sum $t:ident $s:ident $f:ident ($($src:ident)+)) => { $t.$f += 0 $(+ $s.$src)+ };
+    (@add peak $t:ident $s:ident $f:ident ($src:ident)) => { $t.$f = $t.$f.max($s.$src) };
+    (@add last $t:ident $s:ident $f:ident ($src:ident)) => { $t.$f = $s.$src };
+    (@add count $t:ident $s:ident $f:ident ($src:ident)) => { $t.$f += u64::from($s.$src) };
 }
 
-impl core::ops::AddAssign<&StepStats> for Totals {
-    /// Adds one step: counts add up, `alive` is the step's, `peak_alive` the
-    /// most so far, and `frames` counts the step.
-    fn add_assign(&mut self, s: &StepStats) {
-        self.frames += 1;
-        self.emitted += s.emitted;
-        self.culled_out_of_bounds += s.culled_out_of_bounds;
-        self.culled_isolated += s.culled_isolated;
-        self.burst += s.burst;
-        self.merged += s.merged;
-        self.foamed += s.foamed;
-        self.foam_expired += s.foam_expired;
-        self.peak_alive = self.peak_alive.max(s.alive);
-        self.alive = s.alive;
-        self.skipped += s.skipped_non_finite + s.skipped_out_of_range;
-        self.air_skipped += u64::from(s.air_skipped);
+totals! {
+    kept {
+        /// Bubbles emitted over the whole run (resumed runs included).
+        emitted: sum(emitted),
+        /// Bubbles culled outside the container.
+        culled_out_of_bounds: sum(culled_out_of_bounds),
+        /// Bubbles culled as isolated.
+        culled_isolated: sum(culled_isolated),
+        /// Bubbles burst at the surface.
+        burst: sum(burst),
+        /// Pairs merged into one (`--merge`).
+        merged: sum(merged),
+        /// Bubbles turned into foam at the surface (`--foam`).
+        foamed: sum(foamed),
+        /// Foam points removed at the end of their life.
+        foam_expired: sum(foam_expired),
+        /// Most bubbles alive at once.
+        peak_alive: peak(alive),
+        /// Water particles skipped (non-finite or out of range).
+        skipped: sum(skipped_non_finite skipped_out_of_range),
+    }
+    this_run {
+        /// Frames written by this invocation.
+        frames: frames(),
+        /// Bubbles alive after the last frame.
+        alive: last(alive),
+        /// Frames of this invocation where trapped air was not looked for:
+        /// the water too sparse in the test's box (`StepStats::air_skipped`).
+        air_skipped: count(air_skipped),
     }
 }
 

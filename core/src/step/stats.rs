@@ -1,0 +1,125 @@
+//! [`StepStats`]: what one step did, declared from one field list.
+
+/// One field of [`StepStats`], by kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatValue {
+    /// A count.
+    Count(u64),
+    /// A yes or no.
+    Flag(bool),
+}
+
+impl StatValue {
+    /// The value as a number (a flag as 0 or 1).
+    #[must_use]
+    pub fn as_u64(self) -> u64 {
+        match self {
+            StatValue::Count(n) => n,
+            StatValue::Flag(b) => u64::from(b),
+        }
+    }
+}
+
+impl From<u64> for StatValue {
+    fn from(n: u64) -> Self {
+        StatValue::Count(n)
+    }
+}
+
+impl From<bool> for StatValue {
+    fn from(b: bool) -> Self {
+        StatValue::Flag(b)
+    }
+}
+
+/// Declares [`StepStats`] and its field list ([`StepStats::NAMES`],
+/// [`StepStats::fields`]) from one list, so the bindings, the stats CSV and
+/// the run's totals read the fields by name instead of writing them out.
+macro_rules! step_stats {
+    ($( $(#[$doc:meta])* $field:ident : $ty:ty ),+ $(,)?) => {
+        /// What one step did.
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct StepStats {
+            $( $(#[$doc])* pub $field: $ty, )+
+        }
+
+        impl StepStats {
+            /// Every field's name, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$( stringify!($field), )+];
+
+            /// Every field with its name, in declaration order.
+            #[must_use]
+            pub fn fields(&self) -> [(&'static str, StatValue); StepStats::NAMES.len()] {
+                [$( (stringify!($field), StatValue::from(self.$field)), )+]
+            }
+        }
+    };
+}
+
+step_stats! {
+    /// Frame number of the step (0 for the first).
+    frame: u64,
+    /// Bubbles created.
+    emitted: u64,
+    /// Emission sites skipped because `max_bubbles` was reached.
+    emission_capped: u64,
+    /// Bubbles removed for being outside the container.
+    culled_out_of_bounds: u64,
+    /// Bubbles removed for being isolated from the water.
+    culled_isolated: u64,
+    /// Bubbles that burst at the surface.
+    burst: u64,
+    /// Pairs merged into one (with `Params::merge`).
+    merged: u64,
+    /// Bubbles turned into foam at the surface (with `Params::foam`).
+    foamed: u64,
+    /// Foam points removed at the end of their life.
+    foam_expired: u64,
+    /// Bubbles alive after the step.
+    alive: u64,
+    /// Water particles in the frame.
+    water_particles: u64,
+    /// Voxels holding water.
+    water_cells: u64,
+    /// With [`Emission::Trapped`](crate::Emission::Trapped): voxels of air
+    /// enclosed by water (and the container) at this frame.
+    enclosed_cells: u64,
+    /// With [`Emission::Trapped`](crate::Emission::Trapped): enclosed voxels
+    /// that were open air at the previous frame, whose air became bubbles.
+    trapped_cells: u64,
+    /// With [`Emission::Trapped`](crate::Emission::Trapped): the water's
+    /// voxel box was too sparse for the trapped-air test (over 64 voxels a
+    /// water voxel and 4M), so nothing was trapped. Give the scene a
+    /// container (`Params::bounds`) to bound the test.
+    air_skipped: bool,
+    /// Water particles skipped: NaN or infinite position or velocity.
+    skipped_non_finite: u64,
+    /// Water particles skipped: position outside the grid's key range, or a
+    /// velocity beyond `2^20` voxels per second.
+    skipped_out_of_range: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_field_list_names_every_field_once_in_order() {
+        let s = StepStats {
+            emitted: 7,
+            air_skipped: true,
+            skipped_out_of_range: 9,
+            ..StepStats::default()
+        };
+        let f = s.fields();
+        assert_eq!(f.len(), StepStats::NAMES.len());
+        for (k, (name, _)) in f.iter().enumerate() {
+            assert_eq!(*name, StepStats::NAMES[k]);
+            assert!(!StepStats::NAMES[..k].contains(name), "{name} twice");
+        }
+        let get = |n: &str| f.iter().find(|(m, _)| *m == n).map(|(_, v)| *v);
+        assert_eq!(get("emitted"), Some(StatValue::Count(7)));
+        assert_eq!(get("air_skipped"), Some(StatValue::Flag(true)));
+        assert_eq!(get("skipped_out_of_range").map(StatValue::as_u64), Some(9));
+    }
+}
