@@ -1,6 +1,6 @@
 //! What a user pays per frame: the CPU (user + system) of whole `aerate run`
 //! processes, next to a process that only reads and decodes the same frames,
-//! in one run (issue 16). Not a criterion bench: each measurement is a fresh
+//! in one run. Not a criterion bench: each measurement is a fresh
 //! process, as a user runs it, and the figures are the medians of a few
 //! repeats, run in turn so that a busy machine slows every kind alike.
 //!
@@ -83,9 +83,7 @@ fn measure(cmd: &mut Command) -> (f64, f64) {
 /// water). Like those readers it keeps its buffers from frame to frame:
 /// each file's bytes go into one vector, a gzip BGEO inflates into one
 /// store, and each cloud decodes into the vectors of the one before
-/// (`io::ReadBuffers`). Before
-/// 2026-12-23 this pass read each frame into fresh memory (`io::read`),
-/// paying page faults the run no longer pays, which flattered every ratio.
+/// (`io::ReadBuffers`), so it pays no page faults the run does not pay.
 fn read_only(pattern: &str) {
     let seq = Sequence::find(pattern, FrameRange::default()).expect("the sequence");
     let mut particles = 0usize;

@@ -71,7 +71,7 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-/// The surface and the pushing apart (issue 13) against the paper's, on the
+/// The surface and the pushing apart against the paper's, on the
 /// target case, in one run.
 fn surface(c: &mut Criterion) {
     if !aerate_benches::wanted("surface") {

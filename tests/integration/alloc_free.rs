@@ -100,7 +100,7 @@ fn steps_after_warm_up_do_not_allocate() {
 
 #[test]
 fn memory_stays_within_64_bytes_a_bubble_and_48_a_particle() {
-    // Issue 6's budget: at most 64 B per bubble and 48 B of transient
+    // The memory budget: at most 64 B per bubble and 48 B of transient
     // memory per water particle. Measured as the engine's peak heap over a
     // step, on this thread, beyond what the caller's water takes.
     use aerate_core::Bubble;

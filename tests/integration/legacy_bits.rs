@@ -2,7 +2,7 @@
 //! with switches; with them off (`legacy`), every bubble of every frame is
 //! the same bits as before they existed, on real frames and on generated
 //! scenes, for the paper's rules and for every option of 0.1. The hashes
-//! below were recorded with the engine of 2026-12-15 before the new rules.
+//! below were recorded with the engine of 0.1, before the new rules.
 
 use aerate::io;
 use aerate::water::water_of;

@@ -409,8 +409,9 @@ impl Grid {
     /// grid is then half-filled: clear it) or the box is too big. Particles
     /// are skipped and counted as by [`Grid::accumulate`].
     ///
-    /// One function on purpose: its loop is the hottest of a step (10 ns a
-    /// particle), and the box set-up above it feeds the loop's constants.
+    /// One function on purpose: its loop is the hottest of a step, and the
+    /// box set-up above it feeds the loop's constants (the slot arithmetic
+    /// is [`SlotMap`]).
     pub(super) fn bin_dense<const REACH: bool>(
         &mut self,
         lo: CellKey,
