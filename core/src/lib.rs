@@ -96,8 +96,8 @@ pub use grid::{MAX_PARTS, PartJob, Split};
 pub use math::{IVec3, Vec3};
 pub use params::named;
 pub use params::{
-    Aabb, Dimension, Emission, Motion, ParamError, Params, Purity, RadiusDistribution, Shape,
-    Surface, UpAxis,
+    Aabb, Choice, Dimension, Emission, Motion, ParamError, Params, Purity, RadiusDistribution,
+    RadiusLaw, Shape, Surface, UpAxis,
 };
 pub use spacing::estimate_spacing;
 pub use step::{BubbleSim, FrameError, RestoreError, StatValue, StepError, StepStats, WaterFrame};

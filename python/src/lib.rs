@@ -432,7 +432,7 @@ fn parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
             Kind::Choice => "choice",
             Kind::Vector => "vector",
         };
-        let choices: Vec<&str> = p.choices.split('|').filter(|c| !c.is_empty()).collect();
+        let choices: Vec<&str> = p.choices.to_vec();
         d.set_item(p.name, (kind, choices))?;
     }
     Ok(d)

@@ -54,7 +54,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub frames: Option<String>,
     /// The scene's up axis: y (Maya, Houdini) or z (Blender).
-    #[arg(long, value_enum, default_value = "y")]
+    #[arg(long, default_value = "y")]
     pub up: crate::settings::UpChoice,
     /// Size of each view (px, 32 to 4096); frames are twice as wide.
     #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u16).range(32..=4096))]
@@ -122,10 +122,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 &args.out,
                 range,
                 usize::from(args.size),
-                match args.up {
-                    crate::settings::UpChoice::Y => aerate_core::UpAxis::Y,
-                    crate::settings::UpChoice::Z => aerate_core::UpAxis::Z,
-                },
+                args.up.0,
             )?;
             println!(
                 "{} frames, contact_sheet.png and animation.gif in {}",

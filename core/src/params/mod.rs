@@ -6,6 +6,7 @@
 
 mod canonical;
 mod enums;
+mod words;
 pub mod named;
 #[cfg(test)]
 mod tests;
@@ -15,6 +16,7 @@ pub use crate::geometry::{Aabb, Container};
 pub use enums::{Dimension, Emission, Motion, Purity, RadiusDistribution, Shape, Surface, UpAxis};
 pub(crate) use validate::DT_MAX;
 pub use validate::ParamError;
+pub use words::{Choice, RadiusLaw};
 use validate::err;
 
 use crate::math::Vec3;

@@ -13,7 +13,8 @@ use alloc::string::String;
 use core::fmt;
 
 use super::{
-    Dimension, Emission, Motion, Params, Purity, RadiusDistribution, Shape, Surface, UpAxis,
+    Choice, Dimension, Emission, Motion, Params, Purity, RadiusDistribution, RadiusLaw, Shape,
+    Surface, UpAxis,
 };
 use crate::math::Vec3;
 
@@ -48,56 +49,70 @@ pub struct NamedParam {
     pub name: &'static str,
     /// The kind of its value.
     pub kind: Kind,
-    /// The words a [`Kind::Choice`] takes, separated by `|` (empty for
-    /// other kinds).
-    pub choices: &'static str,
+    /// The words a [`Kind::Choice`] takes (empty for other kinds): its
+    /// type's [`Choice::NAMES`].
+    pub choices: &'static [&'static str],
+    /// Other spellings a [`Kind::Choice`] takes: (the spelling, the word it
+    /// stands for), its type's [`Choice::ALIASES`].
+    pub aliases: &'static [(&'static str, &'static str)],
 }
 
-const fn p(name: &'static str, kind: Kind, choices: &'static str) -> NamedParam {
+const fn p(name: &'static str, kind: Kind) -> NamedParam {
     NamedParam {
         name,
         kind,
-        choices,
+        choices: &[],
+        aliases: &[],
+    }
+}
+
+/// A parameter whose value is one of the words of `T`.
+const fn choice<T: Choice>(name: &'static str) -> NamedParam {
+    NamedParam {
+        name,
+        kind: Kind::Choice,
+        choices: T::NAMES,
+        aliases: T::ALIASES,
     }
 }
 
 /// Every name [`Params::with_named`] takes. Bounds are not here: they are
 /// two vectors or none (`Params::bounds`).
 pub const NAMED: &[NamedParam] = &[
-    p("cell_size", Kind::Number, ""),
-    p("grid_origin", Kind::Vector, ""),
-    p("up", Kind::Choice, "y|z"),
-    p("two_d", Kind::Flag, ""),
-    p("shape", Kind::Choice, "box|cylinder"),
-    p("radius_min", Kind::Number, ""),
-    p("radius_max", Kind::Number, ""),
-    p("radius_distribution", Kind::Choice, "uniform|lognormal"),
-    p("radius_median", Kind::Number, ""),
-    p("radius_sigma", Kind::Number, ""),
-    p("merge", Kind::Flag, ""),
-    p("separate", Kind::Flag, ""),
-    p("interpolate_velocity", Kind::Flag, ""),
-    p("foam", Kind::Flag, ""),
-    p("foam_lifetime", Kind::Number, ""),
-    p("emit_water_above_min", Kind::Number, ""),
-    p("isolated_dry_min", Kind::Number, ""),
-    p("surface_dry_above_min", Kind::Number, ""),
-    p("surface_water_below_min", Kind::Number, ""),
-    p("surface", Kind::Choice, "particles|paper"),
-    p("burst_rate", Kind::Number, ""),
-    p("rupture_thickness", Kind::Number, ""),
-    p("motion", Kind::Choice, "physical|paper"),
-    p("purity", Kind::Choice, "contaminated|clean"),
-    p("buoyancy", Kind::Number, ""),
-    p("buoyancy_water_min", Kind::Number, ""),
-    p("burst_in_surface_water", Kind::Flag, ""),
-    p("walls_are_water", Kind::Flag, ""),
-    p("contact", Kind::Flag, ""),
-    p("escape", Kind::Flag, ""),
-    p("emission", Kind::Choice, "trapped|paper"),
-    p("particle_radius", Kind::Number, ""),
-    p("max_bubbles", Kind::Number, ""),
-    p("seed", Kind::Number, ""),
+    p("cell_size", Kind::Number),
+    p("grid_origin", Kind::Vector),
+    choice::<UpAxis>("up"),
+    p("two_d", Kind::Flag),
+    choice::<Shape>("shape"),
+    p("radius_min", Kind::Number),
+    p("radius_max", Kind::Number),
+    choice::<RadiusLaw>("radius_distribution"),
+    p("radius_median", Kind::Number),
+    p("radius_sigma", Kind::Number),
+    p("merge", Kind::Flag),
+    p("separate", Kind::Flag),
+    p("interpolate_velocity", Kind::Flag),
+    p("foam", Kind::Flag),
+    p("foam_lifetime", Kind::Number),
+    p("emit_water_above_min", Kind::Number),
+    p("isolated_dry_min", Kind::Number),
+    p("surface_dry_above_min", Kind::Number),
+    p("surface_water_below_min", Kind::Number),
+    choice::<Surface>("surface"),
+    p("burst_rate", Kind::Number),
+    p("rupture_thickness", Kind::Number),
+    choice::<Motion>("motion"),
+    choice::<Purity>("purity"),
+    p("buoyancy", Kind::Number),
+    p("buoyancy_water_min", Kind::Number),
+    p("burst_in_surface_water", Kind::Flag),
+    p("walls_are_water", Kind::Flag),
+    p("contact", Kind::Flag),
+    p("escape", Kind::Flag),
+    choice::<Emission>("emission"),
+    p("particle_radius", Kind::Number),
+    p("max_bubbles", Kind::Number),
+    p("seed", Kind::Number),
 ];
 
 /// A value given by name.
@@ -165,8 +180,8 @@ pub enum NamedError<'a> {
         name: &'static str,
         /// The word given.
         value: &'a str,
-        /// The words it takes, separated by `|`.
-        choices: &'static str,
+        /// The words it takes.
+        choices: &'static [&'static str],
     },
 }
 
@@ -188,7 +203,7 @@ impl fmt::Display for NamedError<'_> {
             } => write!(
                 f,
                 "parameter `{name}` takes one of {}, not \"{value}\"",
-                choices.replace('|', ", ")
+                choices.join(", ")
             ),
         }
     }
@@ -270,7 +285,9 @@ impl Params {
         for &(name, value) in values {
             match (name, value) {
                 ("two_d", _) => {}
-                ("radius_distribution", Value::Text(t)) => lognormal = Some(t == "lognormal"),
+                ("radius_distribution", Value::Text(t)) => {
+                    lognormal = Some(RadiusLaw::from_word(t) == Some(RadiusLaw::LogNormal));
+                }
                 ("radius_median", Value::Number(x)) => median = Some(x as f32),
                 ("radius_sigma", Value::Number(x)) => sigma = Some(x as f32),
                 _ => self.set_one(name, value),
@@ -310,14 +327,8 @@ impl Params {
             ("grid_origin", Value::Vector(v)) => {
                 self.grid_origin = Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
             }
-            ("up", Value::Text(t)) => self.up = if t == "z" { UpAxis::Z } else { UpAxis::Y },
-            ("shape", Value::Text(t)) => {
-                self.shape = if t == "cylinder" {
-                    Shape::Cylinder
-                } else {
-                    Shape::Box
-                };
-            }
+            ("up", Value::Text(t)) => set_word(&mut self.up, t),
+            ("shape", Value::Text(t)) => set_word(&mut self.shape, t),
             ("radius_min", Value::Number(x)) => self.radius_min = x as f32,
             ("radius_max", Value::Number(x)) => self.radius_max = x as f32,
             ("merge", Value::Flag(b)) => self.merge = b,
@@ -331,47 +342,30 @@ impl Params {
             ("surface_water_below_min", Value::Number(x)) => {
                 self.surface_water_below_min = count(x);
             }
-            ("surface", Value::Text(t)) => {
-                self.surface = if t == "paper" {
-                    Surface::Paper
-                } else {
-                    Surface::Particles
-                };
-            }
+            ("surface", Value::Text(t)) => set_word(&mut self.surface, t),
             ("burst_rate", Value::Number(x)) => self.burst_rate = x as f32,
             ("rupture_thickness", Value::Number(x)) => self.rupture_thickness = x as f32,
-            ("motion", Value::Text(t)) => {
-                self.motion = if t == "paper" {
-                    Motion::Paper
-                } else {
-                    Motion::Physical
-                };
-            }
-            ("purity", Value::Text(t)) => {
-                self.purity = if t == "clean" {
-                    Purity::Clean
-                } else {
-                    Purity::Contaminated
-                };
-            }
+            ("motion", Value::Text(t)) => set_word(&mut self.motion, t),
+            ("purity", Value::Text(t)) => set_word(&mut self.purity, t),
             ("buoyancy", Value::Number(x)) => self.buoyancy = x as f32,
             ("buoyancy_water_min", Value::Number(x)) => self.buoyancy_water_min = count(x),
             ("burst_in_surface_water", Value::Flag(b)) => self.burst_in_surface_water = b,
             ("walls_are_water", Value::Flag(b)) => self.walls_are_water = b,
             ("contact", Value::Flag(b)) => self.contact = b,
             ("escape", Value::Flag(b)) => self.escape = b,
-            ("emission", Value::Text(t)) => {
-                self.emission = if t == "paper" {
-                    Emission::Paper
-                } else {
-                    Emission::Trapped
-                };
-            }
+            ("emission", Value::Text(t)) => set_word(&mut self.emission, t),
             ("particle_radius", Value::Number(x)) => self.particle_radius = x as f32,
             ("max_bubbles", Value::Number(x)) => self.max_bubbles = x as usize,
             ("seed", Value::Number(x)) => self.seed = x as u64,
             _ => debug_assert!(false, "{name} was checked"),
         }
+    }
+}
+
+/// Sets `field` to the value of `word` (checked to be one of its words).
+fn set_word<T: Choice>(field: &mut T, word: &str) {
+    if let Some(v) = T::from_word(word) {
+        *field = v;
     }
 }
 
@@ -418,7 +412,7 @@ pub fn check<'a>(name: &'a str, value: &Value<'a>) -> Result<(), NamedError<'a>>
         }
         (Kind::Flag, Value::Flag(_)) | (Kind::Vector, Value::Vector(_)) => Ok(()),
         (Kind::Choice, Value::Text(t)) => {
-            if entry.choices.split('|').any(|c| c == *t) {
+            if entry.choices.contains(t) || entry.aliases.iter().any(|(a, _)| a == t) {
                 Ok(())
             } else {
                 Err(NamedError::Choice {

@@ -139,7 +139,7 @@ fn named_values_apply_in_a_fixed_order_and_reach_their_fields() {
                     && entry.name != "contact"
                     && entry.name != "escape",
             ),
-            named::Kind::Choice => Value::Text(entry.choices.rsplit('|').next().unwrap()),
+            named::Kind::Choice => Value::Text(entry.choices.last().unwrap()),
             named::Kind::Vector => Value::Vector([1.0, 2.0, 3.0]),
         };
         let p = Params::default()

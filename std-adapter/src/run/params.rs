@@ -3,16 +3,10 @@
 //! `scale`), and `settings_of`, the settings that give a `Params` back (the
 //! demo's replay config).
 
-use aerate_core::{
-    Aabb, Dimension, Emission, Motion, Params, Purity, RadiusDistribution, Shape, Surface, UpAxis,
-    Vec3,
-};
+use aerate_core::{Aabb, Dimension, Params, RadiusDistribution, RadiusLaw, Vec3};
 
 use super::RunError;
-use crate::settings::{
-    EmissionChoice, MotionChoice, PurityChoice, RadiiChoice, Settings, SettingsError, ShapeChoice,
-    SurfaceChoice, UpChoice, parse_vec3,
-};
+use crate::settings::{Settings, SettingsError, Word, parse_vec3};
 
 /// The engine's parameters from the settings, pure: the defaults follow
 /// from the measured `spacing` (m), lengths are file units times `scale`.
@@ -77,32 +71,12 @@ pub fn to_params(
     Ok(params)
 }
 
-/// The enumerated settings, mapped to the engine's enums.
+/// The enumerated settings: each given one replaces the engine's default.
 fn set_choices(s: &Settings, params: &mut Params) {
-    params.up = match s.up.unwrap_or(UpChoice::Y) {
-        UpChoice::Y => UpAxis::Y,
-        UpChoice::Z => UpAxis::Z,
-    };
-    params.motion = match s.motion.unwrap_or(MotionChoice::Physical) {
-        MotionChoice::Physical => Motion::Physical,
-        MotionChoice::Paper => Motion::Paper,
-    };
-    params.emission = match s.emission.unwrap_or(EmissionChoice::Trapped) {
-        EmissionChoice::Trapped => Emission::Trapped,
-        EmissionChoice::Paper => Emission::Paper,
-    };
-    params.surface = match s.surface.unwrap_or(SurfaceChoice::Particles) {
-        SurfaceChoice::Particles => Surface::Particles,
-        SurfaceChoice::Paper => Surface::Paper,
-    };
-    params.purity = match s.purity.unwrap_or(PurityChoice::Contaminated) {
-        PurityChoice::Contaminated => Purity::Contaminated,
-        PurityChoice::Clean => Purity::Clean,
-    };
-    params.shape = match s.shape.unwrap_or(ShapeChoice::Box) {
-        ShapeChoice::Box => Shape::Box,
-        ShapeChoice::Cylinder => Shape::Cylinder,
-    };
+    macro_rules! set {
+        ($($f:ident),*) => { $( if let Some(Word(v)) = s.$f { params.$f = v; } )* };
+    }
+    set!(up, motion, emission, surface, purity, shape);
 }
 
 /// The lengths (file units times `scale`): cell size, grid origin, radii.
@@ -138,9 +112,9 @@ fn set_lengths(
 
 /// The radius distribution, over `params`' radius range.
 fn radius_distribution(s: &Settings, scale: f32, params: &Params) -> RadiusDistribution {
-    match s.radius_distribution.unwrap_or(RadiiChoice::Uniform) {
-        RadiiChoice::Uniform => RadiusDistribution::Uniform,
-        RadiiChoice::LogNormal => {
+    match s.radius_distribution.map_or(RadiusLaw::default(), |w| w.0) {
+        RadiusLaw::Uniform => RadiusDistribution::Uniform,
+        RadiusLaw::LogNormal => {
             let mut d =
                 RadiusDistribution::log_normal_spanning(params.radius_min, params.radius_max);
             if let RadiusDistribution::LogNormal { median, sigma } = &mut d {
@@ -236,36 +210,21 @@ pub fn settings_of(params: &Params) -> Settings {
     let (radius_distribution, radius_median, radius_sigma) = match p.radius_distribution {
         RadiusDistribution::Uniform => (None, None, None),
         RadiusDistribution::LogNormal { median, sigma } => {
-            (Some(RadiiChoice::LogNormal), Some(median), Some(sigma))
+            (Some(Word(RadiusLaw::LogNormal)), Some(median), Some(sigma))
         }
     };
     Settings {
         seed: Some(p.seed),
         two_d: p.dimension == Dimension::Two,
-        up: (p.up != UpAxis::Y).then_some(UpChoice::Z),
-        shape: Some(match p.shape {
-            Shape::Box => ShapeChoice::Box,
-            Shape::Cylinder => ShapeChoice::Cylinder,
-        }),
-        surface: Some(match p.surface {
-            Surface::Particles => SurfaceChoice::Particles,
-            Surface::Paper => SurfaceChoice::Paper,
-        }),
+        up: (p.up != base.up).then_some(Word(p.up)),
+        shape: Some(Word(p.shape)),
+        surface: Some(Word(p.surface)),
         rupture_thickness: (p.rupture_thickness != base.rupture_thickness)
             .then_some(p.rupture_thickness),
-        emission: Some(match p.emission {
-            Emission::Trapped => EmissionChoice::Trapped,
-            Emission::Paper => EmissionChoice::Paper,
-        }),
+        emission: Some(Word(p.emission)),
         particle_radius: Some(p.particle_radius),
-        motion: Some(match p.motion {
-            Motion::Physical => MotionChoice::Physical,
-            Motion::Paper => MotionChoice::Paper,
-        }),
-        purity: Some(match p.purity {
-            Purity::Contaminated => PurityChoice::Contaminated,
-            Purity::Clean => PurityChoice::Clean,
-        }),
+        motion: Some(Word(p.motion)),
+        purity: Some(Word(p.purity)),
         cell_size: Some(p.cell_size),
         grid_origin: (p.grid_origin != Vec3::ZERO).then(|| {
             let o = p.grid_origin;
@@ -308,6 +267,7 @@ pub fn settings_of(params: &Params) -> Settings {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use aerate_core::{Motion, Purity, Shape, UpAxis};
 
     /// Parameters with every switch away from its default, and the default.
     fn cases() -> Vec<Params> {

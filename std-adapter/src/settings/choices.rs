@@ -1,125 +1,99 @@
-//! The enumerated settings: CLI-side enums with their names, for the flags
-//! (clap lists the choices) and the TOML reader alike.
+//! The enumerated settings: [`Word`], an engine choice (its words from
+//! [`aerate_core::Choice`], the one table of them) as a flag's value and a
+//! TOML value alike.
+
+use aerate_core::{Choice, Emission, Motion, Purity, RadiusLaw, Shape, Surface, UpAxis};
 
 use super::{Layer, SettingsError};
 
-/// The values of an enumerated setting: its names (the first is the one
-/// written back), parsed from flags and TOML alike.
-pub trait Choice: Sized + Copy + 'static {
-    /// Every value, in the order `--help` lists them.
-    const ALL: &'static [Self];
-    /// The name of a value.
-    fn name(self) -> &'static str;
-    /// The value of a name (or one of its aliases).
-    fn parse(name: &str) -> Option<Self>;
-}
+/// An enumerated setting: one of the engine's words for `T`, parsed from
+/// flags and TOML alike (their other spellings too).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Word<T>(pub T);
 
-/// Declares the enumerated settings: each a CLI-side enum with its names
-/// and aliases, mapped to the engine's types in `run::params::to_params`.
-macro_rules! choices {
-    ($(
-        $(#[doc = $doc:expr])*
-        $ty:ident { $( $(#[doc = $vdoc:expr])* $var:ident = $name:literal $(| $alias:literal)* ),* $(,)? }
-    )*) => {$(
-        $(#[doc = $doc])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub enum $ty { $( $(#[doc = $vdoc])* $var, )* }
+/// `--up`: the scene's up axis.
+pub type UpChoice = Word<UpAxis>;
+/// `--shape`: the container's shape within the bounds.
+pub type ShapeChoice = Word<Shape>;
+/// `--motion`: how bubbles move.
+pub type MotionChoice = Word<Motion>;
+/// `--emission`: where bubbles are born.
+pub type EmissionChoice = Word<Emission>;
+/// `--surface`: where the surface is and how long bubbles last there.
+pub type SurfaceChoice = Word<Surface>;
+/// `--purity`: the water's purity, for physical motion.
+pub type PurityChoice = Word<Purity>;
+/// `--radius-distribution`: how new radii are drawn.
+pub type RadiiChoice = Word<RadiusLaw>;
 
-        impl Choice for $ty {
-            const ALL: &'static [Self] = &[$($ty::$var),*];
-            fn name(self) -> &'static str {
-                match self { $($ty::$var => $name,)* }
-            }
-            fn parse(name: &str) -> Option<Self> {
-                match name { $($name $(| $alias)* => Some($ty::$var),)* _ => None }
-            }
+#[cfg(feature = "cli")]
+mod cli {
+    use std::ffi::OsStr;
+
+    use aerate_core::Choice;
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser, ValueParserFactory};
+
+    use super::Word;
+
+    /// The flag's parser: clap's list of possible values (with the other
+    /// spellings as aliases), so a wrong word gets clap's message.
+    #[derive(Clone)]
+    pub struct WordParser<T>(std::marker::PhantomData<T>);
+
+    fn possible<T: Choice>() -> impl Iterator<Item = PossibleValue> {
+        T::NAMES.iter().map(|&name| {
+            let aliases = T::ALIASES.iter().filter(move |(_, w)| *w == name);
+            aliases.fold(PossibleValue::new(name), |v, (a, _)| v.alias(a))
+        })
+    }
+
+    impl<T: Choice + Send + Sync> TypedValueParser for WordParser<T> {
+        type Value = Word<T>;
+
+        fn parse_ref(
+            &self,
+            cmd: &clap::Command,
+            arg: Option<&clap::Arg>,
+            value: &OsStr,
+        ) -> Result<Word<T>, clap::Error> {
+            let word = PossibleValuesParser::new(possible::<T>()).parse_ref(cmd, arg, value)?;
+            T::from_word(&word)
+                .map(Word)
+                .ok_or_else(|| clap::Error::new(clap::error::ErrorKind::InvalidValue))
         }
 
-        #[cfg(feature = "cli")]
-        impl clap::ValueEnum for $ty {
-            fn value_variants<'a>() -> &'a [Self] {
-                Self::ALL
-            }
-            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                let v = clap::builder::PossibleValue::new(self.name());
-                $( let v = if *self == $ty::$var { v $(.alias($alias))* } else { v }; )*
-                Some(v)
-            }
+        fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+            Some(Box::new(possible::<T>()))
         }
+    }
 
-        impl Layer for Option<$ty> {
-            fn over(self, base: Self) -> Self {
-                self.or(base)
-            }
-            fn to_toml(&self) -> Option<String> {
-                self.map(|c| format!("{:?}", c.name()))
-            }
+    impl<T: Choice + Send + Sync> ValueParserFactory for Word<T> {
+        type Parser = WordParser<T>;
+
+        fn value_parser() -> WordParser<T> {
+            WordParser(std::marker::PhantomData)
         }
-    )*};
-}
-
-choices! {
-    /// `--up`: the scene's up axis.
-    UpChoice {
-        /// +Y (Maya, Houdini).
-        Y = "y" | "Y",
-        /// +Z (Blender).
-        Z = "z" | "Z",
-    }
-    /// `--shape`: the container's shape within the bounds.
-    ShapeChoice {
-        /// The box of the bounds.
-        Box = "box",
-        /// The cylinder about the up axis inscribed in the bounds.
-        Cylinder = "cylinder",
-    }
-    /// `--motion`: how bubbles move.
-    MotionChoice {
-        /// Rise speed from the radius by published drag laws (SI units).
-        Physical = "physical",
-        /// The paper's: the water's velocity plus buoyancy times radius.
-        Paper = "paper",
-    }
-    /// `--emission`: where bubbles are born.
-    EmissionChoice {
-        /// Air cut off from the open air by water, its volume kept.
-        Trapped = "trapped",
-        /// The paper's: empty voxels under enough water, every frame.
-        Paper = "paper",
-    }
-    /// `--surface`: where the surface is and how long bubbles last there.
-    SurfaceChoice {
-        /// The particles' surface; lives by radius and purity (film drainage).
-        Particles = "particles",
-        /// The paper's: voxel layers, a rate scaled by radius-max.
-        Paper = "paper",
-    }
-    /// `--purity`: the water's purity, for physical motion.
-    PurityChoice {
-        /// Tap or sea water.
-        Contaminated = "contaminated",
-        /// Clean water (small bubbles rise up to 3x faster).
-        Clean = "clean",
-    }
-    /// `--radius-distribution`: how new radii are drawn.
-    RadiiChoice {
-        /// Uniform in `[radius-min, radius-max]` (the paper's).
-        Uniform = "uniform",
-        /// Log-normal: many small bubbles, few large.
-        LogNormal = "lognormal" | "log-normal",
     }
 }
 
-/// An enumerated setting from TOML: one of its names.
-pub(super) fn choice<T: Choice>(key: &str, v: &toml::Value) -> Result<Option<T>, SettingsError> {
-    let names: Vec<&str> = T::ALL.iter().map(|c| c.name()).collect();
-    let expected =
-        || SettingsError::value(key, format!("`{key}` must be one of {}", names.join(", ")));
+impl<T: Choice> Layer for Option<Word<T>> {
+    fn over(self, base: Self) -> Self {
+        self.or(base)
+    }
+    fn to_toml(&self) -> Option<String> {
+        self.map(|c| format!("{:?}", c.0.word()))
+    }
+}
+
+/// An enumerated setting from TOML: one of its words.
+pub(super) fn choice<T: Choice>(
+    key: &str,
+    v: &toml::Value,
+) -> Result<Option<Word<T>>, SettingsError> {
+    let names = T::NAMES.join(", ");
+    let expected = || SettingsError::value(key, format!("`{key}` must be one of {names}"));
     let name = v.as_str().ok_or_else(expected)?;
-    T::parse(name).map(Some).ok_or_else(|| {
-        SettingsError::value(
-            key,
-            format!("`{key}` = \"{name}\" must be one of {}", names.join(", ")),
-        )
+    T::from_word(name).map(|c| Some(Word(c))).ok_or_else(|| {
+        SettingsError::value(key, format!("`{key}` = \"{name}\" must be one of {names}"))
     })
 }

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use choices::choice;
 pub use choices::{
-    Choice, EmissionChoice, MotionChoice, PurityChoice, RadiiChoice, ShapeChoice, SurfaceChoice,
-    UpChoice,
+    EmissionChoice, MotionChoice, PurityChoice, RadiiChoice, ShapeChoice, SurfaceChoice, UpChoice,
+    Word,
 };
 
 /// One row of `aerate config`: a key, an example value and its meaning.
