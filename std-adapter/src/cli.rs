@@ -71,10 +71,31 @@ pub struct PlotArgs {
     pub out: std::path::PathBuf,
 }
 
+/// The command line's definition, with each fixed default of `aerate run`
+/// (the settings table's, which the code reads too) appended to its flag's
+/// help, so `--help` shows the default the code uses.
+#[must_use]
+pub fn command() -> clap::Command {
+    use clap::CommandFactory as _;
+    Cli::command().mut_subcommand("run", |run| {
+        crate::settings::KEYS
+            .iter()
+            .filter(|k| k.fixed)
+            .fold(run, |run, k| {
+                run.mut_arg(k.name, |a| {
+                    let help = a.get_help().map(ToString::to_string).unwrap_or_default();
+                    a.help(format!("{help} (default {})", k.example.trim_matches('"')))
+                })
+            })
+    })
+}
+
 /// Parses the process arguments and runs the command.
 #[must_use]
 pub fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    use clap::FromArgMatches as _;
+    let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

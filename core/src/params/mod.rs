@@ -6,18 +6,18 @@
 
 mod canonical;
 mod enums;
-mod words;
 pub mod named;
 #[cfg(test)]
 mod tests;
 mod validate;
+mod words;
 
 pub use crate::geometry::{Aabb, Container};
 pub use enums::{Dimension, Emission, Motion, Purity, RadiusDistribution, Shape, Surface, UpAxis};
 pub(crate) use validate::DT_MAX;
 pub use validate::ParamError;
-pub use words::{Choice, RadiusLaw};
 use validate::err;
+pub use words::{Choice, RadiusLaw};
 
 use crate::math::Vec3;
 

@@ -104,6 +104,9 @@ mod tests {
         round_trip::<Surface>();
         round_trip::<Purity>();
         round_trip::<RadiusLaw>();
-        assert_eq!(RadiusLaw::from_word("log-normal"), Some(RadiusLaw::LogNormal));
+        assert_eq!(
+            RadiusLaw::from_word("log-normal"),
+            Some(RadiusLaw::LogNormal)
+        );
     }
 }

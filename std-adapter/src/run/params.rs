@@ -6,7 +6,7 @@
 use aerate_core::{Aabb, Dimension, Params, RadiusDistribution, RadiusLaw, Vec3};
 
 use super::RunError;
-use crate::settings::{Settings, SettingsError, Word, parse_vec3};
+use crate::settings::{Settings, SettingsError, Word, default_number, default_of, parse_vec3};
 
 /// The engine's parameters from the settings, pure: the defaults follow
 /// from the measured `spacing` (m), lengths are file units times `scale`.
@@ -64,7 +64,12 @@ pub fn to_params(
         foam_lifetime
     );
     params.radius_distribution = radius_distribution(s, scale, &params);
-    params.bounds = match s.bounds.as_deref().unwrap_or("auto") {
+    params.bounds = match s
+        .bounds
+        .as_deref()
+        .or(default_of("bounds"))
+        .unwrap_or_default()
+    {
         "none" | "auto" => None,
         text => Some(explicit_bounds(text, scale)?),
     };
@@ -138,7 +143,9 @@ pub(super) fn uni_domain(s: &Settings) -> Result<Option<crate::io::uni::Domain>,
             message,
         })
     };
-    let time = s.uni_time_scale.unwrap_or(2.5);
+    let time = s
+        .uni_time_scale
+        .unwrap_or_else(|| default_number("uni_time_scale"));
     if !(time.is_finite() && time > 0.0) {
         return Err(bad(
             "uni_time_scale",

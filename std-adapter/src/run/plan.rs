@@ -12,7 +12,7 @@ use super::sample::{
 };
 use crate::io::{self, Format};
 use crate::sequence::{FrameFile, FrameRange, Pattern, Sequence};
-use crate::settings::Settings;
+use crate::settings::{Settings, default_number, default_of};
 
 /// Everything a run decided before its first step.
 #[derive(Debug)]
@@ -137,7 +137,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     // frame. (A settled SPH fluid is a few percent denser than the lattice
     // it starts from; voxels sized from the settled spacing show sampling
     // holes along walls as air, until water is classified by coverage.)
-    let auto_bounds = s.bounds.as_deref().unwrap_or("auto") == "auto";
+    let auto_bounds = s.bounds.as_deref().or(default_of("bounds")) == Some("auto");
     let whole = Sequence::find(&input, FrameRange::default()).map_err(RunError::Sequence)?;
     let samples = samples_for_defaults(s, &whole, units)?;
     let spacing = samples
@@ -210,11 +210,11 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
 /// The frame rate (24 by default) and the scale to metres (1 by default),
 /// each refused when not a positive number.
 fn fps_and_scale(s: &Settings) -> Result<(f32, f32), RunError> {
-    let fps = s.fps.unwrap_or(24.0);
+    let fps = s.fps.unwrap_or_else(|| default_number("fps"));
     if !(fps.is_finite() && fps > 0.0) {
         return Err(RunError::Fps(fps));
     }
-    let scale = s.scale.unwrap_or(1.0);
+    let scale = s.scale.unwrap_or_else(|| default_number("scale"));
     if !(scale.is_finite() && scale > 0.0) {
         return Err(RunError::Scale(scale));
     }
@@ -229,7 +229,7 @@ fn samples_for_defaults(
     whole: &Sequence,
     units: super::Units,
 ) -> Result<Samples, RunError> {
-    let auto_bounds = s.bounds.as_deref().unwrap_or("auto") == "auto";
+    let auto_bounds = s.bounds.as_deref().or(default_of("bounds")) == Some("auto");
     let need_spacing = s.cell_size.is_none() || s.radius_min.is_none() || s.radius_max.is_none();
     if !(auto_bounds || need_spacing) {
         return Ok(Samples {

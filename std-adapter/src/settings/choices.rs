@@ -31,7 +31,9 @@ mod cli {
     use std::ffi::OsStr;
 
     use aerate_core::Choice;
-    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser, ValueParserFactory};
+    use clap::builder::{
+        PossibleValue, PossibleValuesParser, TypedValueParser, ValueParserFactory,
+    };
 
     use super::Word;
 

@@ -22,13 +22,47 @@ pub struct Key {
     pub name: &'static str,
     /// An example value, as TOML.
     pub example: &'static str,
+    /// Whether the example is the default the code uses when the key is
+    /// not set (`--help` appends it; [`default_of`] reads it). Otherwise the
+    /// default follows from the water (the spacing, the bounds), or there
+    /// is none.
+    pub fixed: bool,
     /// What it sets, with its unit and default.
     pub summary: &'static str,
 }
 
+/// `fixed` in a row of `settings!`: its example is its default.
+macro_rules! default_kind {
+    (fixed) => {
+        true
+    };
+    (derived) => {
+        false
+    };
+}
+
+/// The default the code uses for `key`, as the table writes it (TOML text;
+/// a string without its quotes), for a key whose example is its default.
+#[must_use]
+pub fn default_of(key: &str) -> Option<&'static str> {
+    KEYS.iter()
+        .find(|k| k.fixed && k.name == key)
+        .map(|k| k.example.trim_matches('"'))
+}
+
+/// [`default_of`] read as a number, for the run's own settings (the frame
+/// rate, the scale). Every fixed default parses (a test holds it).
+pub(crate) fn default_number(key: &str) -> f32 {
+    default_of(key)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f32::NAN)
+}
+
 /// The one definition of every setting: each row gives the field (its doc
 /// is the flag's `--help`, its `#[arg]` the flag), the TOML reader, the
-/// example value and the line of `aerate config`. The struct, the TOML
+/// example value (`fixed`: it is the default the code uses, which `--help`
+/// shows; `derived`: the default follows from the water, or there is none)
+/// and the line of `aerate config`. The struct, the TOML
 /// reader, [`Settings::over`], [`Settings::to_toml`] and [`KEYS`] are all
 /// generated from it, so a new setting is one row here (and its meaning in
 /// `run::params::to_params`).
@@ -36,7 +70,7 @@ macro_rules! settings {
     ($(
         $(#[doc = $doc:expr])*
         #[arg($($arg:tt)*)]
-        $name:ident: $ty:ty = $read:ident, $example:literal, $summary:literal;
+        $name:ident: $ty:ty = $read:ident, $example:literal $default:ident, $summary:literal;
     )*) => {
         /// Every option of `aerate run`. All are optional here: unset ones
         /// fall back to the config file, then to the defaults.
@@ -48,7 +82,12 @@ macro_rules! settings {
 
         /// Every key, in the order of `aerate config`.
         pub const KEYS: &[Key] = &[
-            $( Key { name: stringify!($name), example: $example, summary: $summary }, )*
+            $( Key {
+                name: stringify!($name),
+                example: $example,
+                fixed: default_kind!($default),
+                summary: $summary,
+            }, )*
         ];
 
         impl Settings {
@@ -163,187 +202,189 @@ settings! {
     /// Input water: a file or a pattern (`fluid_####.bgeo`, `f_%04d.vtk`,
     /// `f.$F4.ply`, `ParticleData_Fluid_{}.bgeo`).
     #[arg(short, long)]
-    input: Option<String> = string, "\"sim/fluid_####.bgeo\"", "input water: file or pattern (####, %04d, $F4, {})";
+    input: Option<String> = string, "\"sim/fluid_####.bgeo\"" derived, "input water: file or pattern (####, %04d, $F4, {})";
     /// Output bubbles: a pattern with a frame placeholder; the extension
     /// picks the format.
     #[arg(short, long)]
-    output: Option<String> = string, "\"out/bubbles_####.bgeo\"", "output bubbles: pattern; the extension picks the format";
+    output: Option<String> = string, "\"out/bubbles_####.bgeo\"" derived, "output bubbles: pattern; the extension picks the format";
     /// Frames to process: `A-B`, `A-`, `-B` or `A` (default: all).
     #[arg(long, allow_hyphen_values = true)]
-    frames: Option<String> = frames, "\"1-100\"", "frames to process: A-B, A-, -B or A (default: all)";
-    /// Frames per second of the input; frame number / fps gives the time (default 24).
+    frames: Option<String> = frames, "\"1-100\"" derived, "frames to process: A-B, A-, -B or A (default: all)";
+    /// Frames per second of the input; frame number / fps gives the time.
     #[arg(long, allow_negative_numbers = true)]
-    fps: Option<f32> = number, "24", "frames per second of the input (frame / fps = time, s)";
-    /// Seed of every random decision (default 0).
+    fps: Option<f32> = number, "24" fixed, "frames per second of the input (frame / fps = time, s)";
+    /// Seed of every random decision.
     #[arg(long, allow_negative_numbers = true)]
-    seed: Option<u64> = whole, "0", "seed of every random decision";
+    seed: Option<u64> = whole, "0" fixed, "seed of every random decision";
     /// Threads for binning the water (default: one per core). Results do not
     /// depend on it.
     #[arg(long, allow_negative_numbers = true)]
-    threads: Option<usize> = whole, "0", "threads for binning (0: one per core); results do not depend on it";
-    /// Up axis: y (Maya, Houdini) or z (Blender) (default y).
+    threads: Option<usize> = whole, "0" derived, "threads for binning (0: one per core); results do not depend on it";
+    /// Up axis: y (Maya, Houdini) or z (Blender).
     #[arg(long)]
-    up: Option<UpChoice> = choice, "\"y\"", "up axis: \"y\" (Maya, Houdini) or \"z\" (Blender)";
+    up: Option<UpChoice> = choice, "\"y\"" fixed, "up axis: \"y\" (Maya, Houdini) or \"z\" (Blender)";
     /// Container: `auto` (the water's bounds, sampled over 16 frames of the
-    /// sequence and padded by half a particle spacing), `none` (unbounded), or `x0,y0,z0,x1,y1,z1` in
-    /// file units (default auto).
+    /// sequence and padded by half a particle spacing), `none` (unbounded), or
+    /// `x0,y0,z0,x1,y1,z1` in file units.
     #[arg(long, allow_hyphen_values = true)]
-    bounds: Option<String> = string, "\"auto\"", "container: \"auto\", \"none\" or \"x0,y0,z0,x1,y1,z1\" (file units)";
-    /// Container shape within the bounds: `box`, or `cylinder` (the
-    /// cylinder about the up axis inscribed in the bounds: a glass or a
-    /// jar) (default box).
+    bounds: Option<String> = string, "\"auto\"" fixed, "container: \"auto\", \"none\" or \"x0,y0,z0,x1,y1,z1\" (file units)";
+    /// Container shape within the bounds: `box`, or `cylinder` (the cylinder
+    /// about the up axis inscribed in the bounds: a glass or a jar).
     #[arg(long)]
-    shape: Option<ShapeChoice> = choice, "\"box\"", "container shape: \"box\" or \"cylinder\" (about the up axis, inscribed in the bounds)";
+    shape: Option<ShapeChoice> = choice, "\"box\"" fixed, "container shape: \"box\" or \"cylinder\" (about the up axis, inscribed in the bounds)";
     /// Bubble motion: `physical` (rise speed from the radius by published
-    /// correlations for air in water, relaxed toward at a rate; positions
-    /// must be in metres, see --scale) or `paper` (water velocity plus
-    /// buoyancy times radius) (default physical).
+    /// correlations for air in water, relaxed toward at a rate; positions must
+    /// be in metres, see --scale) or `paper` (water velocity plus buoyancy
+    /// times radius).
     #[arg(long)]
-    motion: Option<MotionChoice> = choice, "\"physical\"", "bubble motion: \"physical\" (rise speed from radius, SI units) or \"paper\" (buoyancy * radius)";
-    /// Water purity for `physical` motion: `contaminated` (tap, sea) or
-    /// `clean` (small bubbles rise up to 3x faster) (default contaminated).
+    motion: Option<MotionChoice> = choice, "\"physical\"" fixed, "bubble motion: \"physical\" (rise speed from radius, SI units) or \"paper\" (buoyancy * radius)";
+    /// Water purity for `physical` motion: `contaminated` (tap, sea) or `clean`
+    /// (small bubbles rise up to 3x faster).
     #[arg(long)]
-    purity: Option<PurityChoice> = choice, "\"contaminated\"", "water purity for physical motion: \"contaminated\" or \"clean\"";
+    purity: Option<PurityChoice> = choice, "\"contaminated\"" fixed, "water purity for physical motion: \"contaminated\" or \"clean\"";
     /// Run the 2D variant of the method (3x3 neighbourhoods) in the plane of
     /// the first horizontal axis and up.
     #[arg(long = "2d")]
-    two_d: bool = flag, "false", "2D method: 3x3 neighbourhoods in the vertical plane";
+    two_d: bool = flag, "false" derived, "2D method: 3x3 neighbourhoods in the vertical plane";
     /// File units per metre are 1/scale: positions and velocities are
     /// multiplied by this on reading (0.01 for centimetres) and divided on
-    /// writing (default 1).
+    /// writing.
     #[arg(long, allow_negative_numbers = true)]
-    scale: Option<f32> = number, "1.0", "metres per file unit (0.01 for centimetres)";
+    scale: Option<f32> = number, "1.0" fixed, "metres per file unit (0.01 for centimetres)";
     /// A Mantaflow cache (`pp_####.uni`): the domain's corners,
     /// `x0,y0,z0,x1,y1,z1` in file units; its grid's cells fill them
     /// (Blender: the domain object's bounding box in world space).
     #[arg(long, allow_hyphen_values = true)]
-    uni_domain: Option<String> = string, "\"-1,-1,0,1,1,2\"", "Mantaflow .uni input: the domain's corners x0,y0,z0,x1,y1,z1 (file units)";
+    uni_domain: Option<String> = string, "\"-1,-1,0,1,1,2\"" derived, "Mantaflow .uni input: the domain's corners x0,y0,z0,x1,y1,z1 (file units)";
     /// A Mantaflow cache: its time units a second, for the velocities
-    /// (default 2.5: Blender's fluid domain advances `0.1 * 25 / fps *
-    /// time_scale` units a frame, so give 2.5 times its Time Scale).
+    /// (Blender's fluid domain advances `0.1 * 25 / fps * time_scale` units a
+    /// frame, so give 2.5 times its Time Scale).
     #[arg(long, allow_negative_numbers = true)]
-    uni_time_scale: Option<f32> = number, "2.5", "Mantaflow .uni input: solver time units a second (velocities)";
+    uni_time_scale: Option<f32> = number, "2.5" fixed, "Mantaflow .uni input: solver time units a second (velocities)";
     /// Voxel edge in file units (default: twice the measured particle spacing).
     #[arg(long, allow_negative_numbers = true)]
-    cell_size: Option<f32> = number, "0.08", "voxel edge, file units (default: 2 x measured particle spacing)";
-    /// A voxel corner, `x,y,z` in file units (default 0,0,0).
+    cell_size: Option<f32> = number, "0.08" derived, "voxel edge, file units (default: 2 x measured particle spacing)";
+    /// A voxel corner, `x,y,z` in file units.
     #[arg(long, allow_hyphen_values = true)]
-    grid_origin: Option<String> = string, "\"0,0,0\"", "a voxel corner, file units";
+    grid_origin: Option<String> = string, "\"0,0,0\"" fixed, "a voxel corner, file units";
     /// Smallest radius of a new bubble, file units (default: spacing / 4).
     #[arg(long, allow_negative_numbers = true)]
-    radius_min: Option<f32> = number, "0.01", "smallest new bubble radius, file units (default: spacing / 4)";
+    radius_min: Option<f32> = number, "0.01" derived, "smallest new bubble radius, file units (default: spacing / 4)";
     /// Largest radius of a new bubble, file units (default: the spacing).
     #[arg(long, allow_negative_numbers = true)]
-    radius_max: Option<f32> = number, "0.04", "largest new bubble radius, file units (default: spacing)";
+    radius_max: Option<f32> = number, "0.04" derived, "largest new bubble radius, file units (default: spacing)";
     /// How new radii are drawn: `uniform` (the paper's) or `lognormal` (many
-    /// small bubbles, few large) (default uniform).
+    /// small bubbles, few large).
     #[arg(long)]
-    radius_distribution: Option<RadiiChoice> = choice, "\"uniform\"", "how new radii are drawn: \"uniform\" or \"lognormal\" (many small, few large)";
+    radius_distribution: Option<RadiiChoice> = choice, "\"uniform\"" fixed, "how new radii are drawn: \"uniform\" or \"lognormal\" (many small, few large)";
     /// Median radius of `lognormal`, file units (default: the geometric mean
     /// of radius-min and radius-max).
     #[arg(long, allow_negative_numbers = true)]
-    radius_median: Option<f32> = number, "0.02", "lognormal median radius, file units (default: sqrt(radius_min * radius_max))";
+    radius_median: Option<f32> = number, "0.02" derived, "lognormal median radius, file units (default: sqrt(radius_min * radius_max))";
     /// Standard deviation of ln(radius) for `lognormal` (default: a quarter
     /// of ln(radius-max / radius-min)).
     #[arg(long, allow_negative_numbers = true)]
-    radius_sigma: Option<f32> = number, "0.35", "lognormal standard deviation of ln(radius) (default: ln(radius_max / radius_min) / 4)";
-    /// Merge overlapping bubbles (summed volume, momentum kept) (default false).
+    radius_sigma: Option<f32> = number, "0.35" derived, "lognormal standard deviation of ln(radius) (default: ln(radius_max / radius_min) / 4)";
+    /// Merge overlapping bubbles (summed volume, momentum kept).
     #[arg(long)]
-    merge: Option<bool> = opt_flag, "false", "merge overlapping bubbles: summed volume, momentum kept";
+    merge: Option<bool> = opt_flag, "false" fixed, "merge overlapping bubbles: summed volume, momentum kept";
     /// Push overlapping bubbles apart; with `--merge`, merge first, up to
-    /// radius-max (default true; false is the paper's rule: bubbles pass
-    /// through each other, merges have no size limit).
+    /// radius-max (false is the paper's rule: bubbles pass through each other,
+    /// merges have no size limit).
     #[arg(long)]
-    separate: Option<bool> = opt_flag, "true", "push overlapping bubbles apart; with merge, merges stop at radius_max (false: the paper's rule)";
-    /// Interpolate the water velocity trilinearly between voxel centres
-    /// (default false).
+    separate: Option<bool> = opt_flag, "true" fixed, "push overlapping bubbles apart; with merge, merges stop at radius_max (false: the paper's rule)";
+    /// Interpolate the water velocity trilinearly between voxel centres.
     #[arg(long)]
-    interpolate_velocity: Option<bool> = opt_flag, "false", "trilinear water velocity between voxel centres";
-    /// Bubbles that burst at the surface become foam points that ride the
-    /// water and age out (`type` = 1 in the output) (default false).
+    interpolate_velocity: Option<bool> = opt_flag, "false" fixed, "trilinear water velocity between voxel centres";
+    /// Bubbles that burst at the surface become foam points that ride the water
+    /// and age out (`type` = 1 in the output).
     #[arg(long)]
-    foam: Option<bool> = opt_flag, "false", "bursting bubbles become foam points (type = 1) that ride the surface";
-    /// Life of a foam point, seconds (default 2).
+    foam: Option<bool> = opt_flag, "false" fixed, "bursting bubbles become foam points (type = 1) that ride the surface";
+    /// Life of a foam point, seconds.
     #[arg(long, allow_negative_numbers = true)]
-    foam_lifetime: Option<f32> = number, "2.0", "life of a foam point, s";
-    /// Water voxels of the layer above an empty voxel that trap air (default 6 of 9; 2D: 2 of 3).
+    foam_lifetime: Option<f32> = number, "2.0" fixed, "life of a foam point, s";
+    /// Water voxels of the 9 in the layer above an empty voxel that trap air
+    /// (in 2D, of 3: 2 by default).
     #[arg(long, allow_negative_numbers = true)]
-    emit_water_above_min: Option<u32> = whole, "6", "water voxels above an empty voxel that trap air (of 9; 2D: 2 of 3)";
-    /// Dry voxels of the block around a bubble that make it isolated (default 20 of 27; 2D: 7 of 9).
+    emit_water_above_min: Option<u32> = whole, "6" fixed, "water voxels above an empty voxel that trap air (of 9; 2D: 2 of 3)";
+    /// Dry voxels of the 27 in the block around a bubble that make it
+    /// isolated (in 2D, of 9: 7 by default).
     #[arg(long, allow_negative_numbers = true)]
-    isolated_dry_min: Option<u32> = whole, "20", "dry voxels around a bubble that make it isolated (of 27; 2D: 7 of 9)";
-    /// Dry voxels above a bubble for it to be at the surface (default 6 of 9; 2D: 2 of 3).
+    isolated_dry_min: Option<u32> = whole, "20" fixed, "dry voxels around a bubble that make it isolated (of 27; 2D: 7 of 9)";
+    /// Dry voxels of the 9 above a bubble for it to be at the surface (in 2D,
+    /// of 3: 2 by default).
     #[arg(long, allow_negative_numbers = true)]
-    surface_dry_above_min: Option<u32> = whole, "6", "dry voxels above a bubble at the surface (of 9; 2D: 2 of 3)";
-    /// Water voxels below a bubble for it to be at the surface (default 6 of 9; 2D: 2 of 3).
+    surface_dry_above_min: Option<u32> = whole, "6" fixed, "dry voxels above a bubble at the surface (of 9; 2D: 2 of 3)";
+    /// Water voxels of the 9 below a bubble for it to be at the surface (in
+    /// 2D, of 3: 2 by default).
     #[arg(long, allow_negative_numbers = true)]
-    surface_water_below_min: Option<u32> = whole, "6", "water voxels below a bubble at the surface (of 9; 2D: 2 of 3)";
+    surface_water_below_min: Option<u32> = whole, "6" fixed, "water voxels below a bubble at the surface (of 9; 2D: 2 of 3)";
     /// Where the surface is and how long bubbles last there: `particles`
-    /// (bubbles rise to the particles' surface and last there a time set
-    /// by their radius and the water's purity, from the drainage of their
-    /// cap film) or `paper` (voxel layers, `burst-rate`) (default particles).
+    /// (bubbles rise to the particles' surface and last there a time set by
+    /// their radius and the water's purity, from the drainage of their cap
+    /// film) or `paper` (voxel layers, `burst-rate`).
     #[arg(long)]
-    surface: Option<SurfaceChoice> = choice, "\"particles\"", "the surface: \"particles\" (rise to the particles' surface, lives by radius and purity) or \"paper\" (voxel layers, burst_rate)";
+    surface: Option<SurfaceChoice> = choice, "\"particles\"" fixed, "the surface: \"particles\" (rise to the particles' surface, lives by radius and purity) or \"paper\" (voxel layers, burst_rate)";
     /// Thickness at which a surface bubble's cap film ruptures, metres
-    /// (physical, not scaled), for `--surface particles`; larger bursts
-    /// sooner (default 5e-5: a 1 mm bubble lasts 0.25 s, 1 cm 2.5 s).
+    /// (physical, not scaled), for `--surface particles`; larger bursts sooner
+    /// (a 1 mm bubble lasts 0.25 s, 1 cm 2.5 s).
     #[arg(long, allow_negative_numbers = true)]
-    rupture_thickness: Option<f32> = number, "5e-5", "film thickness at which a surface bubble bursts, m (not scaled); larger bursts sooner";
-    /// Burst rate at the surface of a radius_max bubble, 1/s, proportional
-    /// to radius, for `--surface paper` (default 10).
+    rupture_thickness: Option<f32> = number, "5e-5" fixed, "film thickness at which a surface bubble bursts, m (not scaled); larger bursts sooner";
+    /// Burst rate at the surface of a radius_max bubble, 1/s, proportional to
+    /// radius, for `--surface paper`.
     #[arg(long, allow_negative_numbers = true)]
-    burst_rate: Option<f32> = number, "10.0", "burst rate at the surface of a radius_max bubble, 1/s (proportional to radius; --surface paper)";
-    /// Rise speed per unit of radius, 1/s (default 10).
+    burst_rate: Option<f32> = number, "10.0" fixed, "burst rate at the surface of a radius_max bubble, 1/s (proportional to radius; --surface paper)";
+    /// Rise speed per unit of radius, 1/s.
     #[arg(long, allow_negative_numbers = true)]
-    buoyancy: Option<f32> = number, "10.0", "rise speed per unit of radius, 1/s";
-    /// Water voxels around a bubble for buoyancy to act (default 20 of 27; 2D: 7 of 9).
+    buoyancy: Option<f32> = number, "10.0" fixed, "rise speed per unit of radius, 1/s";
+    /// Water voxels of the 27 around a bubble for buoyancy to act (in 2D, of
+    /// 9: 7 by default).
     #[arg(long, allow_negative_numbers = true)]
-    buoyancy_water_min: Option<u32> = whole, "20", "water voxels around a bubble for buoyancy (of 27; 2D: 7 of 9)";
+    buoyancy_water_min: Option<u32> = whole, "20" fixed, "water voxels around a bubble for buoyancy (of 27; 2D: 7 of 9)";
     /// Count the voxels beyond the container as water in the isolation and
-    /// buoyancy tests, so bubbles on the floor rise (default true; false is
-    /// the paper's rule).
+    /// buoyancy tests, so bubbles on the floor rise (false is the paper's
+    /// rule).
     #[arg(long)]
-    walls_are_water: Option<bool> = opt_flag, "true", "voxels beyond the container count as water (false: the paper's rule)";
-    /// Let bubbles in the top layer of water voxels burst too (default true;
-    /// false is the paper's rule).
+    walls_are_water: Option<bool> = opt_flag, "true" fixed, "voxels beyond the container count as water (false: the paper's rule)";
+    /// Let bubbles in the top layer of water voxels burst too (false is the
+    /// paper's rule).
     #[arg(long)]
-    burst_in_surface_water: Option<bool> = opt_flag, "true", "bubbles in the top water layer may burst (false: the paper's rule)";
+    burst_in_surface_water: Option<bool> = opt_flag, "true" fixed, "bubbles in the top water layer may burst (false: the paper's rule)";
     /// Keep each bubble's sphere clear of the container's floor and walls
-    /// (default true; false is the paper's rule: only the centre stays in).
+    /// (false is the paper's rule: only the centre stays in).
     #[arg(long)]
-    contact: Option<bool> = opt_flag, "true", "bubble spheres stay clear of the floor and walls (false: the paper's rule, centres only)";
+    contact: Option<bool> = opt_flag, "true" fixed, "bubble spheres stay clear of the floor and walls (false: the paper's rule, centres only)";
     /// Bubbles and foam with no water within their radius plus half a voxel
-    /// have escaped to the air and leave (default true; false is the
-    /// paper's rule, under which they hover by walls and overhangs).
+    /// have escaped to the air and leave (false is the paper's rule, under
+    /// which they hover by walls and overhangs).
     #[arg(long)]
-    escape: Option<bool> = opt_flag, "true", "bubbles with no water within radius + half a voxel leave (false: the paper's rule)";
-    /// Where bubbles are born: `trapped` (air that water cuts off from
-    /// the open air, once, as bubbles holding its volume) or `paper` (every
-    /// empty voxel under enough water, every frame: the paper's rule)
-    /// (default trapped).
+    escape: Option<bool> = opt_flag, "true" fixed, "bubbles with no water within radius + half a voxel leave (false: the paper's rule)";
+    /// Where bubbles are born: `trapped` (air that water cuts off from the open
+    /// air, once, as bubbles holding its volume) or `paper` (every empty voxel
+    /// under enough water, every frame: the paper's rule).
     #[arg(long)]
-    emission: Option<EmissionChoice> = choice, "\"trapped\"", "where bubbles are born: \"trapped\" (air cut off by water, its volume kept) or \"paper\" (empty voxels under water, every frame)";
+    emission: Option<EmissionChoice> = choice, "\"trapped\"" fixed, "where bubbles are born: \"trapped\" (air cut off by water, its volume kept) or \"paper\" (empty voxels under water, every frame)";
     /// Radius of the sphere each water particle covers, file units: voxels
     /// it overlaps are water, for `--emission trapped` (default: half the
     /// particle spacing; 0 counts particle centres only).
     #[arg(long, allow_negative_numbers = true)]
-    particle_radius: Option<f32> = number, "0.02", "sphere each water particle covers, file units (default: spacing / 2)";
+    particle_radius: Option<f32> = number, "0.02" derived, "sphere each water particle covers, file units (default: spacing / 2)";
     /// Largest number of live bubbles (default unlimited).
     #[arg(long, allow_negative_numbers = true)]
-    max_bubbles: Option<usize> = whole, "1000000", "largest number of live bubbles (default unlimited)";
+    max_bubbles: Option<usize> = whole, "1000000" derived, "largest number of live bubbles (default unlimited)";
     /// Compute water velocity by finite differences between neighbouring
     /// frames, for caches without velocity (needs ids or a stable order).
     #[arg(long)]
-    derive_velocity: bool = flag, "false", "velocity by finite differences between frames (needs ids or stable order)";
+    derive_velocity: bool = flag, "false" derived, "velocity by finite differences between frames (needs ids or stable order)";
     /// Write VTK and PLY outputs as text.
     #[arg(long)]
-    ascii: bool = flag, "false", "VTK and PLY outputs as text";
+    ascii: bool = flag, "false" derived, "VTK and PLY outputs as text";
     /// Write binary PLY big-endian.
     #[arg(long)]
-    big_endian: bool = flag, "false", "binary PLY outputs big-endian";
+    big_endian: bool = flag, "false" derived, "binary PLY outputs big-endian";
     /// Write per-frame statistics (emitted, culled, burst, alive, ms) to this CSV.
     #[arg(long)]
-    stats: Option<PathBuf> = path, "\"stats.csv\"", "per-frame statistics CSV";
+    stats: Option<PathBuf> = path, "\"stats.csv\"" derived, "per-frame statistics CSV";
 }
 
 /// The text of `aerate config`: every key, commented out, with its meaning,

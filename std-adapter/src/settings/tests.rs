@@ -59,8 +59,7 @@ fn every_key_is_a_flag_and_every_settings_flag_a_key() {
     let keys: Vec<&str> = KEYS.iter().map(|k| k.name).collect();
     assert_eq!(ids, keys);
     // And the whole command line is well formed (clap's own checks).
-    use clap::CommandFactory as _;
-    crate::cli::Cli::command().debug_assert();
+    crate::cli::command().debug_assert();
 }
 
 #[test]
@@ -97,4 +96,39 @@ fn the_engines_parameter_names_are_keys_of_the_config_file() {
             p.name
         );
     }
+}
+
+#[test]
+fn every_fixed_default_is_the_one_the_code_uses() {
+    // Each engine key whose example is marked as its default, set to that
+    // example, gives the parameters of leaving it unset: the table's default
+    // is the engine's. The run's own defaults parse as numbers where the
+    // code reads them so.
+    let base = crate::run::to_params(&Settings::default(), Some(0.04), 1.0, 1).unwrap();
+    for k in KEYS.iter().filter(|k| k.fixed) {
+        let one = Settings::from_toml(&format!("{} = {}", k.name, k.example)).unwrap();
+        match k.name {
+            "fps" | "scale" | "uni_time_scale" => {
+                assert!(super::default_number(k.name).is_finite(), "{}", k.name);
+            }
+            _ => {
+                let p = crate::run::to_params(&one, Some(0.04), 1.0, 1).unwrap();
+                assert_eq!(p, base, "{} = {}", k.name, k.example);
+            }
+        }
+    }
+    assert_eq!(super::default_of("fps"), Some("24"));
+    assert_eq!(
+        super::default_of("cell_size"),
+        None,
+        "derived from the spacing"
+    );
+    // And --help shows them.
+    let mut cmd = crate::cli::command();
+    let run = cmd.find_subcommand_mut("run").unwrap();
+    let help = run.render_long_help().to_string();
+    assert!(
+        help.contains("(default 24)") && help.contains("(default trapped)"),
+        "{help}"
+    );
 }
