@@ -169,24 +169,24 @@ impl Grid {
     /// Turns the dense index on over the box at `lo` of size `dim` (`volume`
     /// slots), every slot empty.
     fn reset_dense(&mut self, lo: IVec3, dim: [i64; 3], volume: usize) {
-        self.dense.clear();
-        self.dense.resize(volume, NO_CELL);
+        self.dense.slots.clear();
+        self.dense.slots.resize(volume, NO_CELL);
         self.bubble_bits = false;
-        self.dense_lo = lo;
-        self.dense_dim = dim;
-        self.dense_stride = [1, dim[0], dim[0] * dim[1]];
-        self.dense_on = true;
+        self.dense.lo = lo;
+        self.dense.dim = dim;
+        self.dense.stride = [1, dim[0], dim[0] * dim[1]];
+        self.dense.on = true;
     }
 
     /// The dense slot of `key`, if the dense index is on and covers it.
     #[inline]
     pub(super) fn slot(&self, key: CellKey) -> Option<usize> {
-        if !self.dense_on {
+        if !self.dense.on {
             return None;
         }
-        let d = key - self.dense_lo;
+        let d = key - self.dense.lo;
         let (x, y, z) = (i64::from(d.x), i64::from(d.y), i64::from(d.z));
-        let [nx, ny, nz] = self.dense_dim;
+        let [nx, ny, nz] = self.dense.dim;
         if x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz {
             return None;
         }
@@ -199,13 +199,13 @@ impl Grid {
     /// bounds checks.
     #[inline]
     pub(super) fn block_slot(&self, key: CellKey) -> Option<usize> {
-        if !self.dense_on {
+        if !self.dense.on {
             return None;
         }
-        let d = key - self.dense_lo;
+        let d = key - self.dense.lo;
         let mut slot = 0i64;
         for axis in 0..3 {
-            let (x, n) = (i64::from(icomp(d, axis)), self.dense_dim[axis]);
+            let (x, n) = (i64::from(icomp(d, axis)), self.dense.dim[axis]);
             let inside = if Some(axis) == self.mapping.flat_axis {
                 x == 0
             } else {
@@ -214,7 +214,7 @@ impl Grid {
             if !inside {
                 return None;
             }
-            slot += x * self.dense_stride[axis];
+            slot += x * self.dense.stride[axis];
         }
         Some(slot as usize)
     }
@@ -251,9 +251,9 @@ impl Grid {
     /// The slot step of a neighbour offset (see [`Grid::block_slot`]).
     #[inline]
     pub(super) fn delta(&self, o: IVec3) -> i64 {
-        i64::from(o.x) * self.dense_stride[0]
-            + i64::from(o.y) * self.dense_stride[1]
-            + i64::from(o.z) * self.dense_stride[2]
+        i64::from(o.x) * self.dense.stride[0]
+            + i64::from(o.y) * self.dense.stride[1]
+            + i64::from(o.z) * self.dense.stride[2]
     }
 
     /// The water voxel at dense slot `centre + delta(o)`, if any. The slot
@@ -262,7 +262,7 @@ impl Grid {
     #[inline]
     pub(super) fn dense_cell(&self, centre: usize, o: IVec3) -> Option<&Cell> {
         let s = (centre as i64 + self.delta(o)) as usize;
-        let i = *self.dense.get(s)? & !BUBBLE_BIT;
+        let i = *self.dense.slots.get(s)? & !BUBBLE_BIT;
         // Only water voxels have cells.
         (i != NO_CELL).then(|| &self.cells[i as usize])
     }
@@ -270,9 +270,9 @@ impl Grid {
     /// Builds the dense index over the water voxels' key box, if it is small
     /// enough (see [`DENSE_CELLS_PER_WATER`]).
     pub(super) fn build_dense(&mut self) {
-        self.dense_on = false;
+        self.dense.on = false;
         let n = self.water_cells;
-        if n == 0 || !self.dense_allowed {
+        if n == 0 || !self.dense.allowed {
             return;
         }
         let (mut lo, mut hi) = (self.keys[0], self.keys[0]);
@@ -288,7 +288,7 @@ impl Grid {
         self.reset_dense(lo, dim, volume as usize);
         for i in 0..n {
             let s = self.slot(self.keys[i]).expect("inside its own box");
-            self.dense[s] = i as u32;
+            self.dense.slots[s] = i as u32;
         }
     }
 
@@ -303,7 +303,7 @@ impl Grid {
     ) -> Option<Skipped> {
         debug_assert_eq!(positions.len(), velocities.len());
         self.clear();
-        if !self.dense_allowed {
+        if !self.dense.allowed {
             return None;
         }
         // First in the box of the last frame's water, grown by a margin: no
@@ -438,7 +438,7 @@ impl Grid {
         self.reset_dense(lo, dim, volume as usize);
 
         let shift = if REACH { SUB_BITS } else { 0 };
-        let slots = SlotMap::new(&mapping, lo, dim, self.dense_stride, shift);
+        let slots = SlotMap::new(&mapping, lo, dim, self.dense.stride, shift);
         let slot_of = |p: Vec3| slots.slot_of(p);
         let table = self.reach_table.as_ref();
         let inv_q = self.inv_quantum;
@@ -458,7 +458,7 @@ impl Grid {
         };
         let n = positions.len().min(velocities.len());
         let (positions, velocities) = (&positions[..n], &velocities[..n]);
-        let (dense, accs) = (&mut self.dense[..], &mut self.accs);
+        let (dense, accs) = (&mut self.dense.slots[..], &mut self.accs);
         // Adds a particle in the box to its slot's sums (`sub`: its
         // sub-voxels, packed as `ReachTable::bits_at` reads them).
         let mut add = |slot: usize, q: [i64; 3], sub: usize| {
@@ -532,9 +532,9 @@ impl Grid {
     /// box (`None` without voxels).
     pub(super) fn finish_dense(&mut self) -> Option<(CellKey, CellKey)> {
         let quantum = self.quantum;
-        let nx = self.dense_dim[0] as usize;
-        let ny = self.dense_dim[1];
-        let lo = self.dense_lo;
+        let nx = self.dense.dim[0] as usize;
+        let ny = self.dense.dim[1];
+        let lo = self.dense.lo;
         self.cells.clear();
         self.keys.clear();
         self.reach.clear();
@@ -542,13 +542,13 @@ impl Grid {
         // read eight slots at a time, and eight empty ones passed over
         // together: their AND is `NO_CELL` only then (an entry is `NO_CELL`
         // or an index below it; the bubble bits are not set yet).
-        let chunk = if 4 * self.accs.len() < self.dense.len() {
+        let chunk = if 4 * self.accs.len() < self.dense.slots.len() {
             8
         } else {
             nx
         };
         let mut bounds: Option<(CellKey, CellKey)> = None;
-        for (row, entries) in self.dense.chunks_exact_mut(nx).enumerate() {
+        for (row, entries) in self.dense.slots.chunks_exact_mut(nx).enumerate() {
             let row = row as i64;
             let (y, z) = ((row % ny) as i32, (row / ny) as i32);
             let first = self.keys.len();

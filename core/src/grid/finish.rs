@@ -6,6 +6,7 @@
 //! added, bit for bit: the sums are integers, and a voxel's place is its
 //! rank in slot order.
 
+use super::DenseIndex;
 use super::dense::{NO_CELL, widen};
 use super::key::CellKey;
 use super::parts::{MAX_PARTS, PartJob};
@@ -76,8 +77,8 @@ impl RowsJob<'_> {
                     let g = (self.first_row + r) * nx;
                     let mut count = 0u32;
                     for_water(mine, others, g, self.shape.skip, |x, entry| {
-                        let water =
-                            *entry != NO_CELL || others.iter().any(|o| o.dense[g + x] != NO_CELL);
+                        let water = *entry != NO_CELL
+                            || others.iter().any(|o| o.dense.slots[g + x] != NO_CELL);
                         count += u32::from(water);
                     });
                     counts[r] = count;
@@ -101,7 +102,7 @@ impl RowsJob<'_> {
                         // The parts' sums, this grid's first.
                         let mut acc = (*entry != NO_CELL).then(|| accs[*entry as usize]);
                         for o in others {
-                            let e = o.dense[g + x];
+                            let e = o.dense.slots[g + x];
                             if e != NO_CELL {
                                 let add = &o.accs[e as usize];
                                 match &mut acc {
@@ -159,7 +160,7 @@ fn for_water(
             // yet): the AND is `NO_CELL` only if all are.
             let mut m = mine[c..end].iter().fold(NO_CELL, |m, &e| m & e);
             for o in others {
-                m = o.dense[g + c..g + end].iter().fold(m, |m, &e| m & e);
+                m = o.dense.slots[g + c..g + end].iter().fold(m, |m, &e| m & e);
             }
             if m == NO_CELL {
                 continue;
@@ -180,24 +181,24 @@ pub(super) fn finish_in_parts<F: FnMut(&mut [PartJob<'_>]) + ?Sized>(
     jobs: usize,
     run_all: &mut F,
 ) -> Option<(CellKey, CellKey)> {
-    let nx = grid.dense_dim[0] as usize;
-    if nx == 0 || grid.dense.is_empty() {
+    let nx = grid.dense.dim[0] as usize;
+    if nx == 0 || grid.dense.slots.is_empty() {
         return None;
     }
-    let rows = grid.dense.len() / nx;
+    let rows = grid.dense.slots.len() / nx;
     let jobs = jobs.clamp(1, MAX_PARTS).min(rows);
     let binned = grid.accs.len() + others.iter().map(|o| o.accs.len()).sum::<usize>();
     let shape = Shape {
         nx,
-        ny: grid.dense_dim[1] as usize,
-        lo: grid.dense_lo,
+        ny: grid.dense.dim[1] as usize,
+        lo: grid.dense.lo,
         quantum: grid.quantum,
         // As `finish_dense`: under a quarter of the slots hold water (here
         // the parts' voxels, an upper bound).
-        skip: 4 * binned < grid.dense.len(),
+        skip: 4 * binned < grid.dense.slots.len(),
     };
     let Grid {
-        dense,
+        dense: DenseIndex { slots: dense, .. },
         accs,
         cells,
         keys,

@@ -92,14 +92,7 @@ pub struct Grid {
     /// [`NO_CELL`]) and, in its top bit, whether a bubble is there.
     /// Neighbour queries then cost an index computation instead of a hash
     /// look-up. Sparse or huge scenes keep the hash map.
-    dense: Vec<u32>,
-    dense_lo: IVec3,
-    dense_dim: [i64; 3],
-    /// Slot steps along x, y and z (`1`, `nx`, `nx * ny`).
-    dense_stride: [i64; 3],
-    dense_on: bool,
-    /// Whether the dense index may be used (default true).
-    dense_allowed: bool,
+    dense: DenseIndex,
     /// The key box of the last dense frame's binned particles, to bin the
     /// next frame in without a pass to find its box.
     hint: Option<(CellKey, CellKey)>,
@@ -109,6 +102,25 @@ pub struct Grid {
     /// Per row of the dense index, its water voxels (finishing a binning in
     /// parts, `grid/finish.rs`).
     row_counts: Vec<u32>,
+}
+
+/// The dense index: a slot per voxel of a compact key box (see
+/// [`Grid`]'s `dense` field).
+#[derive(Clone, Debug, Default)]
+pub(super) struct DenseIndex {
+    /// Each slot's cell index (or [`NO_CELL`]) and, in its top bit, whether
+    /// a bubble is there.
+    pub slots: Vec<u32>,
+    /// The box's low corner.
+    pub lo: IVec3,
+    /// The box's size, in voxels.
+    pub dim: [i64; 3],
+    /// Slot steps along x, y and z (`1`, `nx`, `nx * ny`).
+    pub stride: [i64; 3],
+    /// Whether this frame's water is in the index.
+    pub on: bool,
+    /// Whether the dense index may be used (default true).
+    pub allowed: bool,
 }
 
 impl Grid {
@@ -141,12 +153,10 @@ impl Grid {
             inside: Self::inside_range(params),
             container: params.container(),
             walls_are_water: params.walls_are_water,
-            dense: Vec::new(),
-            dense_lo: IVec3::ZERO,
-            dense_dim: [0; 3],
-            dense_stride: [0; 3],
-            dense_on: false,
-            dense_allowed: true,
+            dense: DenseIndex {
+                allowed: true,
+                ..DenseIndex::default()
+            },
             hint: None,
             water_box: None,
             row_counts: Vec::new(),
@@ -157,13 +167,13 @@ impl Grid {
     /// results are the same either way; this exists to compare the two
     /// paths, in tests and benchmarks. Takes effect at the next classify.
     pub fn set_dense_allowed(&mut self, allowed: bool) {
-        self.dense_allowed = allowed;
+        self.dense.allowed = allowed;
     }
 
     /// True when the dense index is in use this frame.
     #[must_use]
     pub fn is_dense(&self) -> bool {
-        self.dense_on
+        self.dense.on
     }
 
     /// The container, if the domain is bounded.
@@ -185,7 +195,7 @@ impl Grid {
     /// finish sets them anew, so that finishing in parts resizes them
     /// without writing them twice.
     pub fn clear(&mut self) {
-        self.dense_on = false;
+        self.dense.on = false;
         self.water_box = None;
         self.map.clear();
         self.keys.clear();

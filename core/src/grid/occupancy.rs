@@ -13,8 +13,8 @@ impl Grid {
         // the new ones. Voxels the dense index does not cover go to a sorted
         // list: all of them on the hash path, few or none on the dense one
         // (so it costs no memory per bubble there).
-        if self.dense_on && self.bubble_bits {
-            for e in &mut self.dense {
+        if self.dense.on && self.bubble_bits {
+            for e in &mut self.dense.slots {
                 *e &= !BUBBLE_BIT;
             }
         }
@@ -24,11 +24,11 @@ impl Grid {
                 continue;
             };
             match self.slot(k) {
-                Some(s) => self.dense[s] |= BUBBLE_BIT,
+                Some(s) => self.dense.slots[s] |= BUBBLE_BIT,
                 None => self.bubble_keys.push(k),
             }
         }
-        self.bubble_bits = self.dense_on;
+        self.bubble_bits = self.dense.on;
         self.bubble_keys.sort_unstable_by_key(|k| (k.x, k.y, k.z));
     }
 
@@ -36,7 +36,7 @@ impl Grid {
     #[must_use]
     pub fn has_bubble(&self, key: CellKey) -> bool {
         if let Some(s) = self.slot(key) {
-            return self.dense[s] & BUBBLE_BIT != 0;
+            return self.dense.slots[s] & BUBBLE_BIT != 0;
         }
         self.bubble_keys
             .binary_search_by_key(&(key.x, key.y, key.z), |k| (k.x, k.y, k.z))
@@ -48,8 +48,10 @@ impl Grid {
     #[inline]
     #[must_use]
     pub fn is_occupied(&self, key: CellKey) -> bool {
-        if self.dense_on {
-            return self.slot(key).is_some_and(|s| self.dense[s] != NO_CELL);
+        if self.dense.on {
+            return self
+                .slot(key)
+                .is_some_and(|s| self.dense.slots[s] != NO_CELL);
         }
         self.is_water(key) || self.has_bubble(key)
     }

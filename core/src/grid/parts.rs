@@ -32,7 +32,7 @@ impl Grid {
     /// there is no such box or the dense index is not allowed.
     pub fn dense_box_guess(&mut self) -> Option<DenseBox> {
         self.clear();
-        let (lo, hi) = self.hint.take().filter(|_| self.dense_allowed)?;
+        let (lo, hi) = self.hint.take().filter(|_| self.dense.allowed)?;
         Some(DenseBox {
             lo,
             hi,
@@ -45,7 +45,7 @@ impl Grid {
     /// compact enough for the dense index.
     #[must_use]
     pub fn dense_box_of(&self, positions: &[Vec3], velocities: &[Vec3]) -> Option<DenseBox> {
-        if !self.dense_allowed {
+        if !self.dense.allowed {
             return None;
         }
         let (lo, hi) = self.particle_box(positions, velocities)?;
@@ -91,7 +91,7 @@ impl Grid {
         parts: &[DensePart],
         run_all: &mut F,
     ) -> Option<Skipped> {
-        if !self.dense_on || others.iter().any(|w| !w.same_dense_box(self)) {
+        if !self.dense.on || others.iter().any(|w| !w.same_dense_box(self)) {
             self.clear();
             return None;
         }
@@ -106,11 +106,11 @@ impl Grid {
 
     /// Whether this grid's dense index spans the same box as `other`'s.
     pub(super) fn same_dense_box(&self, other: &Grid) -> bool {
-        self.dense_on
-            && other.dense_on
-            && self.dense_lo == other.dense_lo
-            && self.dense_dim == other.dense_dim
-            && self.dense.len() == other.dense.len()
+        self.dense.on
+            && other.dense.on
+            && self.dense.lo == other.dense.lo
+            && self.dense.dim == other.dense.dim
+            && self.dense.slots.len() == other.dense.slots.len()
     }
 }
 
@@ -163,11 +163,9 @@ impl Split {
     }
 }
 
-/// What a job does.
+/// What a binning job does.
 #[derive(Clone, Copy, Debug)]
 enum Task {
-    /// Nothing (a spare slot of the job array).
-    Idle,
     /// Bin into a dense index over a box, for a frame of `total` particles.
     Dense { b: DenseBox, total: usize },
     /// Clear the grid and accumulate into its hash map.
@@ -181,72 +179,90 @@ enum Task {
 /// ranges of the store, and share the frame's grid read-only), so the jobs
 /// of one call may run on any threads at once.
 #[derive(Debug)]
-pub struct PartJob<'a> {
-    bubbles: Option<BubbleChunk<'a>>,
-    rows: Option<RowsJob<'a>>,
-    grid: Option<&'a mut Grid>,
+pub struct PartJob<'a>(Job<'a>);
+
+/// The work of a [`PartJob`].
+#[derive(Debug)]
+enum Job<'a> {
+    /// Nothing (a spare slot of the job array).
+    Idle,
+    /// A chunk of a per-bubble stage.
+    Bubbles(BubbleChunk<'a>),
+    /// A part of finishing a dense binning.
+    Rows(RowsJob<'a>),
+    /// A chunk of the binning.
+    Bin(BinJob<'a>),
+}
+
+/// A chunk of the binning, into its own grid, with what it found.
+#[derive(Debug)]
+struct BinJob<'a> {
+    grid: &'a mut Grid,
     positions: &'a [Vec3],
     velocities: &'a [Vec3],
     task: Task,
+    /// A dense part's counts, once run (`None` when a particle fell outside
+    /// the box).
     dense: Option<DensePart>,
+    /// A hash part's skipped particles, once run.
     skipped: Skipped,
 }
 
 impl<'a> PartJob<'a> {
     pub(crate) fn idle() -> Self {
-        Self {
-            bubbles: None,
-            rows: None,
-            grid: None,
-            positions: &[],
-            velocities: &[],
-            task: Task::Idle,
-            dense: None,
-            skipped: Skipped::default(),
-        }
+        Self(Job::Idle)
     }
 
     /// A job of a per-bubble stage.
     pub(crate) fn bubbles(chunk: BubbleChunk<'a>) -> Self {
-        Self {
-            bubbles: Some(chunk),
-            ..Self::idle()
-        }
+        Self(Job::Bubbles(chunk))
     }
 
     /// A job of finishing a dense binning in parts.
     pub(super) fn rows(rows: RowsJob<'a>) -> Self {
-        Self {
-            rows: Some(rows),
-            ..Self::idle()
-        }
+        Self(Job::Rows(rows))
     }
 
     /// A finishing job's key box of its voxels, once run.
     pub(super) fn rows_bounds(&self) -> Option<(CellKey, CellKey)> {
-        self.rows.as_ref().and_then(RowsJob::bounds)
+        match &self.0 {
+            Job::Rows(rows) => rows.bounds(),
+            _ => None,
+        }
+    }
+
+    /// A binning job's result, once run: the dense part's counts, or the
+    /// hash part's skipped particles.
+    fn binned(&self) -> Option<DensePart> {
+        match &self.0 {
+            Job::Bin(BinJob {
+                task: Task::Hash,
+                skipped,
+                ..
+            }) => Some(DensePart {
+                skipped: *skipped,
+                binned: 0,
+            }),
+            Job::Bin(job) => job.dense,
+            _ => None,
+        }
     }
 
     /// Runs the job (once; a second run does the same work again).
     pub fn run(&mut self) {
-        if let Some(chunk) = self.bubbles.as_mut() {
-            chunk.run();
-            return;
-        }
-        if let Some(rows) = self.rows.as_mut() {
-            rows.run();
-            return;
-        }
-        let Some(grid) = self.grid.as_deref_mut() else {
-            return;
-        };
-        let (p, v) = (self.positions, self.velocities);
-        match self.task {
-            Task::Idle => {}
-            Task::Dense { b, total } => self.dense = grid.bin_dense_part(b, total, p, v),
-            Task::Hash => {
-                grid.clear();
-                self.skipped = grid.accumulate(p, v);
+        match &mut self.0 {
+            Job::Idle => {}
+            Job::Bubbles(chunk) => chunk.run(),
+            Job::Rows(rows) => rows.run(),
+            Job::Bin(job) => {
+                let (p, v) = (job.positions, job.velocities);
+                match job.task {
+                    Task::Dense { b, total } => job.dense = job.grid.bin_dense_part(b, total, p, v),
+                    Task::Hash => {
+                        job.grid.clear();
+                        job.skipped = job.grid.accumulate(p, v);
+                    }
+                }
             }
         }
     }
@@ -255,10 +271,11 @@ impl<'a> PartJob<'a> {
     /// chunk.
     #[must_use]
     pub fn len(&self) -> usize {
-        match (&self.bubbles, &self.rows) {
-            (Some(chunk), _) => chunk.len(),
-            (None, Some(rows)) => rows.len(),
-            (None, None) => self.positions.len(),
+        match &self.0 {
+            Job::Idle => 0,
+            Job::Bubbles(chunk) => chunk.len(),
+            Job::Rows(rows) => rows.len(),
+            Job::Bin(job) => job.positions.len(),
         }
     }
 
@@ -289,27 +306,19 @@ fn run_jobs<F: FnMut(&mut [PartJob<'_>]) + ?Sized>(
     let grids = core::iter::once(grid).chain(workers.iter_mut());
     for (k, (job, g)) in list[..jobs].iter_mut().zip(grids).enumerate() {
         let r = chunk(k, jobs, p.len());
-        *job = PartJob {
-            bubbles: None,
-            rows: None,
-            grid: Some(g),
+        *job = PartJob(Job::Bin(BinJob {
+            grid: g,
             positions: &p[r.clone()],
             velocities: &v[r],
             task,
             dense: None,
             skipped: Skipped::default(),
-        };
+        }));
     }
     run_all(&mut list[..jobs]);
     let mut out = [None; MAX_PARTS];
     for (o, job) in out.iter_mut().zip(&list[..jobs]) {
-        *o = match job.task {
-            Task::Hash => Some(DensePart {
-                skipped: job.skipped,
-                binned: 0,
-            }),
-            _ => job.dense,
-        };
+        *o = job.binned();
     }
     out
 }

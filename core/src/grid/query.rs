@@ -58,10 +58,10 @@ impl Grid {
     #[inline]
     #[must_use]
     pub fn get(&self, key: CellKey) -> Option<&Cell> {
-        if self.dense_on {
+        if self.dense.on {
             // Every water voxel is inside the box: outside it, nothing.
             let s = self.slot(key)?;
-            let i = self.dense[s] & !BUBBLE_BIT;
+            let i = self.dense.slots[s] & !BUBBLE_BIT;
             return (i != NO_CELL).then(|| &self.cells[i as usize]);
         }
         self.map.get(&key).map(|&i| &self.cells[i as usize])
@@ -142,7 +142,7 @@ impl Grid {
         };
         offsets.iter().all(|&o| {
             let s = (centre as i64 - self.delta(o)) as usize;
-            self.dense.get(s).is_some_and(|&e| e != NO_CELL)
+            self.dense.slots.get(s).is_some_and(|&e| e != NO_CELL)
         })
     }
 

@@ -243,7 +243,10 @@ fn a_binning_finished_in_parts_is_the_one_thread_grid_slot_for_slot() {
                 assert_eq!(grid.water_keys(), whole.water_keys());
                 assert_eq!(grid.water_reach(), whole.water_reach());
                 assert_eq!(grid.water_box, whole.water_box);
-                assert_eq!(grid.dense, whole.dense, "every slot's voxel index");
+                assert_eq!(
+                    grid.dense.slots, whole.dense.slots,
+                    "every slot's voxel index"
+                );
                 for k in whole.water_keys() {
                     let (a, b) = (grid.get(*k).unwrap(), whole.get(*k).unwrap());
                     assert_eq!(a.water, b.water);
