@@ -80,13 +80,7 @@ pub(crate) fn emit(
     next_id: &mut u64,
     sites: &[CellKey],
 ) -> EmitCounts {
-    let StepContext {
-        grid,
-        nb,
-        params,
-        frame,
-        ..
-    } = *ctx;
+    let (grid, nb, params, frame) = (ctx.grid, ctx.nb, ctx.params, ctx.frame);
     let mut counts = EmitCounts::default();
     for &site in sites {
         if bubbles.len() >= params.max_bubbles {
@@ -168,13 +162,7 @@ pub(crate) fn emit_trapped(
     air: &Air,
 ) -> EmitCounts {
     let (sites, border_air) = (air.sites(), air.border_air());
-    let StepContext {
-        grid,
-        nb,
-        params,
-        frame,
-        ..
-    } = *ctx;
+    let (grid, nb, params, frame) = (ctx.grid, ctx.nb, ctx.params, ctx.frame);
     use crate::math::cbrt_f32;
     const FOUR_THIRDS_PI: f32 = 4.0 / 3.0 * core::f32::consts::PI;
     let mut counts = EmitCounts::default();

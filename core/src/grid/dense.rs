@@ -104,16 +104,8 @@ impl SlotMap {
             inv[a] = 0.0;
         }
         let low = [i64::from(lo.x), i64::from(lo.y), i64::from(lo.z)];
-        let t_lo = [
-            low[0] as f64 * scale,
-            low[1] as f64 * scale,
-            low[2] as f64 * scale,
-        ];
-        let t_hi = [
-            (low[0] + dim[0]) as f64 * scale,
-            (low[1] + dim[1]) as f64 * scale,
-            (low[2] + dim[2]) as f64 * scale,
-        ];
+        let t_lo = core::array::from_fn(|a| low[a] as f64 * scale);
+        let t_hi = core::array::from_fn(|a| (low[a] + dim[a]) as f64 * scale);
         Self {
             origin,
             inv,
@@ -130,15 +122,8 @@ impl SlotMap {
     /// `floor_i64` is exact: the same keys as `CellMapping::cell_of`.
     #[inline(always)]
     fn slot_of(&self, p: Vec3) -> Option<(usize, [u32; 3])> {
-        let Self {
-            origin,
-            inv,
-            t_lo,
-            t_hi,
-            low,
-            stride,
-            shift,
-        } = *self;
+        let (origin, inv, t_lo, t_hi) = (self.origin, self.inv, self.t_lo, self.t_hi);
+        let (low, stride, shift) = (self.low, self.stride, self.shift);
         let sub_mask = (1i64 << shift) - 1;
         let t = [
             (f64::from(p.x) - origin[0]) * inv[0],

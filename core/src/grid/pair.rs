@@ -48,24 +48,16 @@ impl PairKernel {
     /// The kernel of the dense box `slots`, velocities quantized by
     /// `inv_q` up to `q_max` quanta.
     pub(super) fn new(slots: &SlotMap, inv_q: f64, q_max: f64) -> Self {
-        let SlotMap {
-            origin,
-            inv,
-            t_lo,
-            t_hi,
-            low,
-            stride,
-            shift,
-        } = *slots;
+        let (low, shift) = (slots.low, slots.shift);
         let splat = set_splat_m128d;
         let isplat = set_splat_i64_m128i;
         Self {
-            origin: origin.map(splat),
-            inv: inv.map(splat),
-            t_lo: t_lo.map(splat),
-            t_hi: t_hi.map(splat),
+            origin: slots.origin.map(splat),
+            inv: slots.inv.map(splat),
+            t_lo: slots.t_lo.map(splat),
+            t_hi: slots.t_hi.map(splat),
             low_sub: low.map(|l| isplat(l << shift)),
-            stride: stride.map(isplat),
+            stride: slots.stride.map(isplat),
             shift: set_i64_m128i(0, i64::from(shift)),
             sub_mask: isplat((1i64 << shift) - 1),
             inv_q: splat(inv_q),

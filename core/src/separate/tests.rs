@@ -127,32 +127,16 @@ fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
         for step in 0..6 {
             let mut plain = store.clone();
             let dt = 0.04;
-            let quick = separate_in::<true>(
-                &mut store,
-                &Separation {
-                    mapping: &mapping,
-                    contact: container.as_ref(),
-                    flat,
-                    up: 1,
-                    dt,
-                    fresh: 0,
-                },
-                &mut s1,
-                &mut d1,
-            );
-            let slow = separate_in::<false>(
-                &mut plain,
-                &Separation {
-                    mapping: &mapping,
-                    contact: container.as_ref(),
-                    flat,
-                    up: 1,
-                    dt,
-                    fresh: 0,
-                },
-                &mut s2,
-                &mut d2,
-            );
+            let sep = Separation {
+                mapping: &mapping,
+                contact: container.as_ref(),
+                flat,
+                up: 1,
+                dt,
+                fresh: 0,
+            };
+            let quick = separate_in::<true>(&mut store, &sep, &mut s1, &mut d1);
+            let slow = separate_in::<false>(&mut plain, &sep, &mut s2, &mut d2);
             assert_eq!(quick, slow, "case {seed}, step {step}: rounds");
             assert!(bits(&store) == bits(&plain), "case {seed}, step {step}");
             later_rounds += quick.saturating_sub(3);
