@@ -8,7 +8,13 @@ use crate::commands::CliError;
 
 /// Adds air bubbles to particle liquid simulations.
 #[derive(Debug, Parser)]
-#[command(name = "aerate", version, about, long_about = None)]
+#[command(
+    name = "aerate",
+    version,
+    about,
+    long_about = None,
+    after_help = "Exit codes: 0 done; 1 a file, the data or the machine failed; 2 the command line or its settings are wrong; 130 stopped by Ctrl-C or SIGTERM (every frame so far written whole; --resume continues)."
+)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -90,11 +96,59 @@ pub fn command() -> clap::Command {
     })
 }
 
+/// A misspelt flag or subcommand's error with the nearest name as its tip
+/// (by [`aerate_core::named::closest_of`], the measure of every "did you
+/// mean" aerate gives; clap's own misses transpositions such as `--fsp`).
+fn with_suggestion(mut e: clap::Error) -> clap::Error {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let cmd = command();
+    let given = |e: &clap::Error, kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    match e.kind() {
+        ErrorKind::UnknownArgument => {
+            let Some(arg) = given(&e, ContextKind::InvalidArg) else {
+                return e;
+            };
+            let name = arg.trim_start_matches('-');
+            let name = name.split('=').next().unwrap_or(name);
+            let longs: Vec<&str> = cmd
+                .get_subcommands()
+                .flat_map(|c| c.get_arguments().filter_map(clap::Arg::get_long))
+                .collect();
+            if let Some(best) = aerate_core::named::closest_of(name, longs.iter().copied()) {
+                e.insert(
+                    ContextKind::SuggestedArg,
+                    ContextValue::String(format!("--{best}")),
+                );
+            }
+        }
+        ErrorKind::InvalidSubcommand => {
+            let Some(sub) = given(&e, ContextKind::InvalidSubcommand) else {
+                return e;
+            };
+            let names: Vec<&str> = cmd.get_subcommands().map(clap::Command::get_name).collect();
+            if let Some(best) = aerate_core::named::closest_of(&sub, names.iter().copied()) {
+                e.insert(
+                    ContextKind::SuggestedSubcommand,
+                    ContextValue::Strings(vec![best.to_owned()]),
+                );
+            }
+        }
+        _ => {}
+    }
+    e
+}
+
 /// Parses the process arguments and runs the command.
 #[must_use]
 pub fn main() -> ExitCode {
     use clap::FromArgMatches as _;
-    let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
+    let matches = command()
+        .try_get_matches()
+        .unwrap_or_else(|e| with_suggestion(e).exit());
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -103,7 +157,7 @@ pub fn main() -> ExitCode {
             if crate::run::stop_flag().load(std::sync::atomic::Ordering::Relaxed) {
                 ExitCode::from(130)
             } else {
-                ExitCode::FAILURE
+                ExitCode::from(e.exit_code())
             }
         }
     }

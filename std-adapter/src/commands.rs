@@ -253,7 +253,7 @@ impl Scan {
 /// The output format for a path and the encoding flags.
 fn output_format(path: &str, ascii: bool, big_endian: bool) -> Result<Format, CliError> {
     Format::for_output(std::path::Path::new(path), ascii, big_endian).ok_or_else(|| {
-        CliError::new(
+        CliError::usage(
             format!("{path}: unknown output extension"),
             format!("end it in {}", io::EXTENSION_LIST),
         )
@@ -322,14 +322,14 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     let seq = Sequence::find(&args.input, FrameRange::parse_opt(args.frames.as_deref())?)?;
     let format = output_format(&args.output, args.ascii, args.big_endian)?;
     if !(args.scale.is_finite() && args.scale > 0.0) {
-        return Err(CliError::new(
+        return Err(CliError::usage(
             format!("--scale {} must be a positive number", args.scale),
             "metres per file unit: 0.01 turns centimetres into metres",
         ));
     }
     let out_pattern = Pattern::parse(&args.output);
     if seq.frames.len() > 1 && out_pattern.is_none() {
-        return Err(CliError::new(
+        return Err(CliError::usage(
             format!("{} frames in, one file out", seq.frames.len()),
             format!(
                 "give the output a frame placeholder, such as out_####.{}",
@@ -389,6 +389,9 @@ pub struct CliError {
     pub cause: String,
     /// What to do about it.
     pub hint: Option<Cow<'static, str>>,
+    /// The command line or the settings were wrong (exit code 2), rather
+    /// than a file or the data (exit code 1).
+    pub usage: bool,
 }
 
 impl CliError {
@@ -398,7 +401,24 @@ impl CliError {
         Self {
             cause: cause.into(),
             hint: Some(hint.into()),
+            usage: false,
         }
+    }
+
+    /// A cause with a hint, of a command line or settings that are wrong.
+    #[must_use]
+    pub fn usage(cause: impl Into<String>, hint: impl Into<Cow<'static, str>>) -> Self {
+        Self {
+            usage: true,
+            ..Self::new(cause, hint)
+        }
+    }
+
+    /// The process's exit code for this error: 2 for a wrong command line
+    /// or settings (as clap's own usage errors), 1 otherwise.
+    #[must_use]
+    pub fn exit_code(&self) -> u8 {
+        if self.usage { 2 } else { 1 }
     }
 
     /// A file of frame `frame` that cannot be read or written.
@@ -424,7 +444,10 @@ impl std::error::Error for CliError {}
 
 impl From<crate::run::RunError> for CliError {
     fn from(e: crate::run::RunError) -> Self {
-        Self::new(e.to_string(), e.hint())
+        Self {
+            usage: e.is_usage(),
+            ..Self::new(e.to_string(), e.hint())
+        }
     }
 }
 
@@ -439,13 +462,14 @@ impl From<crate::sequence::SequenceError> for CliError {
 
 impl From<crate::sequence::RangeError> for CliError {
     fn from(e: crate::sequence::RangeError) -> Self {
-        Self::new(e.to_string(), "for example --frames 10-50")
+        Self::usage(e.to_string(), "for example --frames 10-50")
     }
 }
 
 impl From<crate::render::DrawError> for CliError {
     fn from(e: crate::render::DrawError) -> Self {
         Self {
+            usage: matches!(e, crate::render::DrawError::NoPlaceholder { .. }),
             cause: e.to_string(),
             hint: e.hint().map(Cow::Borrowed),
         }
@@ -454,7 +478,9 @@ impl From<crate::render::DrawError> for CliError {
 
 impl From<crate::demo::DemoError> for CliError {
     fn from(e: crate::demo::DemoError) -> Self {
+        use crate::demo::DemoError;
         Self {
+            usage: matches!(e, DemoError::Spacing { .. } | DemoError::Frames(_)),
             cause: e.to_string(),
             hint: e.hint().map(Cow::Borrowed),
         }

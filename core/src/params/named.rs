@@ -225,33 +225,58 @@ pub fn lookup(name: &str) -> Result<&'static NamedParam, NamedError<'_>> {
 
 /// The known name within two edits of `name`, if any (the nearest).
 fn closest(name: &str) -> Option<&'static str> {
-    NAMED
-        .iter()
-        .map(|p| (edits(name.as_bytes(), p.name.as_bytes()), p.name))
-        .filter(|&(d, _)| d <= 2)
-        .min_by_key(|&(d, _)| d)
-        .map(|(_, n)| n)
+    closest_of(name, NAMED.iter().map(|p| p.name))
 }
 
-/// Levenshtein distance, capped at 3 (names are short).
+/// The candidate nearest to `name` within two edits (the first of the
+/// nearest), else one that contains `name` or that `name` contains (of
+/// three letters or more): the "did you mean" of every name aerate takes,
+/// parameters and config keys alike.
+#[must_use]
+pub fn closest_of<'a>(
+    name: &str,
+    candidates: impl Iterator<Item = &'a str> + Clone,
+) -> Option<&'a str> {
+    let near = candidates
+        .clone()
+        .map(|c| (edits(name.as_bytes(), c.as_bytes()), c))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, c)| c);
+    near.or_else(|| {
+        candidates
+            .filter(|c| name.len() >= 3 && c.len() >= 3)
+            .find(|c| c.contains(name) || name.contains(c))
+    })
+}
+
+/// Edits between two names (insertions, deletions, substitutions, and
+/// swaps of two neighbouring letters: the optimal string alignment
+/// distance), capped at 3 (names are short).
 fn edits(a: &[u8], b: &[u8]) -> usize {
     if a.len().abs_diff(b.len()) > 2 || a.len() > 64 || b.len() > 64 {
         return 3;
     }
-    let mut row = [0usize; 65];
-    for (j, r) in row.iter_mut().enumerate().take(b.len() + 1) {
+    // Three rows of the table: two back (for swaps), the last, this one.
+    let (mut back, mut last, mut row) = ([0usize; 65], [0usize; 65], [0usize; 65]);
+    for (j, r) in last.iter_mut().enumerate().take(b.len() + 1) {
         *r = j;
     }
     for (i, &ca) in a.iter().enumerate() {
-        let mut diag = row[0];
         row[0] = i + 1;
         for (j, &cb) in b.iter().enumerate() {
-            let up = row[j + 1];
-            row[j + 1] = (diag + usize::from(ca != cb)).min(up + 1).min(row[j] + 1);
-            diag = up;
+            let mut d = (last[j] + usize::from(ca != cb))
+                .min(last[j + 1] + 1)
+                .min(row[j] + 1);
+            if i > 0 && j > 0 && ca == b[j - 1] && a[i - 1] == cb {
+                d = d.min(back[j - 1] + 1);
+            }
+            row[j + 1] = d;
         }
+        back = last;
+        last = row;
     }
-    row[b.len()].min(3)
+    last[b.len()].min(3)
 }
 
 impl Params {
@@ -423,5 +448,26 @@ pub fn check<'a>(name: &'a str, value: &Value<'a>) -> Result<(), NamedError<'a>>
             }
         }
         _ => Err(wrong),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_swap_of_two_letters_is_one_edit() {
+        assert_eq!(edits(b"fsp", b"fps"), 1);
+        assert_eq!(edits(b"fsp", b"up"), 2);
+        assert_eq!(edits(b"radius_mx", b"radius_max"), 1);
+        assert_eq!(edits(b"abc", b"abc"), 0);
+        assert_eq!(edits(b"", b"ab"), 2);
+        assert_eq!(closest_of("fsp", ["up", "fps"].into_iter()), Some("fps"));
+        assert_eq!(closest_of("rn", ["render", "run"].into_iter()), Some("run"));
+        assert_eq!(
+            closest_of("cell", ["seed", "cell_size"].into_iter()),
+            Some("cell_size")
+        );
+        assert_eq!(closest_of("zzzz", ["seed", "fps"].into_iter()), None);
     }
 }

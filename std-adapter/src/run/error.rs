@@ -39,6 +39,12 @@ pub enum RunError {
         /// The output as given.
         output: String,
     },
+    /// The output's extension is of a format aerate reads but does not
+    /// write (Mantaflow `.uni`).
+    ReadOnlyFormat {
+        /// The output as given.
+        output: String,
+    },
     /// `--frames` does not parse.
     Frames(RangeError),
     /// The input sequence cannot be found or is empty.
@@ -232,6 +238,9 @@ impl RunError {
             RunError::UnknownExtension { .. } => {
                 return format!("end it in {}", crate::io::EXTENSION_LIST).into();
             }
+            RunError::ReadOnlyFormat { .. } => {
+                "write bubbles as .bgeo, .vtk, .ply, .pdc, .bin, .csv or .xyz; Blender reads .ply and .bgeo"
+            }
             RunError::Frames(_) => "for example --frames 10-50",
             RunError::OutputIsInput { .. } => {
                 "give -o another name or folder than the input's, e.g. out/bubbles_####.bgeo"
@@ -304,6 +313,10 @@ impl fmt::Display for RunError {
             RunError::UnknownExtension { output } => {
                 write!(f, "output `{output}`: unknown extension")
             }
+            RunError::ReadOnlyFormat { output } => write!(
+                f,
+                "output `{output}`: Mantaflow .uni is a format aerate reads, not one it writes"
+            ),
             RunError::Frames(e) => write!(f, "{e}"),
             RunError::Setting(e) | RunError::Config(e) => write!(f, "{e}"),
             RunError::Stats(e) => write!(f, "{e}"),
@@ -391,6 +404,30 @@ impl fmt::Display for RunError {
     }
 }
 
+impl RunError {
+    /// True when the command line or the settings are wrong (exit code 2),
+    /// not a file, the data or the machine (exit code 1).
+    #[must_use]
+    pub fn is_usage(&self) -> bool {
+        matches!(
+            self,
+            RunError::NoInput
+                | RunError::NoOutput
+                | RunError::NoPlaceholder { .. }
+                | RunError::OutputIsInput { .. }
+                | RunError::UnknownExtension { .. }
+                | RunError::ReadOnlyFormat { .. }
+                | RunError::Frames(_)
+                | RunError::Fps(_)
+                | RunError::Scale(_)
+                | RunError::UniDomain { .. }
+                | RunError::Setting(_)
+                | RunError::Config(_)
+                | RunError::Params(_)
+        )
+    }
+}
+
 /// The message carries each inner error, so `source` does not repeat it:
 /// a reporter that walks the chain prints every cause once.
 impl std::error::Error for RunError {}
@@ -427,6 +464,9 @@ mod tests {
             RunError::NoSpacing {
                 frame: 12,
                 frames: 16,
+            },
+            RunError::ReadOnlyFormat {
+                output: "out/b_####.uni".into(),
             },
             RunError::WriterStopped,
             RunError::Interrupted { last: Some(40) },

@@ -113,6 +113,9 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         output: output.clone(),
     })?;
     let Some(format) = Format::for_output(Path::new(&output), s.ascii, s.big_endian) else {
+        if Format::from_path(Path::new(&output)) == Some(Format::Uni) {
+            return Err(RunError::ReadOnlyFormat { output });
+        }
         return Err(RunError::UnknownExtension { output });
     };
     let range = FrameRange::parse_opt(s.frames.as_deref()).map_err(RunError::Frames)?;

@@ -286,19 +286,19 @@ settings! {
     #[arg(long, allow_negative_numbers = true)]
     radius_sigma: Option<f32> = number, "0.35" derived, "lognormal standard deviation of ln(radius) (default: ln(radius_max / radius_min) / 4)";
     /// Merge overlapping bubbles (summed volume, momentum kept).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     merge: Option<bool> = opt_flag, "false" fixed, "merge overlapping bubbles: summed volume, momentum kept";
     /// Push overlapping bubbles apart; with `--merge`, merge first, up to
     /// radius-max (false is the paper's rule: bubbles pass through each other,
     /// merges have no size limit).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     separate: Option<bool> = opt_flag, "true" fixed, "push overlapping bubbles apart; with merge, merges stop at radius_max (false: the paper's rule)";
     /// Interpolate the water velocity trilinearly between voxel centres.
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     interpolate_velocity: Option<bool> = opt_flag, "false" fixed, "trilinear water velocity between voxel centres";
     /// Bubbles that burst at the surface become foam points that ride the water
     /// and age out (`type` = 1 in the output).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     foam: Option<bool> = opt_flag, "false" fixed, "bursting bubbles become foam points (type = 1) that ride the surface";
     /// Life of a foam point, seconds.
     #[arg(long, allow_negative_numbers = true)]
@@ -344,20 +344,20 @@ settings! {
     /// Count the voxels beyond the container as water in the isolation and
     /// buoyancy tests, so bubbles on the floor rise (false is the paper's
     /// rule).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     walls_are_water: Option<bool> = opt_flag, "true" fixed, "voxels beyond the container count as water (false: the paper's rule)";
     /// Let bubbles in the top layer of water voxels burst too (false is the
     /// paper's rule).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     burst_in_surface_water: Option<bool> = opt_flag, "true" fixed, "bubbles in the top water layer may burst (false: the paper's rule)";
     /// Keep each bubble's sphere clear of the container's floor and walls
     /// (false is the paper's rule: only the centre stays in).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     contact: Option<bool> = opt_flag, "true" fixed, "bubble spheres stay clear of the floor and walls (false: the paper's rule, centres only)";
     /// Bubbles and foam with no water within their radius plus half a voxel
     /// have escaped to the air and leave (false is the paper's rule, under
     /// which they hover by walls and overhangs).
-    #[arg(long)]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
     escape: Option<bool> = opt_flag, "true" fixed, "bubbles with no water within radius + half a voxel leave (false: the paper's rule)";
     /// Where bubbles are born: `trapped` (air that water cuts off from the open
     /// air, once, as bubbles holding its volume) or `paper` (every empty voxel
@@ -459,9 +459,8 @@ impl Settings {
             match s.set(key, value) {
                 Some(result) => result?,
                 None => {
-                    let suggestion = KEYS.iter().map(|k| k.name).find(|k| {
-                        edit_distance(k, key) <= 2 || k.contains(key.as_str()) || key.contains(k)
-                    });
+                    let suggestion =
+                        aerate_core::named::closest_of(key, KEYS.iter().map(|k| k.name));
                     return Err(SettingsError::UnknownKey {
                         key: key.clone(),
                         suggestion,
@@ -471,22 +470,6 @@ impl Settings {
         }
         Ok(s)
     }
-}
-
-/// Levenshtein distance, for "did you mean" hints.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
 }
 
 /// Parses `x,y,z` (three numbers).

@@ -37,6 +37,18 @@ fn flags_override_the_file_and_bad_keys_are_named() {
             suggestion: Some("cell_size")
         }
     );
+    // The nearest key, not the first close one.
+    let e = Settings::from_toml("radius_mx = 0.1").unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            SettingsError::UnknownKey {
+                suggestion: Some("radius_max"),
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = Settings::from_toml("seed = \"x\"").unwrap_err();
     assert!(
         matches!(&e, SettingsError::Value { key, .. } if key == "seed"),

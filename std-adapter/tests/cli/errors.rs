@@ -101,20 +101,22 @@ fn bad_paths_give_one_line_causes_and_hints() {
     let d = dir.display();
     // The output directory cannot be created: a file stands in its way.
     std::fs::write(dir.join("blocker"), b"x").unwrap();
-    let (blocked, none, single, obj, fine) = (
+    let (blocked, none, single, obj, fine, uni) = (
         format!("{d}/blocker/b_####.bgeo"),
         format!("{d}/none_####.bgeo"),
         format!("{d}/b.bgeo"),
         format!("{d}/b_####.obj"),
         format!("{d}/b_####.bgeo"),
+        format!("{d}/b_####.uni"),
     );
     let folder = fixture().display().to_string();
     // (input, output, extra flags, what the cause says)
-    let cases: [(&str, &str, &[&str], &str); 7] = [
+    let cases: [(&str, &str, &[&str], &str); 8] = [
         (&i, &blocked, &[], "cannot create the output directory"),
         (&none, "x_####.bgeo", &[], "no file matches"),
         (&i, &single, &[], "no frame placeholder"),
         (&i, &obj, &[], "unknown extension"),
+        (&i, &uni, &[], "aerate reads, not one it writes"),
         (&i, &fine, &["--cell-size=-1"], "cell_size"),
         (&folder, "x_####.bgeo", &[], "is a directory"),
         (&i, &fine, &["--resume"], "nothing to resume"),
@@ -239,4 +241,84 @@ fn convert_and_plot_make_their_output_folders() {
     let png = dir.join("plots/more/stats.png");
     run_ok(&["plot", stats.to_str().unwrap(), "-o", png.to_str().unwrap()]);
     assert!(png.exists());
+}
+
+#[test]
+fn misspelt_flags_and_subcommands_get_a_did_you_mean() {
+    let i = fixture_pattern();
+    for (args, says) in [
+        (
+            vec!["run", "-i", &i, "-o", "b_####.bgeo", "--fsp", "25"],
+            "--fps",
+        ),
+        (
+            vec!["run", "-i", &i, "-o", "b_####.bgeo", "--cellsize", "0.1"],
+            "--cell-size",
+        ),
+        (vec!["rn"], "run"),
+    ] {
+        let e = run_err(&args);
+        assert!(
+            e.contains("similar") || e.contains("did you mean"),
+            "{args:?}: {e}"
+        );
+        assert!(e.contains(says), "{args:?}: {e}");
+    }
+}
+
+#[test]
+fn a_bare_switch_means_true_and_false_still_works() {
+    let dir = tmp("bare-switch");
+    let i = fixture_pattern();
+    let (a, b, c) = (
+        format!("{}/a/b_####.bgeo", dir.display()),
+        format!("{}/b/b_####.bgeo", dir.display()),
+        format!("{}/c/b_####.bgeo", dir.display()),
+    );
+    run_ok(&[
+        "run", "-q", "-i", &i, "-o", &a, "--fps", "25", "--merge", "--foam",
+    ]);
+    run_ok(&[
+        "run", "-q", "-i", &i, "-o", &b, "--fps", "25", "--merge", "true", "--foam", "true",
+    ]);
+    run_ok(&[
+        "run", "-q", "-i", &i, "-o", &c, "--fps", "25", "--merge", "false",
+    ]);
+    for f in files(&dir.join("a")) {
+        let (x, y) = (dir.join("a").join(&f), dir.join("b").join(&f));
+        assert_eq!(std::fs::read(x).unwrap(), std::fs::read(y).unwrap(), "{f}");
+    }
+    let plain = format!("{}/d/b_####.bgeo", dir.display());
+    run_ok(&["run", "-q", "-i", &i, "-o", &plain, "--fps", "25"]);
+    for f in files(&dir.join("c")) {
+        let (x, y) = (dir.join("c").join(&f), dir.join("d").join(&f));
+        assert_eq!(std::fs::read(x).unwrap(), std::fs::read(y).unwrap(), "{f}");
+    }
+}
+
+#[test]
+fn exit_codes_tell_a_wrong_command_line_from_a_failure() {
+    let dir = tmp("exit-codes");
+    let i = fixture_pattern();
+    let o = format!("{}/b_####.bgeo", dir.display());
+    let code = |args: &[&str]| bin().args(args).output().unwrap().status.code();
+    // The command line or its settings: 2, from clap and from aerate alike.
+    assert_eq!(code(&["run", "-i", &i, "-o", &o, "--fsp", "25"]), Some(2));
+    assert_eq!(
+        code(&["run", "-q", "-i", &i, "-o", &o, "--fps", "-1"]),
+        Some(2)
+    );
+    assert_eq!(
+        code(&["run", "-q", "-i", &i, "-o", &o, "--cell-size=-1"]),
+        Some(2)
+    );
+    assert_eq!(code(&["run", "-q", "-i", &i, "-o", "b_####.obj"]), Some(2));
+    // A file: 1.
+    let missing = format!("{}/none_####.bgeo", dir.display());
+    assert_eq!(code(&["run", "-q", "-i", &missing, "-o", &o]), Some(1));
+    // Done: 0.
+    assert_eq!(
+        code(&["run", "-q", "-i", &i, "-o", &o, "--fps", "25"]),
+        Some(0)
+    );
 }
