@@ -48,26 +48,31 @@ fn step(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
     group.sample_size(10);
     for &n in &[25_000usize, 250_000, 1_000_000, 4_000_000] {
-        let mut scenes = vec![
-            ("pool", pool_of(SEED_1, n, SPACING)),
-            ("splash", splash_of(SEED_1, n, SPACING)),
-        ];
-        // The sheet folds over air everywhere: a frame of it emits about one
-        // bubble per five particles, so it stops at 250k.
-        if n <= 250_000 {
-            scenes.push(("sheet", sheet_of(SEED_1, n, SPACING)));
-        }
-        for (name, water) in scenes {
+        for name in ["pool", "splash", "sheet"] {
+            // The sheet folds over air everywhere: a frame of it emits about
+            // one bubble per five particles, so it stops at 250k.
+            if (name == "sheet" && n > 250_000)
+                || !aerate_benches::wanted_bench(&format!("step/{name}/{n}"))
+            {
+                continue;
+            }
+            let water = match name {
+                "pool" => pool_of(SEED_1, n, SPACING),
+                "splash" => splash_of(SEED_1, n, SPACING),
+                _ => sheet_of(SEED_1, n, SPACING),
+            };
             let sim = warmed(&water, 10);
             group.throughput(Throughput::Elements(water.len() as u64));
             group.bench_function(BenchmarkId::new(name, n), |b| bench_step(b, &sim, &water));
         }
     }
-    // The target: 1M particles and 100k bubbles.
-    let water = pool_of(SEED_1, 1_000_000, SPACING);
-    let sim = with_bubbles(&water, 100_000);
-    group.throughput(Throughput::Elements(water.len() as u64));
-    group.bench_function("pool+100k-bubbles/1000000", |b| bench_step(b, &sim, &water));
+    // The target state: 1M particles and 100k bubbles.
+    if aerate_benches::wanted_bench("step/pool+100k-bubbles/1000000") {
+        let water = pool_of(SEED_1, 1_000_000, SPACING);
+        let sim = with_bubbles(&water, 100_000);
+        group.throughput(Throughput::Elements(water.len() as u64));
+        group.bench_function("pool+100k-bubbles/1000000", |b| bench_step(b, &sim, &water));
+    }
     group.finish();
 }
 

@@ -162,6 +162,39 @@ pub fn sim_for_sequence(frames: &[Water]) -> BubbleSim {
     BubbleSim::new(params).expect("valid params")
 }
 
+/// The filter of a `cargo bench -- FILTER` run: the first argument that is
+/// neither a flag nor the value of one of criterion's flags that take a
+/// value (`--save-baseline NAME`, `--sample-size N`, ...).
+fn bench_filter() -> Option<String> {
+    const TAKE_VALUES: &[&str] = &[
+        "--save-baseline",
+        "--baseline",
+        "--baseline-lenient",
+        "--load-baseline",
+        "--sample-size",
+        "--warm-up-time",
+        "--measurement-time",
+        "--profile-time",
+        "--nresamples",
+        "--noise-threshold",
+        "--confidence-level",
+        "--significance-level",
+        "--output-format",
+        "--color",
+        "--plotting-backend",
+        "--format",
+    ];
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if TAKE_VALUES.contains(&a.as_str()) {
+            let _ = args.next();
+        } else if !a.starts_with('-') {
+            return Some(a);
+        }
+    }
+    None
+}
+
 /// Whether a `cargo bench -- FILTER` run can want a benchmark of `group`,
 /// so a filtered run skips the other groups' set-up (their scenes, up to
 /// 4M particles warmed for 10 steps, take minutes to build). Conservative:
@@ -169,7 +202,7 @@ pub fn sim_for_sequence(frames: &[Water]) -> BubbleSim {
 /// syntax wants every group; else the group must contain that first part.
 #[must_use]
 pub fn wanted(group: &str) -> bool {
-    let Some(filter) = std::env::args().skip(1).find(|a| !a.starts_with('-')) else {
+    let Some(filter) = bench_filter() else {
         return true;
     };
     let Some((first, _)) = filter.split_once('/') else {
@@ -186,7 +219,7 @@ pub fn wanted(group: &str) -> bool {
 /// (criterion's own test for a plain filter).
 #[must_use]
 pub fn wanted_bench(id: &str) -> bool {
-    let Some(filter) = std::env::args().skip(1).find(|a| !a.starts_with('-')) else {
+    let Some(filter) = bench_filter() else {
         return true;
     };
     filter.chars().any(|c| "^()|[]*+?.\\{}$".contains(c)) || id.contains(&filter)

@@ -417,6 +417,7 @@ mod tests {
                 ..aerate_core::Params::default()
             },
             fps: 24.0,
+            fps_default: true,
             scale: 1.0,
             units: crate::run::Units {
                 scale: 1.0,

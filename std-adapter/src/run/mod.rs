@@ -52,13 +52,13 @@ pub struct RunArgs {
     pub settings: Settings,
     /// A TOML file with any of the settings (`aerate config` prints one);
     /// flags override it.
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, help_heading = "Run"))]
     pub config: Option<PathBuf>,
     /// Continue a run that was stopped, from its checkpoint next to the outputs.
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, help_heading = "Run"))]
     pub resume: bool,
     /// No progress bar and no report of the chosen settings.
-    #[cfg_attr(feature = "cli", arg(short, long))]
+    #[cfg_attr(feature = "cli", arg(short, long, help_heading = "Run"))]
     pub quiet: bool,
     /// Called after each frame (not a command-line option: for programs
     /// that run aerate, such as the Python module's `aerate.run`).
@@ -228,6 +228,13 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         .map(|p| open_stats(p, last_done))
         .transpose()?;
     if start >= plan.frames.len() {
+        if !args.quiet {
+            eprintln!(
+                "done: all {} frames were written already (the checkpoint covers frame {}); run without --resume to start over",
+                plan.frames.len(),
+                plan.frames[plan.frames.len() - 1].frame
+            );
+        }
         return Ok(Totals {
             alive: sim.bubbles().len() as u64,
             ..totals

@@ -24,6 +24,8 @@ pub(super) struct Plan {
     pub(super) format: Format,
     pub(super) params: Params,
     pub(super) fps: f32,
+    /// True when the frame rate was not given (the default is used).
+    pub(super) fps_default: bool,
     pub(super) scale: f32,
     /// How the frames' file units become metres (the scale, and a Mantaflow
     /// domain).
@@ -197,6 +199,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         format,
         params,
         fps,
+        fps_default: s.fps.is_none(),
         scale,
         units,
         threads,

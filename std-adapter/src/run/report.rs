@@ -109,8 +109,9 @@ pub(super) fn chosen(plan: &Plan, start: usize, threads: usize) {
         0 => String::new(),
         s => format!(", resuming after frame {}", plan.frames[s - 1].frame),
     };
+    let default = if plan.fps_default { " (default)" } else { "" };
     eprintln!(
-        "aerate run: {} frames ({}..{}), {} fps, {threads} thread(s){resuming}",
+        "aerate run: {} frames ({}..{}), {} fps{default}, {threads} thread(s){resuming}",
         plan.frames.len(),
         first.frame,
         last.frame,

@@ -201,189 +201,189 @@ fn frames(key: &str, v: &toml::Value) -> Result<Option<String>, SettingsError> {
 settings! {
     /// Input water: a file or a pattern (`fluid_####.bgeo`, `f_%04d.vtk`,
     /// `f.$F4.ply`, `ParticleData_Fluid_{}.bgeo`).
-    #[arg(short, long)]
+    #[arg(short, long, help_heading = "Input")]
     input: Option<String> = string, "\"sim/fluid_####.bgeo\"" derived, "input water: file or pattern (####, %04d, $F4, {})";
     /// Output bubbles: a pattern with a frame placeholder; the extension
     /// picks the format.
-    #[arg(short, long)]
+    #[arg(short, long, help_heading = "Output")]
     output: Option<String> = string, "\"out/bubbles_####.bgeo\"" derived, "output bubbles: pattern; the extension picks the format";
     /// Frames to process: `A-B`, `A-`, `-B` or `A` (default: all).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, help_heading = "Input")]
     frames: Option<String> = frames, "\"1-100\"" derived, "frames to process: A-B, A-, -B or A (default: all)";
     /// Frames per second of the input; frame number / fps gives the time.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Input")]
     fps: Option<f32> = number, "24" fixed, "frames per second of the input (frame / fps = time, s)";
     /// Seed of every random decision.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Run")]
     seed: Option<u64> = whole, "0" fixed, "seed of every random decision";
     /// Threads for binning the water (default: one per core). Results do not
     /// depend on it.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Run")]
     threads: Option<usize> = whole, "0" derived, "threads for binning (0: one per core); results do not depend on it";
     /// Up axis: y (Maya, Houdini) or z (Blender).
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     up: Option<UpChoice> = choice, "\"y\"" fixed, "up axis: \"y\" (Maya, Houdini) or \"z\" (Blender)";
     /// Container: `auto` (the water's bounds, sampled over 16 frames of the
     /// sequence and padded by half a particle spacing), `none` (unbounded), or
     /// `x0,y0,z0,x1,y1,z1` in file units.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, help_heading = "Scene")]
     bounds: Option<String> = string, "\"auto\"" fixed, "container: \"auto\", \"none\" or \"x0,y0,z0,x1,y1,z1\" (file units)";
     /// Container shape within the bounds: `box`, or `cylinder` (the cylinder
     /// about the up axis inscribed in the bounds: a glass or a jar).
-    #[arg(long)]
+    #[arg(long, help_heading = "Scene")]
     shape: Option<ShapeChoice> = choice, "\"box\"" fixed, "container shape: \"box\" or \"cylinder\" (about the up axis, inscribed in the bounds)";
     /// Bubble motion: `physical` (rise speed from the radius by published
     /// correlations for air in water, relaxed toward at a rate; positions must
     /// be in metres, see --scale) or `paper` (water velocity plus buoyancy
     /// times radius).
-    #[arg(long)]
+    #[arg(long, help_heading = "Model")]
     motion: Option<MotionChoice> = choice, "\"physical\"" fixed, "bubble motion: \"physical\" (rise speed from radius, SI units) or \"paper\" (buoyancy * radius)";
     /// Water purity for `physical` motion: `contaminated` (tap, sea) or `clean`
     /// (small bubbles rise up to 3x faster).
-    #[arg(long)]
+    #[arg(long, help_heading = "Model")]
     purity: Option<PurityChoice> = choice, "\"contaminated\"" fixed, "water purity for physical motion: \"contaminated\" or \"clean\"";
     /// Run the 2D variant of the method (3x3 neighbourhoods) in the plane of
     /// the first horizontal axis and up.
-    #[arg(long = "2d")]
+    #[arg(long = "2d", help_heading = "Scene")]
     two_d: bool = flag, "false" derived, "2D method: 3x3 neighbourhoods in the vertical plane";
     /// File units per metre are 1/scale: positions and velocities are
     /// multiplied by this on reading (0.01 for centimetres) and divided on
     /// writing.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Input")]
     scale: Option<f32> = number, "1.0" fixed, "metres per file unit (0.01 for centimetres)";
     /// A Mantaflow cache (`pp_####.uni`): the domain's corners,
     /// `x0,y0,z0,x1,y1,z1` in file units; its grid's cells fill them
     /// (Blender: the domain object's bounding box in world space).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, help_heading = "Input")]
     uni_domain: Option<String> = string, "\"-1,-1,0,1,1,2\"" derived, "Mantaflow .uni input: the domain's corners x0,y0,z0,x1,y1,z1 (file units)";
     /// A Mantaflow cache: its time units a second, for the velocities
     /// (Blender's fluid domain advances `0.1 * 25 / fps * time_scale` units a
     /// frame, so give 2.5 times its Time Scale).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Input")]
     uni_time_scale: Option<f32> = number, "2.5" fixed, "Mantaflow .uni input: solver time units a second (velocities)";
     /// Voxel edge in file units (default: twice the measured particle spacing).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Scene")]
     cell_size: Option<f32> = number, "0.08" derived, "voxel edge, file units (default: 2 x measured particle spacing)";
     /// A voxel corner, `x,y,z` in file units.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, help_heading = "Scene")]
     grid_origin: Option<String> = string, "\"0,0,0\"" fixed, "a voxel corner, file units";
     /// Smallest radius of a new bubble, file units (default: spacing / 4).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
     radius_min: Option<f32> = number, "0.01" derived, "smallest new bubble radius, file units (default: spacing / 4)";
     /// Largest radius of a new bubble, file units (default: the spacing).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
     radius_max: Option<f32> = number, "0.04" derived, "largest new bubble radius, file units (default: spacing)";
     /// How new radii are drawn: `uniform` (the paper's) or `lognormal` (many
     /// small bubbles, few large).
-    #[arg(long)]
+    #[arg(long, help_heading = "Bubbles")]
     radius_distribution: Option<RadiiChoice> = choice, "\"uniform\"" fixed, "how new radii are drawn: \"uniform\" or \"lognormal\" (many small, few large)";
     /// Median radius of `lognormal`, file units (default: the geometric mean
     /// of radius-min and radius-max).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
     radius_median: Option<f32> = number, "0.02" derived, "lognormal median radius, file units (default: sqrt(radius_min * radius_max))";
     /// Standard deviation of ln(radius) for `lognormal` (default: a quarter
     /// of ln(radius-max / radius-min)).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
     radius_sigma: Option<f32> = number, "0.35" derived, "lognormal standard deviation of ln(radius) (default: ln(radius_max / radius_min) / 4)";
     /// Merge overlapping bubbles (summed volume, momentum kept).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Bubbles")]
     merge: Option<bool> = opt_flag, "false" fixed, "merge overlapping bubbles: summed volume, momentum kept";
     /// Push overlapping bubbles apart; with `--merge`, merge first, up to
     /// radius-max (false is the paper's rule: bubbles pass through each other,
     /// merges have no size limit).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Bubbles")]
     separate: Option<bool> = opt_flag, "true" fixed, "push overlapping bubbles apart; with merge, merges stop at radius_max (false: the paper's rule)";
     /// Interpolate the water velocity trilinearly between voxel centres.
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Bubbles")]
     interpolate_velocity: Option<bool> = opt_flag, "false" fixed, "trilinear water velocity between voxel centres";
     /// Bubbles that burst at the surface become foam points that ride the water
     /// and age out (`type` = 1 in the output).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Bubbles")]
     foam: Option<bool> = opt_flag, "false" fixed, "bursting bubbles become foam points (type = 1) that ride the surface";
     /// Life of a foam point, seconds.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
     foam_lifetime: Option<f32> = number, "2.0" fixed, "life of a foam point, s";
     /// Water voxels of the 9 in the layer above an empty voxel that trap air
     /// (in 2D, of 3: 2 by default).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     emit_water_above_min: Option<u32> = whole, "6" fixed, "water voxels above an empty voxel that trap air (of 9; 2D: 2 of 3)";
     /// Dry voxels of the 27 in the block around a bubble that make it
     /// isolated (in 2D, of 9: 7 by default).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     isolated_dry_min: Option<u32> = whole, "20" fixed, "dry voxels around a bubble that make it isolated (of 27; 2D: 7 of 9)";
     /// Dry voxels of the 9 above a bubble for it to be at the surface (in 2D,
     /// of 3: 2 by default).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     surface_dry_above_min: Option<u32> = whole, "6" fixed, "dry voxels above a bubble at the surface (of 9; 2D: 2 of 3)";
     /// Water voxels of the 9 below a bubble for it to be at the surface (in
     /// 2D, of 3: 2 by default).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     surface_water_below_min: Option<u32> = whole, "6" fixed, "water voxels below a bubble at the surface (of 9; 2D: 2 of 3)";
     /// Where the surface is and how long bubbles last there: `particles`
     /// (bubbles rise to the particles' surface and last there a time set by
     /// their radius and the water's purity, from the drainage of their cap
     /// film) or `paper` (voxel layers, `burst-rate`).
-    #[arg(long)]
+    #[arg(long, help_heading = "Model")]
     surface: Option<SurfaceChoice> = choice, "\"particles\"" fixed, "the surface: \"particles\" (rise to the particles' surface, lives by radius and purity) or \"paper\" (voxel layers, burst_rate)";
     /// Thickness at which a surface bubble's cap film ruptures, metres
     /// (physical, not scaled), for `--surface particles`; larger bursts sooner
     /// (a 1 mm bubble lasts 0.25 s, 1 cm 2.5 s).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     rupture_thickness: Option<f32> = number, "5e-5" fixed, "film thickness at which a surface bubble bursts, m (not scaled); larger bursts sooner";
     /// Burst rate at the surface of a radius_max bubble, 1/s, proportional to
     /// radius, for `--surface paper`.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     burst_rate: Option<f32> = number, "10.0" fixed, "burst rate at the surface of a radius_max bubble, 1/s (proportional to radius; --surface paper)";
     /// Rise speed per unit of radius, 1/s.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     buoyancy: Option<f32> = number, "10.0" fixed, "rise speed per unit of radius, 1/s";
     /// Water voxels of the 27 around a bubble for buoyancy to act (in 2D, of
     /// 9: 7 by default).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Model")]
     buoyancy_water_min: Option<u32> = whole, "20" fixed, "water voxels around a bubble for buoyancy (of 27; 2D: 7 of 9)";
     /// Count the voxels beyond the container as water in the isolation and
     /// buoyancy tests, so bubbles on the floor rise (false is the paper's
     /// rule).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Model")]
     walls_are_water: Option<bool> = opt_flag, "true" fixed, "voxels beyond the container count as water (false: the paper's rule)";
     /// Let bubbles in the top layer of water voxels burst too (false is the
     /// paper's rule).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Model")]
     burst_in_surface_water: Option<bool> = opt_flag, "true" fixed, "bubbles in the top water layer may burst (false: the paper's rule)";
     /// Keep each bubble's sphere clear of the container's floor and walls
     /// (false is the paper's rule: only the centre stays in).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Model")]
     contact: Option<bool> = opt_flag, "true" fixed, "bubble spheres stay clear of the floor and walls (false: the paper's rule, centres only)";
     /// Bubbles and foam with no water within their radius plus half a voxel
     /// have escaped to the air and leave (false is the paper's rule, under
     /// which they hover by walls and overhangs).
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true", help_heading = "Model")]
     escape: Option<bool> = opt_flag, "true" fixed, "bubbles with no water within radius + half a voxel leave (false: the paper's rule)";
     /// Where bubbles are born: `trapped` (air that water cuts off from the open
     /// air, once, as bubbles holding its volume) or `paper` (every empty voxel
     /// under enough water, every frame: the paper's rule).
-    #[arg(long)]
+    #[arg(long, help_heading = "Model")]
     emission: Option<EmissionChoice> = choice, "\"trapped\"" fixed, "where bubbles are born: \"trapped\" (air cut off by water, its volume kept) or \"paper\" (empty voxels under water, every frame)";
     /// Radius of the sphere each water particle covers, file units: voxels
     /// it overlaps are water, for `--emission trapped` (default: half the
     /// particle spacing; 0 counts particle centres only).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Scene")]
     particle_radius: Option<f32> = number, "0.02" derived, "sphere each water particle covers, file units (default: spacing / 2)";
     /// Largest number of live bubbles (default unlimited).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
     max_bubbles: Option<usize> = whole, "1000000" derived, "largest number of live bubbles (default unlimited)";
     /// Compute water velocity by finite differences between neighbouring
     /// frames, for caches without velocity (needs ids or a stable order).
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     derive_velocity: bool = flag, "false" derived, "velocity by finite differences between frames (needs ids or stable order)";
     /// Write VTK and PLY outputs as text.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     ascii: bool = flag, "false" derived, "VTK and PLY outputs as text";
     /// Write binary PLY big-endian.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     big_endian: bool = flag, "false" derived, "binary PLY outputs big-endian";
     /// Write per-frame statistics (emitted, culled, burst, alive, ms) to this CSV.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     stats: Option<PathBuf> = path, "\"stats.csv\"" derived, "per-frame statistics CSV";
 }
 

@@ -88,8 +88,16 @@ fn a_run_killed_with_sigkill_resumes_to_identical_outputs() {
             .to_string_lossy()
             .contains(".tmp-"))
     );
-    // Resuming a finished run is a no-op; changed settings are refused.
-    run_ok(&resumed.iter().map(String::as_str).collect::<Vec<_>>());
+    // Resuming a finished run is a no-op that says so (without -q);
+    // changed settings are refused.
+    let loud: Vec<&str> = resumed
+        .iter()
+        .map(String::as_str)
+        .filter(|a| *a != "-q")
+        .collect();
+    let again = run_ok(&loud);
+    let said = String::from_utf8_lossy(&again.stderr);
+    assert!(said.contains("written already"), "{said}");
     let mut changed = resumed.clone();
     changed.extend(["--seed".into(), "7".into()]);
     let e = run_err(&changed.iter().map(String::as_str).collect::<Vec<_>>());
