@@ -26,15 +26,18 @@ struct Header {
     stride: usize,
 }
 
-/// The bytes a classic BGEO needs up to the end of its point block, from
-/// its header and attribute table (`None` when `data` is too short to hold
-/// them, or they are not BGEO's): what a gzip stream may inflate to before
-/// the rest is of no use to the reader.
-pub(crate) fn needed_bytes(data: &[u8]) -> Option<u64> {
+/// The particle count a classic BGEO claims and the bytes it needs up to
+/// the end of its point block, from its header and attribute table (`None`
+/// when `data` is too short to hold them, or they are not BGEO's): what a
+/// gzip stream may inflate to before the rest is of no use to the reader.
+pub(crate) fn needed_bytes(data: &[u8]) -> Option<(u64, u64)> {
     let mut r = Reader::new(data);
     let h = header(&mut r).ok()?;
     let points = u64::try_from(h.n_points).ok()?;
-    Some(r.pos() as u64 + points.saturating_mul(h.stride as u64))
+    Some((
+        points,
+        r.pos() as u64 + points.saturating_mul(h.stride as u64),
+    ))
 }
 
 /// Reads the header and the attribute table.

@@ -296,13 +296,44 @@ fn uni_bytes<'a>(
             .get(4 + 4 * k..8 + 4 * k)
             .map_or(0, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     };
-    let body = u64::try_from(word(0)).unwrap_or(0) * u64::try_from(word(5)).unwrap_or(0);
+    let count = u64::try_from(word(0)).unwrap_or(0);
+    let body = count * u64::try_from(word(5)).unwrap_or(0);
+    refuse_more_than_deflate_holds(raw.len(), count, uni::HEADER as u64 + body)?;
     stream.read(out, &mut len, body.min(GUNZIP_MAX))?;
     Ok(&out[..len])
 }
 
 /// Largest decompressed size we accept (bytes): 16 GiB.
 const GUNZIP_MAX: u64 = 16 << 30;
+
+/// Most bytes deflate can expand one compressed byte into: a run of one
+/// byte value coded as 258-byte matches of a one-bit code, about 1032 to 1
+/// (RFC 1951's longest match over its shortest code). Particle data
+/// compresses far less.
+const DEFLATE_MAX_RATIO: u64 = 1032;
+
+/// Refuses, before it is inflated, a compressed file whose header claims
+/// `points` particles in `needed` bytes, more than its `compressed` bytes
+/// can hold: memory then follows what the file holds, not what it claims.
+///
+/// # Errors
+/// A count the compressed size cannot hold.
+fn refuse_more_than_deflate_holds(
+    compressed: usize,
+    points: u64,
+    needed: u64,
+) -> Result<(), ParseError> {
+    let most = (compressed as u64).saturating_mul(DEFLATE_MAX_RATIO);
+    if needed <= most {
+        return Ok(());
+    }
+    Err(ParseError::at_byte(
+        0,
+        format!(
+            "the header claims {points} particles ({needed} bytes inflated), more than its {compressed} compressed bytes can hold (deflate expands at most {DEFLATE_MAX_RATIO} to 1): the file is cut or damaged"
+        ),
+    ))
+}
 
 /// Most of a gzip BGEO inflated before its header and attribute table must
 /// have been read (names and defaults of many attributes fit well within).
@@ -330,7 +361,8 @@ fn gunzip_bgeo_into(
     let needed = loop {
         let more = (want - len) as u64;
         stream.read(out, &mut len, more)?;
-        if let Some(n) = bgeo::needed_bytes(&out[..len]) {
+        if let Some((points, n)) = bgeo::needed_bytes(&out[..len]) {
+            refuse_more_than_deflate_holds(raw.len(), points, n)?;
             break n;
         }
         if len < want || want >= BGEO_TABLE_MAX {
@@ -541,5 +573,39 @@ mod tests {
         );
         let (_, back) = parse(Format::Bgeo { gzip: true }, &z).unwrap();
         assert_eq!(back.positions, c.positions);
+    }
+
+    #[test]
+    fn a_small_gzip_file_claiming_two_billion_particles_is_refused_before_inflating() {
+        let mut c = PointCloud {
+            positions: vec![[1.0, 2.0, 3.0]; 4],
+            attributes: Vec::new(),
+        };
+        c.push_float("v", 3, vec![0.5; 12]);
+        let mut plain = bgeo::encode(&c).unwrap();
+        // The point count, big-endian after "Bgeo", 'V' and the version.
+        plain[9..13].copy_from_slice(&2_000_000_000i32.to_be_bytes());
+        let z = gzip(&plain);
+        assert!(z.len() < 1024, "{}", z.len());
+        let mut inflated = Vec::new();
+        let e = gunzip_bgeo_into(&z, &mut gunzip::Gunzip::default(), &mut inflated).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("2000000000 particles") && text.contains("can hold"),
+            "{text}"
+        );
+        // Nothing past the header's first read was inflated.
+        assert!(inflated.len() <= 1 << 16, "{}", inflated.len());
+        // A real count of the same file passes the bound.
+        let real = gzip(&bgeo::encode(&c).unwrap());
+        assert!(gunzip_bgeo_into(&real, &mut gunzip::Gunzip::default(), &mut Vec::new()).is_ok());
+        // A Mantaflow file likewise: a count of 2e9 in a tiny stream.
+        let mut uni = vec![0u8; uni::HEADER];
+        uni[..4].copy_from_slice(b"PB02");
+        uni[4..8].copy_from_slice(&2_000_000_000i32.to_le_bytes());
+        uni[24..28].copy_from_slice(&16i32.to_le_bytes());
+        let z = gzip(&uni);
+        let e = uni_bytes(&z, &mut gunzip::Gunzip::default(), &mut Vec::new()).unwrap_err();
+        assert!(e.to_string().contains("can hold"), "{e}");
     }
 }
