@@ -18,7 +18,7 @@ macro_rules! out {
 use aerate_core::{Vec3, estimate_spacing};
 
 use crate::io::{self, Format, Values};
-use crate::sequence::{FrameRange, Pattern, Sequence, evenly_spaced, ranges};
+use crate::sequence::{FrameRange, Pattern, Sequence, ranges};
 use crate::water::{ids_of, velocity_of};
 
 /// Options of `aerate inspect`.
@@ -87,7 +87,8 @@ pub fn inspect(args: &InspectArgs) -> Result<(), CliError> {
             }
         );
     }
-    let scan = Scan::of(&seq);
+    let whole = Sequence::find(&args.input, FrameRange::default())?;
+    let scan = Scan::of(&seq, &whole.frames[0]);
     scan.print()?;
     let failures = scan.failures;
     if failures.is_empty() {
@@ -117,32 +118,23 @@ struct Scan {
     non_finite: usize,
     failures: Vec<String>,
     first_cloud: Option<(Format, crate::io::PointCloud)>,
-    spacings: Vec<f32>,
+    /// The spacing as `aerate run` measures it: on the first frame of the
+    /// whole sequence (whatever `--frames` picks), and that frame.
+    spacing: Option<(f32, i64)>,
 }
 
 impl Scan {
-    /// Reads every frame of `seq`.
-    fn of(seq: &Sequence) -> Self {
+    /// Reads every frame of `seq`; `first` is the whole sequence's first
+    /// frame, where the spacing is measured.
+    fn of(seq: &Sequence, first: &crate::sequence::FrameFile) -> Self {
         let mut counts = Vec::new();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         let mut non_finite = 0usize;
         let mut failures = Vec::new();
         let mut first_cloud = None;
-        // The spacing as `aerate run` measures it: the median over frames
-        // sampled across the sequence.
-        let picks: Vec<usize> = evenly_spaced(seq.frames.len(), 16).collect();
-        let mut spacings = Vec::new();
-        for (i, f) in seq.frames.iter().enumerate() {
+        for f in &seq.frames {
             match io::read(&f.path) {
                 Ok((format, cloud)) => {
-                    if picks.binary_search(&i).is_ok() {
-                        let p: Vec<Vec3> = cloud
-                            .positions
-                            .iter()
-                            .map(|p| Vec3::from_array(*p))
-                            .collect();
-                        spacings.extend(estimate_spacing(&p));
-                    }
                     for p in &cloud.positions {
                         let v = Vec3::from_array(*p);
                         if v.is_finite() {
@@ -167,7 +159,7 @@ impl Scan {
             non_finite,
             failures,
             first_cloud,
-            spacings,
+            spacing: spacing_of(first),
         }
     }
 
@@ -183,7 +175,6 @@ impl Scan {
             ..
         } = self;
         let (lo, hi, non_finite) = (*lo, *hi, *non_finite);
-        let mut spacings = self.spacings.clone();
         if let Some((format, cloud)) = &first_cloud {
             out!("format:     {}", format.name());
             let (min, max) = (
@@ -234,11 +225,9 @@ impl Scan {
             if non_finite > 0 {
                 out!("non-finite: {non_finite} particle positions (skipped by the engine)");
             }
-            spacings.sort_unstable_by(f32::total_cmp);
-            match spacings.get(spacings.len().saturating_sub(1) / 2) {
-                Some(s) => out!(
-                    "spacing:    {s} (volume per particle, the median over {} sampled frames)\ncell size:  {} suggested (2 x spacing)",
-                    spacings.len(),
+            match self.spacing {
+                Some((s, frame)) => out!(
+                    "spacing:    {s} (volume per particle on frame {frame}, the first of the sequence, as aerate run measures it)\ncell size:  {} suggested (2 x spacing)",
                     2.0 * s
                 ),
                 None => {
@@ -248,6 +237,19 @@ impl Scan {
         }
         Ok(())
     }
+}
+
+/// The particle spacing of frame `f` as `aerate run` measures it (the
+/// volume per particle in the water's interior: `estimate_spacing`), with
+/// the frame's number; `None` when it cannot be read or measured.
+fn spacing_of(f: &crate::sequence::FrameFile) -> Option<(f32, i64)> {
+    let (_, cloud) = io::read(&f.path).ok()?;
+    let p: Vec<Vec3> = cloud
+        .positions
+        .iter()
+        .map(|p| Vec3::from_array(*p))
+        .collect();
+    estimate_spacing(&p).map(|s| (s, f.frame))
 }
 
 /// The output format for a path and the encoding flags.

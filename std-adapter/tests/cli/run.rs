@@ -610,3 +610,35 @@ fn a_mantaflow_cache_runs_in_its_domain_as_the_same_water_in_metres() {
     ]);
     assert!(e.contains(".uni"), "{e}");
 }
+
+#[test]
+fn inspect_and_run_measure_the_same_spacing() {
+    // One measure for both, on the whole sequence's first frame, even when
+    // inspect is asked for later frames.
+    let i = fixture_pattern();
+    let dir = tmp("same-spacing");
+    let o = format!("{}/b_####.bgeo", dir.display());
+    let run = run_ok(&["run", "-i", &i, "-o", &o, "--fps", "25"]);
+    let said = String::from_utf8_lossy(&run.stderr);
+    let from_run = said
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("particle spacing "))
+        .and_then(|l| l.split_whitespace().next())
+        .expect("the run prints its spacing")
+        .to_owned();
+    for frames in [None, Some("40-41")] {
+        let mut args = vec!["inspect", i.as_str()];
+        if let Some(f) = frames {
+            args.extend(["--frames", f]);
+        }
+        let out = run_ok(&args);
+        let text = String::from_utf8_lossy(&out.stdout);
+        let from_inspect = text
+            .lines()
+            .find_map(|l| l.strip_prefix("spacing:"))
+            .and_then(|l| l.split_whitespace().next())
+            .expect("inspect prints the spacing");
+        assert_eq!(from_inspect, from_run, "{frames:?}: {text}");
+        assert!(text.contains("as aerate run measures it"), "{text}");
+    }
+}
