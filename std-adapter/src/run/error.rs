@@ -39,6 +39,14 @@ pub enum RunError {
         /// The output as given.
         output: String,
     },
+    /// The cell is far under the particle spacing: nearly all the water
+    /// would read as air.
+    CellUnderSpacing {
+        /// The cell size (file units).
+        cell: f32,
+        /// The measured particle spacing (file units).
+        spacing: f32,
+    },
     /// The output's extension is of a format aerate reads but does not
     /// write (Mantaflow `.uni`).
     ReadOnlyFormat {
@@ -238,6 +246,9 @@ impl RunError {
             RunError::UnknownExtension { .. } => {
                 return format!("end it in {}", crate::io::EXTENSION_LIST).into();
             }
+            RunError::CellUnderSpacing { .. } => {
+                "give a cell of at least the particle spacing (twice it, the default, sees the water as one body); `aerate inspect` measures the spacing"
+            }
             RunError::ReadOnlyFormat { .. } => {
                 "write bubbles as .bgeo, .vtk, .ply, .pdc, .bin, .csv or .xyz; Blender reads .ply and .bgeo"
             }
@@ -313,6 +324,10 @@ impl fmt::Display for RunError {
             RunError::UnknownExtension { output } => {
                 write!(f, "output `{output}`: unknown extension")
             }
+            RunError::CellUnderSpacing { cell, spacing } => write!(
+                f,
+                "--cell-size {cell} is under a quarter of the particle spacing {spacing}: nearly every voxel would hold no particle, and the water would read as air"
+            ),
             RunError::ReadOnlyFormat { output } => write!(
                 f,
                 "output `{output}`: Mantaflow .uni is a format aerate reads, not one it writes"
@@ -417,6 +432,7 @@ impl RunError {
                 | RunError::OutputIsInput { .. }
                 | RunError::UnknownExtension { .. }
                 | RunError::ReadOnlyFormat { .. }
+                | RunError::CellUnderSpacing { .. }
                 | RunError::Frames(_)
                 | RunError::Fps(_)
                 | RunError::Scale(_)
@@ -467,6 +483,10 @@ mod tests {
             },
             RunError::ReadOnlyFormat {
                 output: "out/b_####.uni".into(),
+            },
+            RunError::CellUnderSpacing {
+                cell: 0.001,
+                spacing: 0.04,
             },
             RunError::WriterStopped,
             RunError::Interrupted { last: Some(40) },

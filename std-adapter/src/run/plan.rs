@@ -174,6 +174,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         sampled.insert(at, second);
     }
     params.validate().map_err(RunError::Params)?;
+    check_cell(params.cell_size, spacing, scale)?;
     let threads = s.threads.unwrap_or(0);
     let (dir, checkpoint) = checkpoint_path(&out, seq.frames[0].frame);
     let frame_numbers: Vec<i64> = seq.frames.iter().map(|f| f.frame).collect();
@@ -211,6 +212,42 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
         spacing_frame: sampled_from,
         gravity,
     })
+}
+
+/// Below this fraction of the particle spacing, a cell is refused: most
+/// voxels between neighbouring particles would hold none, so nearly all of
+/// the water reads as air (and the voxel keys soon leave their range).
+const CELL_SPACING_MIN: f32 = 0.25;
+
+/// A cell (m) under the measured `spacing` (m): warned about when under the
+/// spacing, since the gaps between particles then read as air and bubbles
+/// are born in them by the hundred thousand; refused under
+/// [`CELL_SPACING_MIN`] of it, where nothing sensible can follow. Said in
+/// file units (`scale` metres each), before any frame is stepped.
+///
+/// # Errors
+/// [`RunError::CellUnderSpacing`] for a cell too small to see water.
+fn check_cell(cell: f32, spacing: Option<f32>, scale: f32) -> Result<(), RunError> {
+    let Some(spacing) = spacing else {
+        return Ok(());
+    };
+    if cell < CELL_SPACING_MIN * spacing {
+        return Err(RunError::CellUnderSpacing {
+            cell: cell / scale,
+            spacing: spacing / scale,
+        });
+    }
+    if cell < spacing {
+        eprintln!(
+            "warning: --cell-size {} is under the particle spacing {}: the gaps between particles read as air, so trapped air is found nearly everywhere and bubbles flood the water",
+            cell / scale,
+            spacing / scale
+        );
+        eprintln!(
+            "  hint: give a cell of at least the spacing; twice the spacing (the default) sees the water as one body"
+        );
+    }
+    Ok(())
 }
 
 /// The frame rate (24 by default) and the scale to metres (1 by default),

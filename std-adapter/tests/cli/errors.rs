@@ -322,3 +322,53 @@ fn exit_codes_tell_a_wrong_command_line_from_a_failure() {
         Some(0)
     );
 }
+
+#[test]
+fn a_cell_under_the_spacing_is_warned_about_and_far_under_it_refused() {
+    // The fixture's spacing is about 0.0377.
+    let dir = tmp("small-cell");
+    let i = fixture_pattern();
+    let o = format!("{}/b_####.bgeo", dir.display());
+    let warned = run_ok(&[
+        "run",
+        "-q",
+        "-i",
+        &i,
+        "-o",
+        &o,
+        "--fps",
+        "25",
+        "--cell-size",
+        "0.03",
+    ]);
+    let said = String::from_utf8_lossy(&warned.stderr);
+    assert!(said.contains("under the particle spacing"), "{said}");
+    // The default cell (twice the spacing) says nothing of it.
+    let plain = format!("{}/p/b_####.bgeo", dir.display());
+    let quiet = run_ok(&["run", "-q", "-i", &i, "-o", &plain, "--fps", "25"]);
+    assert!(!String::from_utf8_lossy(&quiet.stderr).contains("particle spacing"));
+    for cell in ["0.004", "1e-9"] {
+        let out = bin()
+            .args([
+                "run",
+                "-q",
+                "-i",
+                &i,
+                "-o",
+                &o,
+                "--fps",
+                "25",
+                "--cell-size",
+                cell,
+            ])
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cell}: {e}");
+        assert!(
+            e.contains("under a quarter of the particle spacing"),
+            "{cell}: {e}"
+        );
+        assert!(e.contains("\n  hint: "), "{cell}: {e}");
+    }
+}
