@@ -144,7 +144,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     // holes along walls as air, until water is classified by coverage.)
     let auto_bounds = s.bounds.as_deref().or(default_of("bounds")) == Some("auto");
     let whole = Sequence::find(&input, FrameRange::default()).map_err(RunError::Sequence)?;
-    let samples = samples_for_defaults(s, &whole, units)?;
+    let samples = samples_for_defaults(s, auto_bounds, &whole, units)?;
     let spacing = samples
         .kept
         .first()
@@ -265,14 +265,14 @@ fn fps_and_scale(s: &Settings) -> Result<(f32, f32), RunError> {
 }
 
 /// The frames read to choose the defaults: [`SAMPLE_FRAMES`] across the
-/// whole sequence for the auto bounds, only its first for the spacing
-/// alone, none when the settings give both.
+/// whole sequence for the auto bounds (`auto_bounds`), only its first for
+/// the spacing alone, none when the settings give both.
 fn samples_for_defaults(
     s: &Settings,
+    auto_bounds: bool,
     whole: &Sequence,
     units: super::Units,
 ) -> Result<Samples, RunError> {
-    let auto_bounds = s.bounds.as_deref().or(default_of("bounds")) == Some("auto");
     let need_spacing = s.cell_size.is_none() || s.radius_min.is_none() || s.radius_max.is_none();
     if !(auto_bounds || need_spacing) {
         return Ok(Samples {

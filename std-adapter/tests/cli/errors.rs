@@ -329,18 +329,23 @@ fn a_cell_under_the_spacing_is_warned_about_and_far_under_it_refused() {
     let dir = tmp("small-cell");
     let i = fixture_pattern();
     let o = format!("{}/b_####.bgeo", dir.display());
-    let warned = run_ok(&[
-        "run",
-        "-q",
-        "-i",
-        &i,
-        "-o",
-        &o,
-        "--fps",
-        "25",
-        "--cell-size",
-        "0.03",
-    ]);
+    let with_cell = |cell: &'static str| {
+        let args = [
+            "run",
+            "-q",
+            "-i",
+            &i,
+            "-o",
+            &o,
+            "--fps",
+            "25",
+            "--cell-size",
+            cell,
+        ];
+        bin().args(args).output().unwrap()
+    };
+    let warned = with_cell("0.03");
+    assert!(warned.status.success());
     let said = String::from_utf8_lossy(&warned.stderr);
     assert!(said.contains("under the particle spacing"), "{said}");
     // The default cell (twice the spacing) says nothing of it.
@@ -348,21 +353,7 @@ fn a_cell_under_the_spacing_is_warned_about_and_far_under_it_refused() {
     let quiet = run_ok(&["run", "-q", "-i", &i, "-o", &plain, "--fps", "25"]);
     assert!(!String::from_utf8_lossy(&quiet.stderr).contains("particle spacing"));
     for cell in ["0.004", "1e-9"] {
-        let out = bin()
-            .args([
-                "run",
-                "-q",
-                "-i",
-                &i,
-                "-o",
-                &o,
-                "--fps",
-                "25",
-                "--cell-size",
-                cell,
-            ])
-            .output()
-            .unwrap();
+        let out = with_cell(cell);
         let e = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{cell}: {e}");
         assert!(
