@@ -4,6 +4,7 @@ mod alloc_free;
 mod bad_input;
 mod common;
 mod contact;
+mod crowd;
 mod determinism;
 mod entrain;
 mod escape;

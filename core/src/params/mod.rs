@@ -63,9 +63,11 @@ pub struct Params {
     /// water bounce rather than coalesce, and spheres do not pass through
     /// each other. At the end of a step, the bubbles' next positions are
     /// pushed apart (through their velocities) until no pair overlaps by
-    /// more than 5% of the smaller radius, for at most 4 rounds: the air of
-    /// a pocket, born packed at its own volume, takes a few steps to spread,
-    /// and a raft pressed together at the surface keeps some overlaps. With `merge`, the
+    /// more than 5% of the smaller radius: the air of a pocket, born packed
+    /// at its own volume, takes a few steps to spread, since a pair that
+    /// overlaps parts no faster than the larger of the two rises (so it
+    /// takes the same seconds at any frame rate), and a raft pressed
+    /// together at the surface keeps some overlaps. With `merge`, the
     /// pairs that merge do, first; a pair whose merged radius would pass
     /// `radius_max` does not (aerate has no break-up, which bounds bubble
     /// sizes in a real flow), and is pushed apart. `false` is the paper's

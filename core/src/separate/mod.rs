@@ -7,7 +7,9 @@
 //! The stage runs last in a step, on each bubble's next position `x + v dt`.
 //! Overlapping pairs are pushed apart along their line of centres, pair after
 //! pair (Gauss-Seidel rounds, as in position-based dynamics), and each push
-//! goes into the velocity ([`Push::pair`]). The rounds are sweeps over
+//! goes into the velocity ([`Push::pair`]). A pair apart is kept apart; a
+//! pair that overlaps now parts at a physical speed at most ([`Parting`]),
+//! so an overlap takes the same seconds to part at any step. The rounds are sweeps over
 //! neighbouring voxels and passes over a list of near pairs ([`Rounds`]).
 //! Pairs are met in (voxel, id) order, so the result depends on ids,
 //! positions and velocities only, never on store order or thread count.
@@ -27,6 +29,7 @@ use crate::bubbles::{Bubbles, SeparationView};
 use crate::grid::{CellKey, CellMapping};
 use crate::math::Vec3;
 use crate::params::Container;
+pub(crate) use push::Parting;
 use push::{FAST, FullSweep, Moved, Push, Track, list};
 use voxels::{Around, sort_cells, sweep, sweep_voxels};
 
@@ -112,6 +115,8 @@ pub(crate) struct Separation<'a> {
     pub up: usize,
     /// The step's time step (s): nothing happens when it is 0.
     pub dt: f32,
+    /// How fast a pair may part.
+    pub parting: Parting<'a>,
     /// The last `fresh` bubbles of the store are this step's new ones: they
     /// stay at the end, and out of the rounds.
     pub fresh: usize,
@@ -272,6 +277,7 @@ impl<'a> Rounds<'a> {
                 flat: sep.flat,
                 up: sep.up,
                 dt: sep.dt,
+                parting: sep.parting,
             },
             mapping: sep.mapping,
             pos: &pos[..met],

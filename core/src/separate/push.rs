@@ -10,6 +10,7 @@ use super::{ITERATIONS, NEAR, OVER_RELAX, TILT};
 use crate::grid::CellKey;
 use crate::math::{Vec3, comp, set_comp};
 use crate::params::Container;
+use crate::rise::RiseTable;
 
 /// How far a bubble's next position moved in this step's rounds, one
 /// `u32` a bubble: the bits of an f32 distance (m), the sum of the moves'
@@ -200,14 +201,44 @@ pub(super) struct Push<'a> {
     pub(super) flat: Option<usize>,
     pub(super) up: usize,
     pub(super) dt: f32,
+    pub(super) parting: Parting<'a>,
+}
+
+/// How fast two overlapping bubbles may part (m/s): as fast as the larger of
+/// the two rises through still water. What drives two touching bubbles
+/// apart is buoyancy and the flow, and buoyancy alone moves a bubble at
+/// most at its rise speed. A pair apart is kept apart at any speed (that
+/// is the contact); a pair that overlaps (born packed in a pocket's air, or
+/// pressed into a raft) parts at this speed at most, so it takes the same
+/// seconds at any step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Parting<'a> {
+    /// The rise speed of [`crate::Motion::Physical`].
+    Physical(&'a RiseTable),
+    /// The paper's rise speed: `buoyancy * radius`, in m/s per m.
+    Paper(f32),
+}
+
+impl Parting<'_> {
+    /// The most separating speed (m/s) of a pair of radii `ra`, `rb`.
+    #[inline(always)]
+    fn speed(self, ra: f32, rb: f32) -> f32 {
+        let r = ra.max(rb);
+        match self {
+            Self::Physical(rise) => rise.speed(r),
+            Self::Paper(buoyancy) => buoyancy * r,
+        }
+    }
 }
 
 impl Push<'_> {
     /// Pushes the next positions of the pair `(a, b)` apart if their spheres
     /// overlap (each by its share: the other's part of their summed volume),
-    /// through their velocities; returns the overlap before the push, of the
-    /// smaller radius (0 when apart), and whether the pair is near (centres
-    /// closer than [`NEAR`] times their summed radii).
+    /// through their velocities, as far as [`Parting`] allows this step;
+    /// returns the overlap before the push that this step may part, of the
+    /// smaller radius (0 when apart, or parting as fast as allowed), and
+    /// whether the pair is near (centres closer than [`NEAR`] times their
+    /// summed radii).
     #[inline(always)]
     pub(super) fn pair(
         &self,
@@ -247,10 +278,24 @@ impl Push<'_> {
         if let Some(axis) = self.flat {
             set_comp(&mut n, axis, 0.0);
         }
+        // A pair that overlaps now parts no faster than `Parting` allows:
+        // its centres may come at most that far apart this step. One apart
+        // now is kept apart, as far again as its overlap (over-relaxed).
+        let now = (pos[b] - pos[a]).length();
+        let reachable = now + self.parting.speed(ra, rb) * self.dt;
+        let amount = if reachable < reach {
+            reachable - dist
+        } else {
+            overlap * OVER_RELAX
+        };
+        if amount.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+            // Parting as fast as it may already: left to the steps after.
+            return (0.0, true);
+        }
         let (va, vb) = (ra * ra * ra, rb * rb * rb);
         let (wa, wb) = (va / (va + vb), vb / (va + vb));
-        let mut na = pa - n * (overlap * wb * OVER_RELAX);
-        let mut nb = pb + n * (overlap * wa * OVER_RELAX);
+        let mut na = pa - n * (amount * wb);
+        let mut nb = pb + n * (amount * wa);
         if let Some(c) = self.contact {
             na = c.clamp_sphere(na, ra, self.flat);
             nb = c.clamp_sphere(nb, rb, self.flat);
@@ -261,6 +306,7 @@ impl Push<'_> {
         Moved::add(&mut m.moved[b], pos[b] + vel[b] * self.dt, pb);
         m.pushed[a] = m.round;
         m.pushed[b] = m.round;
-        (overlap / ra.min(rb), true)
+        // The overlap this step may part, of the smaller radius.
+        (overlap.min(amount) / ra.min(rb), true)
     }
 }

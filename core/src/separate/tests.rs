@@ -1,6 +1,15 @@
 use super::*;
 use crate::bubbles::Bubble;
-use crate::params::Params;
+use crate::params::{Params, Purity};
+use crate::rise::RiseTable;
+
+/// Parting at the rise speeds of contaminated water (the `no_std` crate has
+/// no lazy static: each test's table, 3 kB, lives to the process's end).
+pub(super) fn parting() -> Parting<'static> {
+    Parting::Physical(alloc::boxed::Box::leak(alloc::boxed::Box::new(
+        RiseTable::new(Purity::Contaminated),
+    )))
+}
 
 /// Bubbles at random in the middle of the unit box (the voxels' tests
 /// use them too).
@@ -56,6 +65,7 @@ fn run_in(bs: &[Bubble], rounds: usize, cell_size: f32) -> Vec<Bubble> {
                 flat: None,
                 up: 1,
                 dt: 1.0,
+                parting: parting(),
                 fresh: 0,
             },
             &mut s,
@@ -133,6 +143,7 @@ fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
                 flat,
                 up: 1,
                 dt,
+                parting: parting(),
                 fresh: 0,
             };
             let quick = separate_in::<true>(&mut store, &sep, &mut s1, &mut d1);

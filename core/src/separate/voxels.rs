@@ -359,6 +359,7 @@ mod tests {
             flat: None,
             up: 1,
             dt: 1.0,
+            parting: crate::separate::tests::parting(),
             fresh: 0,
         }
     }

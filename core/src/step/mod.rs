@@ -19,7 +19,7 @@ pub use stats::{StatValue, StepStats};
 
 use crate::merge::{MergeScratch, merge};
 use crate::rise::RiseTable;
-use crate::separate::{SeparateScratch, Separation, separate};
+use crate::separate::{Parting, SeparateScratch, Separation, separate};
 use alloc::vec::Vec;
 
 use crate::air::Air;
@@ -29,7 +29,7 @@ use crate::emit::{EmitCounts, emit, emit_trapped, find_sites};
 use crate::entrain::{Entrain, EntrainCounts};
 use crate::grid::{CellKey, Grid, PartJob, Split, classify_in_parts};
 use crate::neighbourhood::Neighbourhood;
-use crate::params::{DT_MAX, Emission, Entrainment, ParamError, Params};
+use crate::params::{DT_MAX, Emission, Entrainment, Motion, ParamError, Params};
 
 /// The bubble engine: parameters, the sparse grid, the bubbles, and scratch
 /// space reused from frame to frame.
@@ -270,12 +270,17 @@ impl BubbleSim {
             return 0;
         }
         let contact = self.grid.container().filter(|_| self.params.contact);
+        let parting = match self.params.motion {
+            Motion::Physical => Parting::Physical(&self.rise),
+            Motion::Paper => Parting::Paper(self.params.buoyancy),
+        };
         let sep = Separation {
             mapping: self.grid.mapping(),
             contact,
             flat: self.params.flat_axis(),
             up: self.params.up.index(),
             dt,
+            parting,
             fresh,
         };
         separate(
