@@ -15,12 +15,18 @@
 //! - `layout`: advection over struct-of-arrays against array-of-structs;
 //! - `real`: a step on real frames of sph-a, when `../shared/data` is there;
 //! - `entrain`: the emission stage with sub-grid entrainment off, on with
-//!   every birth capped, and on, under a plunging jet.
+//!   every birth capped, and on, under a plunging jet;
+//! - `crowd`: the step with bubbles at physical sizes in a plume under a
+//!   plunging jet and in a raft at the surface (`aerate_benches::Crowd`),
+//!   at 100k and 1M bubbles in 1M particles, pushed apart and not, on 1
+//!   and 2 threads.
 
 use std::hint::black_box;
 
 use aerate::parallel::ParallelClassifier;
-use aerate_benches::{SPACING, warmed, warmed_with, with_bubbles, with_bubbles_edited};
+use aerate_benches::{
+    Crowd, SPACING, crowd_water, warmed, warmed_with, with_bubbles, with_bubbles_edited, with_crowd,
+};
 use aerate_core::{Bubble, BubbleSim, Emission, Vec3, WaterFrame};
 use aerate_tests::scenes::{Water, pool_of, sheet_of, splash_of};
 use aerate_tests::seeds::SEED_1;
@@ -388,7 +394,49 @@ fn entrain(c: &mut Criterion) {
     group.finish();
 }
 
+/// The crowds of physical sizes: a plume and a raft, 100k and 1M bubbles
+/// in 1M particles, pushed apart and not, on 1 and 2 threads.
+fn crowd(c: &mut Criterion) {
+    if !aerate_benches::wanted("crowd") {
+        return;
+    }
+    let mut group = c.benchmark_group("crowd");
+    group.sample_size(10);
+    let (water, side, depth) = crowd_water(1_000_000);
+    let f = frame(&water);
+    for (kind, name) in [(Crowd::Plume, "plume"), (Crowd::Raft, "raft")] {
+        for n in [100_000usize, 1_000_000] {
+            for (apart, how) in [(true, "apart"), (false, "not-apart")] {
+                let id = format!("{name}-{}k/{how}", n / 1000);
+                if !aerate_benches::wanted_bench(&format!("crowd/{id}")) {
+                    continue;
+                }
+                let sim = with_crowd((&water, side, depth), kind, n, |p| {
+                    p.separate = apart;
+                    // A raft lasts: the thinnest cap films of tap water
+                    // (5 um) give sub-millimetre bubbles seconds at the
+                    // surface.
+                    if kind == Crowd::Raft {
+                        p.rupture_thickness = 5e-6;
+                    }
+                });
+                for t in [1usize, 2] {
+                    let mut par = ParallelClassifier::new(t).expect("a thread pool");
+                    group.bench_function(format!("{id}/{t}-threads"), |b| {
+                        b.iter_batched_ref(
+                            || sim.clone(),
+                            |s| black_box(par.step(s, &f, DT).expect("valid dt")),
+                            BatchSize::LargeInput,
+                        );
+                    });
+                }
+            }
+        }
+    }
+    group.finish();
+}
+
 criterion_group!(
-    benches, step, emission, surface, stages, grid, threads, layout, real, entrain
+    benches, step, emission, surface, stages, grid, threads, layout, real, entrain, crowd
 );
 criterion_main!(benches);

@@ -2,8 +2,13 @@
 //! `cargo run --release -p aerate-benches --features examples --example profile_step -- splash 1000000 30 [bubbles]`
 //! (with `AERATE_STEP_TIMES` set, it prints each step's time; with
 //! `AERATE_NO_SEPARATE` set, the bubbles are not pushed apart).
+//!
+//! Scenes: `pool`, `splash`, `sheet` (at 4 cm, the bubbles at random through
+//! the water at spacing-scaled radii), and `plume` and `raft` (a plunging
+//! jet into a pool at 2 cm, the bubbles at physical sizes under it or at
+//! the surface around it: `aerate_benches::Crowd`).
 
-use aerate_benches::{SPACING, warmed, with_bubbles};
+use aerate_benches::{Crowd, SPACING, crowd_water, warmed, with_bubbles, with_crowd};
 use aerate_core::WaterFrame;
 use aerate_tests::scenes::{pool_of, sheet_of, splash_of};
 use aerate_tests::seeds::SEED_1;
@@ -16,14 +21,30 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(1_000_000);
     let steps: usize = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(30);
-    let water = match scene {
-        "pool" => pool_of(SEED_1, n, SPACING),
-        "sheet" => sheet_of(SEED_1, n, SPACING),
-        _ => splash_of(SEED_1, n, SPACING),
-    };
     let bubbles: usize = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(0);
-    let mut sim = if bubbles > 0 {
-        if std::env::var_os("AERATE_NO_SEPARATE").is_some() {
+    let apart = std::env::var_os("AERATE_NO_SEPARATE").is_none();
+    let crowd = match scene {
+        "plume" => Some(Crowd::Plume),
+        "raft" => Some(Crowd::Raft),
+        _ => None,
+    };
+    let (water, side, depth) = match scene {
+        "pool" => (pool_of(SEED_1, n, SPACING), 0.0, 0.0),
+        "sheet" => (sheet_of(SEED_1, n, SPACING), 0.0, 0.0),
+        "plume" | "raft" => crowd_water(n),
+        _ => (splash_of(SEED_1, n, SPACING), 0.0, 0.0),
+    };
+    let t = std::time::Instant::now();
+    let mut sim = if let Some(kind) = crowd {
+        with_crowd((&water, side, depth), kind, bubbles, |p| {
+            p.separate = apart;
+            // A raft lasts: the thinnest cap films of tap water (5 um).
+            if kind == Crowd::Raft {
+                p.rupture_thickness = 5e-6;
+            }
+        })
+    } else if bubbles > 0 {
+        if !apart {
             aerate_benches::with_bubbles_edited(&water, bubbles, |p| p.separate = false)
         } else {
             with_bubbles(&water, bubbles)
@@ -31,6 +52,12 @@ fn main() {
     } else {
         warmed(&water, 10)
     };
+    eprintln!(
+        "{scene}: {} particles, {} bubbles, set up in {:.1} s",
+        water.len(),
+        sim.bubbles().len(),
+        t.elapsed().as_secs_f64()
+    );
     let frame = WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
     let verbose = std::env::var_os("AERATE_STEP_TIMES").is_some();
     let t = std::time::Instant::now();

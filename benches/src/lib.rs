@@ -1,7 +1,7 @@
 //! Shared inputs of aerate's benchmarks (the scene generators live in
 //! `aerate-tests`, so tests and benches measure the same clouds).
 
-use aerate_core::{Aabb, BubbleSim, Emission, Params, Vec3, WaterFrame};
+use aerate_core::{Aabb, Bubble, BubbleSim, Emission, Params, Vec3, WaterFrame};
 use aerate_tests::scenes::Water;
 
 /// Particle spacing of every generated bench scene (m).
@@ -24,6 +24,11 @@ pub fn warmed_with(water: &Water, warm: usize, emission: Emission) -> BubbleSim 
 /// [`warmed`] with the parameters changed by `edit` first.
 #[must_use]
 pub fn warmed_edited(water: &Water, warm: usize, edit: impl Fn(&mut Params)) -> BubbleSim {
+    warmed_at(water, SPACING, warm, edit)
+}
+
+/// [`warmed_edited`] on water of the given particle spacing (m).
+fn warmed_at(water: &Water, spacing: f32, warm: usize, edit: impl Fn(&mut Params)) -> BubbleSim {
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
     for p in &water.positions {
         lo = lo.min(*p);
@@ -34,13 +39,13 @@ pub fn warmed_edited(water: &Water, warm: usize, edit: impl Fn(&mut Params)) -> 
     // covered here and there by jittered particles, holds false pockets at
     // the first frame: 90 voxels of them with the walls 0.1 m away), and room
     // above it.
-    let pad = Vec3::splat(0.5 * SPACING);
+    let pad = Vec3::splat(0.5 * spacing);
     let mut params = Params {
         bounds: Some(Aabb::new(
             lo - pad,
-            hi + Vec3::new(0.5 * SPACING, 0.1, 0.5 * SPACING),
+            hi + Vec3::new(0.5 * spacing, 0.1, 0.5 * spacing),
         )),
-        ..Params::from_spacing(SPACING).expect("valid spacing")
+        ..Params::from_spacing(spacing).expect("valid spacing")
     };
     edit(&mut params);
     let mut sim = BubbleSim::new(params).expect("valid params");
@@ -279,4 +284,126 @@ pub fn contacts(sim: &BubbleSim) -> (usize, usize) {
         }
     }
     (near, over)
+}
+
+/// Particle spacing of the crowd scenes' water (m): a 2 cm cache, as a
+/// FLIP pour is baked, with voxels of 4 cm.
+pub const CROWD_SPACING: f32 = 0.02;
+
+/// A crowd of bubbles at physical sizes ([`Params::with_physical_sizes`]:
+/// 0.1 to 5 mm, the entrained spectrum) under and around a plunging jet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Crowd {
+    /// The plume under the jet: bubbles in a cone from the impact down to
+    /// the plume depth (`aerate_core::spec::plume_depth`, at most 80% of
+    /// the pool's depth), widening at 0.25 m a metre, as many at any depth;
+    /// each moves down with the jet, slowing with depth.
+    Plume,
+    /// The raft at the surface: bubbles in a ring around the jet, their
+    /// tops at the water's surface, placed at random at 70% cover (so
+    /// many overlap at first, as a raft pressed together by the flow).
+    Raft,
+}
+
+/// The jet of the crowd scenes: radius (m), speed (m/s) and visible fall (m).
+const CROWD_JET: (f32, f32, f32) = (0.1, 4.0, 0.3);
+
+/// About `particles` water particles of a square pool twice as wide as
+/// deep, at [`CROWD_SPACING`], with the crowd scenes' jet plunging into its
+/// middle (`aerate_tests::scenes::plunging_jet`); its side and depth (m).
+#[must_use]
+pub fn crowd_water(particles: usize) -> (Water, f32, f32) {
+    let s = CROWD_SPACING;
+    // Whole layers: the water's surface is at `layers * s`.
+    let layers = ((particles as f32 / 4.0).cbrt()).round().max(4.0);
+    let (depth, side) = (layers * s, 2.0 * layers * s);
+    let (r, speed, fall) = CROWD_JET;
+    let w = aerate_tests::scenes::plunging_jet(side, depth + 0.5 * s, r, speed, fall, s, 0.0);
+    (w, side, depth)
+}
+
+/// `n` bubbles of a crowd in the pool of [`crowd_water`] (of `side` and
+/// `depth`), ids from `first`: radii from the spectrum, positions and
+/// velocities as [`Crowd`] says, from a fixed seed.
+#[must_use]
+pub fn crowd_bubbles(kind: Crowd, n: usize, side: f32, depth: f32, first: u64) -> Vec<Bubble> {
+    use aerate_core::spec::{HINZE_RADIUS, PHYSICAL_RADIUS_MAX, PHYSICAL_RADIUS_MIN};
+    let mut rng = aerate_tests::scenes::SplitMix::new(0x0c20_3d5e);
+    let radius = |u: f32| {
+        aerate_core::spec::spectrum_radius(
+            u,
+            PHYSICAL_RADIUS_MIN,
+            PHYSICAL_RADIUS_MAX,
+            HINZE_RADIUS,
+        )
+    };
+    let radii: Vec<f32> = (0..n).map(|_| radius(rng.unit())).collect();
+    let c = 0.5 * side;
+    let (r_jet, speed, _) = CROWD_JET;
+    let height = aerate_core::spec::plume_depth(f64::from(speed), f64::from(2.0 * r_jet)) as f32;
+    let height = height.min(0.8 * depth);
+    // The raft's ring: 70% of its area covered by the bubbles' disks.
+    let cover: f32 = radii.iter().map(|r| core::f32::consts::PI * r * r).sum();
+    let outer = (cover / (0.7 * core::f32::consts::PI) + r_jet * r_jet)
+        .sqrt()
+        .min(c);
+    radii
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| {
+            let (u, v, w) = (rng.unit(), rng.unit(), rng.unit());
+            let angle = core::f32::consts::TAU * v;
+            let (position, velocity) = match kind {
+                Crowd::Plume => {
+                    // Depth under the surface: as many a metre at any depth,
+                    // so the air's share falls as the cone widens (10% at
+                    // the top and 1% at the bottom with 1M bubbles).
+                    let s = height * u;
+                    let wide = r_jet + 0.25 * s;
+                    let rho = wide * w.sqrt();
+                    let p = Vec3::new(c + rho * angle.cos(), depth - s - r, c + rho * angle.sin());
+                    (p, Vec3::new(0.0, -speed * (1.0 - s / height), 0.0))
+                }
+                Crowd::Raft => {
+                    let rho = (r_jet * r_jet + (outer * outer - r_jet * r_jet) * w).sqrt();
+                    let p = Vec3::new(c + rho * angle.cos(), depth - r, c + rho * angle.sin());
+                    let _ = u;
+                    (p, Vec3::ZERO)
+                }
+            };
+            Bubble {
+                position,
+                velocity,
+                radius: r,
+                age: 0.0,
+                id: first + k as u64,
+                foam: false,
+            }
+        })
+        .collect()
+}
+
+/// A simulation at physical sizes on `water` (of [`crowd_water`], its
+/// `side` and `depth`), warmed 10 steps, with `n` bubbles of `kind` added
+/// and stepped once (so the store is in its running order), its parameters
+/// changed by `edit` after [`Params::with_physical_sizes`].
+#[must_use]
+pub fn with_crowd(
+    (water, side, depth): (&Water, f32, f32),
+    kind: Crowd,
+    n: usize,
+    edit: impl Fn(&mut Params),
+) -> BubbleSim {
+    let mut sim = warmed_at(water, CROWD_SPACING, 10, |p| {
+        *p = p.clone().with_physical_sizes();
+        edit(p);
+    });
+    let mut bubbles: Vec<Bubble> = sim.bubbles().iter().collect();
+    let next = bubbles.iter().map(|b| b.id + 1).max().unwrap_or(0);
+    bubbles.extend(crowd_bubbles(kind, n, side, depth, next));
+    sim.restore(10, next + n as u64, bubbles)
+        .expect("finite bubbles");
+    let frame = WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
+    sim.step(&frame, 1.0 / 25.0).expect("valid dt");
+    sim
 }

@@ -61,6 +61,16 @@ impl CellMapping {
         }
     }
 
+    /// The same grid (the same origin) with voxels of edge `h` (m, positive).
+    #[must_use]
+    pub(crate) fn with_cell_size(&self, h: f64) -> Self {
+        Self {
+            cell_size: h,
+            inv_cell: 1.0 / h,
+            ..*self
+        }
+    }
+
     /// The voxel holding `p`, or `None` when `p` is not finite or its voxel
     /// lies outside the key range.
     #[inline]

@@ -10,7 +10,8 @@
 //! goes into the velocity ([`Push::pair`]). A pair apart is kept apart; a
 //! pair that overlaps now parts at a physical speed at most ([`Parting`]),
 //! so an overlap takes the same seconds to part at any step. The rounds are sweeps over
-//! neighbouring voxels and passes over a list of near pairs ([`Rounds`]).
+//! neighbouring voxels and passes over a list of near pairs ([`Rounds`]), in
+//! voxels fitted to the largest bubble ([`sort_scale`]).
 //! Pairs are met in (voxel, id) order, so the result depends on ids,
 //! positions and velocities only, never on store order or thread count.
 //! Foam points and this step's new bubbles are left alone.
@@ -30,8 +31,8 @@ use crate::grid::{CellKey, CellMapping};
 use crate::math::Vec3;
 use crate::params::Container;
 pub(crate) use push::Parting;
-use push::{FAST, FullSweep, Moved, Push, Track, list};
-use voxels::{Around, sort_cells, sweep, sweep_voxels};
+use push::{FAST, FullSweep, Moved, Push, Track, far, list};
+use voxels::{Around, Wide, sort_cells, sweep, sweep_voxels};
 
 /// The overlap (of the smaller radius) a pair may keep: the iterations stop
 /// once no pair overlaps by more.
@@ -82,14 +83,16 @@ const OVER_RELAX: f32 = 1.5;
 /// pairs a sweep found (8 B a pair, at most [`PAIRS_PER_BUBBLE`] a bubble;
 /// many in a crowd, a fraction of a pair a bubble with bubbles apart), the
 /// sort's counters, one a row of voxels (at most a quarter of the bubbles
-/// and 64), and the round of each bubble's last push ([`Track`], 1 B a
-/// bubble).
+/// and 64), the round of each bubble's last push ([`Track`], 1 B a
+/// bubble), and the cursors of the large bubbles' windows ([`Wide`], at
+/// most 11^2).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeparateScratch {
     cells: Vec<CellKey>,
     pairs: Vec<(u32, u32)>,
     rows: Vec<u32>,
     pushed: Vec<u8>,
+    windows: Vec<usize>,
 }
 
 impl SeparateScratch {
@@ -105,8 +108,11 @@ impl SeparateScratch {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Separation<'a> {
     /// The water's voxels (coarsened inside for bubbles larger than half
-    /// of one: [`sort_scale`]).
+    /// of one, refined for bubbles far smaller: [`sort_scale`]).
     pub mapping: &'a CellMapping,
+    /// The largest radius bubbles are born with (m), `Params::radius_max`:
+    /// the voxels of the sort are refined to it ([`sort_scale`]).
+    pub radius_max: f32,
     /// The container, which keeps the spheres inside.
     pub contact: Option<&'a Container>,
     /// In 2D, the axis bubbles never move along.
@@ -154,27 +160,33 @@ fn separate_in<const QUICK: bool>(
     }
     // Voxels at least as large as the largest bubble across: two bubbles
     // that touch, neither straying, are then in neighbouring voxels.
-    let coarse;
-    let sep = match sort_scale(bubbles.radii(), sep.mapping) {
-        1 => *sep,
-        k => {
-            coarse = sep.mapping.coarsened(k);
-            Separation {
-                mapping: &coarse,
-                ..*sep
-            }
-        }
+    let scale = sort_scale(bubbles.radii(), sep.radius_max, sep.mapping);
+    let (scaled, wide) = scale.of(sep.mapping);
+    let sep = Separation {
+        mapping: &scaled,
+        ..*sep
     };
     let mut count = Count::default();
     let mut again = false;
     loop {
         sort_cells(bubbles, &sep, s, dest, again);
         again = true;
-        if Rounds::new(bubbles, &sep, s, dest).run::<QUICK>(&mut count) != Next::Resort {
+        if Rounds::new(bubbles, &sep, wide, s, dest).run::<QUICK>(&mut count) != Next::Resort {
             return count.rounds;
         }
     }
 }
+
+/// What a fast sweep's pairs with large bubbles change: how far each
+/// bubble moved, the round of its last push, the velocities, the near
+/// list and whether it is full.
+type FastState<'s> = (
+    &'s mut [u32],
+    &'s mut [u8],
+    &'s mut [Vec3],
+    &'s mut Vec<(u32, u32)>,
+    &'s mut bool,
+);
 
 /// What a phase of the rounds leads to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -242,6 +254,10 @@ struct Rounds<'a> {
     capped: bool,
     /// The summed overlap of the last full sweep.
     last_sweep: f32,
+    /// The large bubbles' pairs beyond the neighbouring voxels.
+    wide: Wide,
+    /// The cursors of their windows.
+    windows: &'a mut Vec<usize>,
 }
 
 impl<'a> Rounds<'a> {
@@ -249,6 +265,7 @@ impl<'a> Rounds<'a> {
     fn new(
         bubbles: &'a mut Bubbles,
         sep: &Separation<'a>,
+        wide: Wide,
         s: &'a mut SeparateScratch,
         dest: &'a mut Vec<u32>,
     ) -> Self {
@@ -257,6 +274,7 @@ impl<'a> Rounds<'a> {
             cells,
             pairs,
             pushed,
+            windows,
             ..
         } = s;
         let met = cells.len();
@@ -291,6 +309,8 @@ impl<'a> Rounds<'a> {
             cap,
             capped: false,
             last_sweep: f32::INFINITY,
+            wide,
+            windows,
         }
     }
 
@@ -335,7 +355,7 @@ impl<'a> Rounds<'a> {
             self.pushed[k] != 0
                 && self.mapping.strays_from(
                     self.pos[k] + self.vel[k] * dt,
-                    self.radii[k],
+                    self.wide.stray_radius(self.radii[k]),
                     self.cells[k],
                 )
         })
@@ -357,6 +377,8 @@ impl<'a> Rounds<'a> {
             moved,
             pushed,
             cap,
+            wide,
+            windows,
             ..
         } = self;
         let (pos, vel, radii, ids, cells) = (*pos, &mut **vel, *radii, *ids, *cells);
@@ -379,6 +401,14 @@ impl<'a> Rounds<'a> {
                 full.meet(push, (pos, vel, radii, ids), a as usize, b as usize);
             });
         }
+        // Then the large bubbles' pairs beyond the neighbouring voxels.
+        let dt = push.dt;
+        wide.visit(cells, radii, windows, |a, b| {
+            let (pa, pb) = (pos[a] + vel[a] * dt, pos[b] + vel[b] * dt);
+            if !far((pa, radii[a]), (pb, radii[b])) {
+                full.meet(push, (pos, vel, radii, ids), a, b);
+            }
+        });
         let FullSweep {
             worst,
             total,
@@ -409,6 +439,8 @@ impl<'a> Rounds<'a> {
             pushed,
             cap,
             capped,
+            wide,
+            windows,
             ..
         } = self;
         let (pos, vel, radii, ids, cells) = (*pos, &mut **vel, *radii, *ids, *cells);
@@ -444,6 +476,39 @@ impl<'a> Rounds<'a> {
                 }
             });
         }
+        // The large bubbles' pairs beyond the neighbouring voxels, with a
+        // fast bubble in them: from the large bubbles' windows, or from the
+        // fast bubbles' when they are fewer.
+        if wide.reach == 0 {
+            return;
+        }
+        let large = radii.iter().filter(|&&r| wide.is_large(r)).count();
+        let many = moved.iter().filter(|&&m| m & FAST != 0).count() >= large;
+        let mut state = (&mut **moved, &mut **pushed, vel, &mut **pairs, &mut *capped);
+        let from = |s: &FastState<'_>, a: usize| {
+            if many {
+                wide.is_large(radii[a])
+            } else {
+                s.0[a] & FAST != 0
+            }
+        };
+        wide.visit_from(cells, radii, windows, &mut state, from, |s, a, b| {
+            let (moved, pushed, vel, pairs, capped) = s;
+            if many && moved[a] & FAST == 0 && moved[b] & FAST == 0 {
+                return;
+            }
+            let (_, near) = push.pair(
+                pos,
+                vel,
+                radii,
+                ids,
+                &mut Track::at(moved, pushed, round),
+                (a, b),
+            );
+            if near {
+                list(pairs, *cap, capped, (a as u32, b as u32));
+            }
+        });
     }
 
     /// Rounds over the near pairs until they are apart, after a sweep
@@ -533,16 +598,111 @@ impl<'a> Rounds<'a> {
 /// meet a crowd of small ones as one voxel's pairs.
 const SCALE_MAX: u32 = 16;
 
-/// How many times the water's voxel the voxels of the sort are: the least
-/// whole number at which the largest radius is at most half a voxel, from
-/// 1 to [`SCALE_MAX`].
-fn sort_scale(radii: &[f32], mapping: &CellMapping) -> u32 {
-    let largest = radii.iter().fold(0.0f32, |m, &r| if r > m { r } else { m });
-    let across = 2.0 * f64::from(largest) / mapping.cell_size();
-    if across <= 1.0 {
-        1
-    } else {
-        // `across` is finite (radii are) and above 1.
-        libm::ceil(across).min(f64::from(SCALE_MAX)) as u32
+/// Most times smaller than the water's voxel the voxels of the sort may
+/// be, on each axis: bubbles at physical sizes (0.1 to 5 mm) in voxels of
+/// centimetres are sorted in voxels of about their own size.
+const REFINE_MAX: u32 = 64;
+
+/// Of the bubbles the rounds meet, at most one in this many is large (over
+/// half a voxel of the sort: [`Wide`]) with bubbles at physical sizes.
+const LARGE_SHARE: usize = 64;
+
+/// With bubbles at physical sizes, a voxel of the sort is at least the
+/// largest bubble across over this: a large bubble reaches a few voxels.
+const WIDE_MAX: f64 = 4.0;
+
+/// The voxels of the sort, against the water's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Scale {
+    /// The water's own.
+    Water,
+    /// This many times as large on each axis.
+    Coarse(u32),
+    /// Voxels of this edge (m), smaller than the water's, with large
+    /// bubbles reaching this many voxels ([`Wide`]; 0 with none).
+    Fine(f64, i32),
+}
+
+impl Scale {
+    /// The voxels of the sort, from the water's, and the large bubbles'
+    /// reach.
+    fn of(self, water: &CellMapping) -> (CellMapping, Wide) {
+        match self {
+            Self::Water => (*water, Wide::NONE),
+            Self::Coarse(k) => (water.coarsened(k), Wide::NONE),
+            Self::Fine(edge, reach) => {
+                let mapping = water.with_cell_size(edge);
+                if reach == 0 {
+                    return (mapping, Wide::NONE);
+                }
+                // Half a voxel, rounded down to an f32: a bubble not over
+                // it is at most half a voxel.
+                let mut large = (0.5 * edge) as f32;
+                if f64::from(large) > 0.5 * edge {
+                    large = f32::from_bits(large.to_bits() - 1);
+                }
+                (mapping, Wide { large, reach })
+            }
+        }
     }
+}
+
+/// The radius under which all but one in [`LARGE_SHARE`] of `radii` lie
+/// (every radius not under it is in the largest share): the top of a
+/// bin of a histogram by the bits of the radii, four bins an octave
+/// (the exponent and two bits of the mantissa). 0 for no radii.
+fn radius_quantile(radii: &[f32]) -> f32 {
+    let mut bins = [0u32; 1 << 10];
+    for &r in radii {
+        // Radii are positive and finite: the sign bit is 0.
+        bins[(r.to_bits() >> 21) as usize & 1023] += 1;
+    }
+    let allowed = radii.len() / LARGE_SHARE;
+    let mut above = 0usize;
+    for (b, &count) in bins.iter().enumerate().rev() {
+        above += count as usize;
+        if above > allowed {
+            return f32::from_bits((b as u32 + 1) << 21);
+        }
+    }
+    0.0
+}
+
+/// The voxels of the sort. Where the largest radius in the store is over
+/// a quarter of the water's voxel (or `radius_max` is: spacing-scaled
+/// radii), the least whole multiple of the water's voxel at which the
+/// largest radius is at most half a voxel (up to [`SCALE_MAX`]). Else
+/// (bubbles at physical sizes, 0.1 to 5 mm, in voxels of centimetres) a
+/// voxel as wide as the bubbles but one in [`LARGE_SHARE`] ([`radius_quantile`]),
+/// at least the largest across over [`WIDE_MAX`] and a [`REFINE_MAX`]th of
+/// the water's voxel: a voxel holds a few bubbles, not hundreds, and the
+/// few large ones meet the bubbles a few voxels away ([`Wide`]).
+fn sort_scale(radii: &[f32], radius_max: f32, mapping: &CellMapping) -> Scale {
+    let largest = radii.iter().fold(0.0f32, |m, &r| if r > m { r } else { m });
+    let cell = mapping.cell_size();
+    let across = 2.0 * f64::from(largest) / cell;
+    if across > 1.0 {
+        // `across` is finite (radii are) and above 1.
+        return Scale::Coarse(libm::ceil(across).min(f64::from(SCALE_MAX)) as u32);
+    }
+    let widest = 2.0 * f64::from(largest.max(radius_max)) / cell;
+    if widest > 0.5 || widest.is_nan() || largest <= 0.0 {
+        return Scale::Water;
+    }
+    let largest = f64::from(largest);
+    let typical = f64::from(radius_quantile(radii)).min(largest);
+    let edge = (2.0 * typical)
+        .max(2.0 * largest / WIDE_MAX)
+        .max(cell / f64::from(REFINE_MAX));
+    // A large bubble and a bubble it touches, each no further out of its
+    // voxel than the rounds allow (the large one half a voxel, a small one
+    // half a voxel less its radius), are this many voxels apart at most on
+    // an axis: the voxels between them, `k - 1`, span less than their
+    // radii and excursions, at most `2 largest + edge`.
+    let reach = if largest > 0.5 * edge {
+        1 + libm::ceil(2.0 * largest / edge) as i32
+    } else {
+        0
+    };
+    Scale::Fine(edge, reach)
 }

@@ -27,6 +27,25 @@ pub(super) fn cloud(n: u64, seed: u64) -> Vec<Bubble> {
         .collect()
 }
 
+/// A broad spread of sizes, as at physical sizes: radii of 4 to 8 mm and
+/// one in 80 of 3 cm, packed in the middle of the unit box (about a
+/// fifth of its volume filled).
+pub(super) fn broad_cloud(n: u64, seed: u64) -> Vec<Bubble> {
+    let mut next = crate::math::test_units(seed ^ 0x5eed);
+    cloud(n, seed)
+        .into_iter()
+        .map(|b| Bubble {
+            position: (b.position - 0.5) * 0.25 + 0.5,
+            radius: if b.id % 80 == 3 {
+                0.03
+            } else {
+                0.004 + 0.004 * next()
+            },
+            ..b
+        })
+        .collect()
+}
+
 /// Every overlapping pair, by brute force: (worst overlap of the smaller
 /// radius, pairs overlapping by more than `MAX_OVERLAP`).
 fn overlaps(bs: &[Bubble]) -> (f32, usize) {
@@ -66,6 +85,7 @@ fn run_in(bs: &[Bubble], rounds: usize, cell_size: f32) -> Vec<Bubble> {
                 up: 1,
                 dt: 1.0,
                 parting: parting(),
+                radius_max: 0.0,
                 fresh: 0,
             },
             &mut s,
@@ -105,10 +125,14 @@ fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
     // that pass over pairs no push has moved, against every pair through
     // `Push::pair`: the same velocities, store order and rounds, step
     // after step. Sparse voxels (of one bubble or a few), crowded
-    // ones, voxels made coarse for large bubbles, 2D, no container.
+    // ones, voxels made coarse for large bubbles and fine for small ones
+    // (a broad spread of sizes, whose few large ones meet bubbles voxels
+    // away), 2D, no container.
     let cases = [
         (400, 0.1, true, None),
         (600, 0.2, true, None),
+        (800, 0.5, true, None),
+        (800, 0.5, true, None),
         (300, 0.012, true, None),
         (500, 0.1, false, None),
         (400, 0.1, true, Some(2)),
@@ -123,7 +147,12 @@ fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
         let container = if walls { p.container() } else { None };
         let mapping = CellMapping::new(&p);
         let mut next = crate::math::test_units(seed as u64 + 50);
-        let mut bs = cloud(n, seed as u64 + 1);
+        // The fourth case: a broad spread of sizes.
+        let mut bs = if seed == 3 {
+            broad_cloud(n, 9)
+        } else {
+            cloud(n, seed as u64 + 1)
+        };
         for b in &mut bs {
             b.velocity = Vec3::new(next(), next(), next()) - 0.5;
             if let Some(axis) = flat {
@@ -144,6 +173,7 @@ fn the_quick_paths_push_as_the_plain_ones_bit_for_bit() {
                 up: 1,
                 dt,
                 parting: parting(),
+                radius_max: 0.0,
                 fresh: 0,
             };
             let quick = separate_in::<true>(&mut store, &sep, &mut s1, &mut d1);
@@ -183,6 +213,52 @@ fn bubbles_larger_than_half_a_voxel_are_pushed_apart_too() {
 }
 
 #[test]
+fn a_broad_spread_of_sizes_is_pushed_apart_too() {
+    // Voxels fit the small bubbles; the large ones (3 cm among 4 to 8 mm)
+    // meet bubbles several voxels away.
+    for seed in 1..4 {
+        let bs = broad_cloud(800, seed);
+        let radii: Vec<f32> = bs.iter().map(|b| b.radius).collect();
+        let mapping = CellMapping::new(&Params {
+            cell_size: 0.5,
+            ..Params::default()
+        });
+        let Scale::Fine(_, reach) = sort_scale(&radii, 0.0, &mapping) else {
+            panic!("fine voxels");
+        };
+        assert!(reach > 1, "seed {seed}: large bubbles");
+        let (before, _) = overlaps(&bs);
+        assert!(before > 0.5, "seed {seed}: {before}");
+        let after = run_in(&bs, 4, 0.5);
+        let (worst, over) = overlaps(&after);
+        assert_eq!(over, 0, "seed {seed}: worst {worst}");
+        let mut rev = bs.clone();
+        rev.reverse();
+        assert_eq!(run_in(&rev, 4, 0.5), after, "seed {seed}");
+    }
+}
+
+#[test]
+fn one_step_leaves_a_broad_spread_of_sizes_apart() {
+    // The sweeps after the first meet the pairs of the bubbles that moved
+    // far, the large ones' beyond the neighbouring voxels too: one step
+    // ends with no pair overlapping by more than MAX_OVERLAP.
+    let mut stepped = 0;
+    for seed in 1..13 {
+        let mut bs = broad_cloud(500, seed);
+        for b in &mut bs {
+            // Looser than the packs above: a step resolves it.
+            b.position = (b.position - 0.5) * 1.6 + 0.5;
+        }
+        let after = run_in(&bs, 1, 0.5);
+        let (worst, over) = overlaps(&after);
+        assert_eq!(over, 0, "seed {seed}: worst {worst}");
+        stepped += usize::from(overlaps(&bs).1 > 20);
+    }
+    assert!(stepped > 6, "{stepped} clouds overlapped at first");
+}
+
+#[test]
 fn pushing_apart_leaves_small_overlaps_and_ignores_store_order() {
     for seed in 1..6 {
         let bs = cloud(400, seed);
@@ -200,4 +276,42 @@ fn pushing_apart_leaves_small_overlaps_and_ignores_store_order() {
         rev.reverse();
         assert_eq!(run(&rev, 4), after, "seed {seed}");
     }
+}
+
+#[test]
+fn the_sort_voxels_fit_the_bubbles() {
+    let mapping = CellMapping::new(&Params {
+        cell_size: 0.08,
+        ..Params::default()
+    });
+    // Spacing-scaled radii (up to half a voxel) keep the water's voxels.
+    assert_eq!(sort_scale(&[0.01, 0.04], 0.04, &mapping), Scale::Water);
+    assert_eq!(sort_scale(&[0.01], 0.04, &mapping), Scale::Water);
+    // Larger ones coarsen them, up to 16 times.
+    assert_eq!(sort_scale(&[0.05], 0.04, &mapping), Scale::Coarse(2));
+    assert_eq!(sort_scale(&[10.0], 0.04, &mapping), Scale::Coarse(16));
+    // Bubbles of one size at physical sizes: voxels as wide as they are,
+    // and none large.
+    let Scale::Fine(edge, reach) = sort_scale(&[3e-3; 100], 5e-3, &mapping) else {
+        panic!("fine voxels");
+    };
+    assert!((6e-3..6e-3 * 1.2).contains(&edge), "{edge}");
+    assert_eq!(reach, 0);
+    // A broad spectrum: voxels fit all but one in 64, at least the
+    // largest across over 4; the few large ones reach a few voxels.
+    let mut radii = alloc::vec![2e-4f32; 1000];
+    radii[..10].fill(5e-3);
+    let Scale::Fine(edge, reach) = sort_scale(&radii, 5e-3, &mapping) else {
+        panic!("fine voxels");
+    };
+    assert!((edge - 2.5e-3).abs() < 1e-9, "{edge}");
+    assert_eq!(reach, 5);
+    let (fine, wide) = Scale::Fine(edge, reach).of(&mapping);
+    assert!((fine.cell_size() - edge).abs() < 1e-15);
+    assert!(wide.is_large(5e-3) && !wide.is_large(1.25e-3) && f64::from(wide.large) <= 0.5 * edge);
+    // Tiny bubbles: a voxel at most 64 times smaller than the water's.
+    let Scale::Fine(edge, _) = sort_scale(&[1e-6; 10], 1e-6, &mapping) else {
+        panic!("fine voxels");
+    };
+    assert!((edge - 0.08 / 64.0).abs() < 1e-9, "{edge}");
 }

@@ -281,6 +281,7 @@ impl BubbleSim {
             up: self.params.up.index(),
             dt,
             parting,
+            radius_max: self.params.radius_max,
             fresh,
         };
         separate(
