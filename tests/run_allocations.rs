@@ -232,9 +232,13 @@ fn a_run_allocates_nothing_per_frame_that_grows_with_the_frame() {
             // each frame would be 100 large allocations. What may come
             // instead: the first use of a set of job buffers (at most
             // `JOB_BUFFERS`) or of a reader's spare vector, when the
-            // threads' timing first puts that many frames in flight.
+            // threads' timing first puts that many frames in flight, and a
+            // buffer that grows to a new most (the sort's rows of voxels as
+            // the splash spreads). Those vary with the timing from run to
+            // run: 3 to 40 here, on a loaded machine; the bound is half of
+            // one vector a frame.
             assert!(
-                large <= 30,
+                large <= 50,
                 "{name}, {threads} thread(s): {large} large allocations in {MEASURED} frames"
             );
             // The rest: file names (the input's, the output's, the

@@ -17,14 +17,24 @@ use alloc::vec::Vec;
 use crate::bubbles::Bubbles;
 use crate::grid::{CellKey, CellMapping};
 use crate::math::Vec3;
-use crate::neighbourhood::Neighbourhood;
 use crate::params::Container;
+use crate::separate::{sort_scale, sweep_pairs};
 
-/// Reused buffers of the merge stage.
+/// Reused buffers of the merge stage: each bubble's voxel with its id and
+/// store index, in voxel order, then the voxels and the radii alone, and
+/// the cursors of the large bubbles' windows; the bubbles' store
+/// indices in id order; the overlapping pairs and, by bubble, the other of
+/// each pair it is in (the starts of each bubble's run, then the runs).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct MergeScratch {
     cells: Vec<(CellKey, u64, u32)>,
+    keys: Vec<CellKey>,
+    radii: Vec<f32>,
+    windows: Vec<usize>,
     order: Vec<(u64, u32)>,
+    pairs: Vec<(u32, u32)>,
+    starts: Vec<u32>,
+    others: Vec<u32>,
     merged: Vec<bool>,
     keep: Vec<bool>,
 }
@@ -34,11 +44,18 @@ pub(crate) struct MergeScratch {
 /// kept clear of the floor and walls, as every bubble's is. In 2D (`flat`)
 /// the merged bubble stays on the plane. With `limit`, a pair whose merged
 /// radius would pass it does not merge.
+///
+/// The overlapping pairs are found first, by one sweep over neighbouring
+/// voxels that fit the bubbles, as pushing apart sorts them (at physical
+/// sizes they hold a few bubbles, not thousands, and the few large ones
+/// meet the bubbles a few voxels away: `separate::Wide`); then the bubbles are
+/// taken in id order, each merging with its partner of smallest id not
+/// yet merged. The pairs are every overlapping pair, so the result does
+/// not depend on the voxels.
 #[inline(never)]
 pub(crate) fn merge(
     bubbles: &mut Bubbles,
     mapping: &CellMapping,
-    nb: &Neighbourhood,
     contact: Option<(&Container, Option<usize>)>,
     (flat, limit): (Option<usize>, Option<f32>),
     s: &mut MergeScratch,
@@ -49,17 +66,68 @@ pub(crate) fn merge(
     if n < 2 {
         return 0;
     }
+    // The voxels pushing apart sorts in (they fit the bubbles), whose
+    // sweep and large bubbles' windows meet every overlapping pair.
+    let (voxels, wide) = sort_scale(bubbles.radii(), 0.0, mapping).of(mapping);
     s.cells.clear();
     s.order.clear();
     for (i, (p, &id)) in bubbles.positions().iter().zip(bubbles.ids()).enumerate() {
-        if let Some(k) = mapping.cell_of(*p) {
+        // Foam points do not merge.
+        if !bubbles.foams()[i]
+            && let Some(k) = voxels.cell_of(*p)
+        {
             s.cells.push((k, id, i as u32));
         }
         s.order.push((id, i as u32));
     }
     s.cells
-        .sort_unstable_by_key(|&(k, id, _)| (k.x, k.y, k.z, id));
+        .sort_unstable_by_key(|&(k, id, _)| (k.z, k.y, k.x, id));
     s.order.sort_unstable();
+    let (pos, radii) = (bubbles.positions(), bubbles.radii());
+    s.keys.clear();
+    s.keys.extend(s.cells.iter().map(|c| c.0));
+    s.radii.clear();
+    s.radii.extend(s.cells.iter().map(|c| radii[c.2 as usize]));
+    // Every overlapping pair whose merge the limit allows.
+    s.pairs.clear();
+    let cells = &s.cells;
+    let pairs = &mut s.pairs;
+    let mut meet = |x: usize, y: usize| {
+        let (a, b) = (cells[x].2, cells[y].2);
+        let (ra, rb) = (radii[a as usize], radii[b as usize]);
+        let reach = ra + rb;
+        if pos[a as usize].distance_squared(pos[b as usize]) < reach * reach
+            && cap.is_none_or(|c| ra * ra * ra + rb * rb * rb <= c)
+        {
+            pairs.push((a, b));
+        }
+    };
+    sweep_pairs(&s.keys, |x, y| meet(x as usize, y as usize));
+    wide.visit(&s.keys, &s.radii, &mut s.windows, meet);
+    // By bubble, the other of each of its pairs (a counting sort).
+    s.starts.clear();
+    s.starts.resize(n + 1, 0);
+    for &(a, b) in s.pairs.iter() {
+        s.starts[a as usize + 1] += 1;
+        s.starts[b as usize + 1] += 1;
+    }
+    for i in 1..=n {
+        s.starts[i] += s.starts[i - 1];
+    }
+    s.others.clear();
+    s.others.resize(2 * s.pairs.len(), 0);
+    for &(a, b) in s.pairs.iter() {
+        for (from, to) in [(a, b), (b, a)] {
+            let at = &mut s.starts[from as usize];
+            s.others[*at as usize] = to;
+            *at += 1;
+        }
+    }
+    // The fills moved each start to the next one's place.
+    for i in (1..=n).rev() {
+        s.starts[i] = s.starts[i - 1];
+    }
+    s.starts[0] = 0;
     s.merged.clear();
     s.merged.resize(n, false);
     s.keep.clear();
@@ -67,42 +135,25 @@ pub(crate) fn merge(
     let mut merges = 0;
     for oi in 0..s.order.len() {
         let a = s.order[oi].1 as usize;
-        // Foam points do not merge.
-        if s.merged[a] || bubbles.foams()[a] {
+        if s.merged[a] {
             continue;
         }
-        let pa = bubbles.positions()[a];
-        let ra = bubbles.radii()[a];
-        let Some(ka) = mapping.cell_of(pa) else {
-            continue;
-        };
+        let ids = bubbles.ids();
         let mut best: Option<(u64, usize)> = None;
-        for &o in nb.block() {
-            let k = ka + o;
-            let key = (k.x, k.y, k.z);
-            let lo = s.cells.partition_point(|&(c, _, _)| (c.x, c.y, c.z) < key);
-            for &(c, id, j) in &s.cells[lo..] {
-                if (c.x, c.y, c.z) != key {
-                    break;
-                }
-                let j = j as usize;
-                if j == a || s.merged[j] || bubbles.foams()[j] {
-                    continue;
-                }
-                let rj = bubbles.radii()[j];
-                let reach = ra + rj;
-                if pa.distance_squared(bubbles.positions()[j]) < reach * reach
-                    && best.is_none_or(|(bid, _)| id < bid)
-                    && cap.is_none_or(|c| ra * ra * ra + rj * rj * rj <= c)
-                {
-                    best = Some((id, j));
-                }
+        for &j in &s.others[s.starts[a] as usize..s.starts[a + 1] as usize] {
+            let j = j as usize;
+            if !s.merged[j] && best.is_none_or(|(bid, _)| ids[j] < bid) {
+                best = Some((ids[j], j));
             }
         }
         let Some((_, b)) = best else {
             continue;
         };
-        let rb = bubbles.radii()[b];
+        let (pa, ra, rb) = (
+            bubbles.positions()[a],
+            bubbles.radii()[a],
+            bubbles.radii()[b],
+        );
         let (va, vb) = (ra * ra * ra, rb * rb * rb);
         let total = va + vb;
         let (wa, wb) = (va / total, vb / total);
@@ -179,7 +230,6 @@ mod tests {
         let m = merge(
             &mut store,
             &CellMapping::new(&p),
-            &Neighbourhood::new(&p),
             None,
             (None, limit),
             &mut s,
@@ -265,13 +315,108 @@ mod tests {
         let m = merge(
             &mut store,
             &CellMapping::new(&p),
-            &Neighbourhood::new(&p),
             None,
             (Some(2), None),
             &mut MergeScratch::default(),
         );
         assert!(m > 10);
         assert!(store.positions().iter().all(|x| x.z == z));
+    }
+
+    #[test]
+    fn merges_are_those_of_the_rule_by_brute_force_at_any_voxel_size() {
+        // Sizes spread over a decade in water voxels from 0.1 to 2 m, and a
+        // few large bubbles among small ones (which the voxels fit: the
+        // large ones meet bubbles voxels away), some bubbles foam: against
+        // the rule itself, pair by pair, in id order.
+        for (seed, cell, few_large) in [
+            (1u64, 0.1f32, false),
+            (2, 0.5, false),
+            (3, 2.0, false),
+            (4, 0.5, true),
+            (5, 1.0, true),
+        ] {
+            let bs: Vec<Bubble> = cloud(800, seed)
+                .into_iter()
+                .map(|mut b| {
+                    b.radius = if !few_large {
+                        0.005 + 0.045 * b.age * b.age
+                    } else if b.id % 80 == 1 {
+                        0.05
+                    } else {
+                        b.position *= 0.5;
+                        0.005 + 0.005 * b.age
+                    };
+                    b.foam = b.id % 17 == 0;
+                    b
+                })
+                .collect();
+            let radii: Vec<f32> = bs.iter().map(|b| b.radius).collect();
+            let water = CellMapping::new(&Params {
+                cell_size: cell,
+                ..Params::default()
+            });
+            let (_, wide) = sort_scale(&radii, 0.0, &water).of(&water);
+            assert_eq!(wide.reach > 0, few_large, "seed {seed}");
+            let mut want: Vec<Bubble> = bs.clone();
+            want.sort_by_key(|b| b.id);
+            let mut merged = alloc::vec![false; want.len()];
+            let mut gone = alloc::vec![false; want.len()];
+            for a in 0..want.len() {
+                if merged[a] || want[a].foam {
+                    continue;
+                }
+                let best = (0..want.len()).find(|&j| {
+                    let (x, y) = (&want[a], &want[j]);
+                    let reach = x.radius + y.radius;
+                    j != a
+                        && !merged[j]
+                        && !y.foam
+                        && x.position.distance_squared(y.position) < reach * reach
+                });
+                let Some(b) = best else { continue };
+                let (x, y) = (want[a], want[b]);
+                merged[a] = true;
+                merged[b] = true;
+                gone[b] = true;
+                // The merged bubble's fields are the stage's arithmetic;
+                // the rule is which pairs merge: the id and the partner.
+                want[a].id = x.id.min(y.id);
+                want[a].radius = f32::NAN;
+            }
+            let p = Params {
+                cell_size: cell,
+                ..Params::default()
+            };
+            let mut store: Bubbles = bs.iter().copied().collect();
+            merge(
+                &mut store,
+                &CellMapping::new(&p),
+                None,
+                (None, None),
+                &mut MergeScratch::default(),
+            );
+            let mut got: Vec<Bubble> = store.iter().collect();
+            got.sort_by_key(|b| b.id);
+            let kept: Vec<&Bubble> = want
+                .iter()
+                .zip(&gone)
+                .filter(|(_, g)| !**g)
+                .map(|(b, _)| b)
+                .collect();
+            assert_eq!(got.len(), kept.len(), "seed {seed}");
+            let mut merges = 0;
+            for (g, w) in got.iter().zip(kept) {
+                assert_eq!(g.id, w.id, "seed {seed}");
+                if w.radius.is_nan() {
+                    merges += 1;
+                    assert!(g.radius > 0.005);
+                } else {
+                    assert_eq!(g, w, "seed {seed}");
+                }
+            }
+            assert!(merges > 20, "seed {seed}: {merges} merges");
+        }
     }
 
     #[test]

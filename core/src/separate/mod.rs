@@ -32,7 +32,8 @@ use crate::math::Vec3;
 use crate::params::Container;
 pub(crate) use push::Parting;
 use push::{FAST, FullSweep, Moved, Push, Track, far, list};
-use voxels::{Around, Wide, sort_cells, sweep, sweep_voxels};
+use voxels::{Around, sort_cells, sweep, sweep_voxels};
+pub(crate) use voxels::{Wide, sweep as sweep_pairs};
 
 /// The overlap (of the smaller radius) a pair may keep: the iterations stop
 /// once no pair overlaps by more.
@@ -613,7 +614,7 @@ const WIDE_MAX: f64 = 4.0;
 
 /// The voxels of the sort, against the water's.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Scale {
+pub(crate) enum Scale {
     /// The water's own.
     Water,
     /// This many times as large on each axis.
@@ -626,7 +627,7 @@ enum Scale {
 impl Scale {
     /// The voxels of the sort, from the water's, and the large bubbles'
     /// reach.
-    fn of(self, water: &CellMapping) -> (CellMapping, Wide) {
+    pub(crate) fn of(self, water: &CellMapping) -> (CellMapping, Wide) {
         match self {
             Self::Water => (*water, Wide::NONE),
             Self::Coarse(k) => (water.coarsened(k), Wide::NONE),
@@ -677,7 +678,7 @@ fn radius_quantile(radii: &[f32]) -> f32 {
 /// at least the largest across over [`WIDE_MAX`] and a [`REFINE_MAX`]th of
 /// the water's voxel: a voxel holds a few bubbles, not hundreds, and the
 /// few large ones meet the bubbles a few voxels away ([`Wide`]).
-fn sort_scale(radii: &[f32], radius_max: f32, mapping: &CellMapping) -> Scale {
+pub(crate) fn sort_scale(radii: &[f32], radius_max: f32, mapping: &CellMapping) -> Scale {
     let largest = radii.iter().fold(0.0f32, |m, &r| if r > m { r } else { m });
     let cell = mapping.cell_size();
     let across = 2.0 * f64::from(largest) / cell;

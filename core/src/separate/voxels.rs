@@ -76,12 +76,12 @@ fn seek(cells: &[CellKey], mut at: usize, lo: (i32, i32, i32)) -> usize {
 /// them ([`super::sort_scale`]); the few larger than half a voxel can touch
 /// bubbles a few voxels away, and this meets those pairs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Wide {
+pub(crate) struct Wide {
     /// A bubble is large when its radius is over this (m): half a voxel.
     pub(super) large: f32,
     /// How many voxels away on each axis a large bubble may touch another
     /// (0: there are no large bubbles).
-    pub(super) reach: i32,
+    pub(crate) reach: i32,
 }
 
 impl Wide {
@@ -112,7 +112,7 @@ impl Wide {
     /// bubbles in the order of `cells`, each with its window's rows in
     /// order, a pair of two large ones from the first.
     #[inline(always)]
-    pub(super) fn visit(
+    pub(crate) fn visit(
         &self,
         cells: &[CellKey],
         radii: &[f32],
@@ -439,7 +439,7 @@ pub(super) fn sweep_voxels(cells: &[CellKey], mut f: impl FnMut(Range<usize>, &[
 /// each of [`sweep_voxels`]'s spans after it in turn, a bubble `b` of
 /// the span with each `a` of the voxel: the rounds' order. The plain
 /// full sweep ([`super::FullSweep::voxel`] is the fast one).
-pub(super) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
+pub(crate) fn sweep(cells: &[CellKey], mut f: impl FnMut(u32, u32)) {
     sweep_voxels(cells, |own, after| {
         for i in own.clone() {
             for j in i + 1..own.end {

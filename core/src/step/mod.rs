@@ -255,7 +255,6 @@ impl BubbleSim {
         merge(
             &mut self.bubbles,
             self.grid.mapping(),
-            &self.nb,
             contact,
             (self.params.flat_axis(), limit),
             &mut self.merge,
