@@ -49,6 +49,21 @@ fn bench_step(b: &mut criterion::Bencher<'_>, sim: &BubbleSim, w: &Water) {
     );
 }
 
+/// [`bench_step`] through a `ParallelClassifier` (its workers bin the
+/// particles and run the per-bubble stages).
+fn bench_parallel_step(
+    b: &mut criterion::Bencher<'_>,
+    par: &mut ParallelClassifier,
+    sim: &BubbleSim,
+    f: &WaterFrame<'_>,
+) {
+    b.iter_batched_ref(
+        || sim.clone(),
+        |s| black_box(par.step(s, f, DT).expect("valid dt")),
+        BatchSize::LargeInput,
+    );
+}
+
 fn step(c: &mut Criterion) {
     if !aerate_benches::wanted("step") {
         return;
@@ -248,11 +263,7 @@ fn threads(c: &mut Criterion) {
         // ParallelClassifier bins a compact scene into dense indices on
         // its workers, a sparse one into partial hash grids.
         group.bench_function(format!("parallel-classifier-{t}-workers"), |b| {
-            b.iter_batched_ref(
-                || sim.clone(),
-                |s| black_box(par.step(s, &f, DT).expect("valid dt")),
-                BatchSize::LargeInput,
-            );
+            bench_parallel_step(b, &mut par, &sim, &f);
         });
     }
     // The target state, 1M particles and 100k bubbles: the per-bubble
@@ -270,11 +281,7 @@ fn threads(c: &mut Criterion) {
         for t in [1usize, 2] {
             let mut par = ParallelClassifier::new(t).expect("a thread pool");
             group.bench_function(format!("{name}/parallel-{t}-workers"), |b| {
-                b.iter_batched_ref(
-                    || sim.clone(),
-                    |s| black_box(par.step(s, &pf, DT).expect("valid dt")),
-                    BatchSize::LargeInput,
-                );
+                bench_parallel_step(b, &mut par, &sim, &pf);
             });
         }
     }
@@ -411,23 +418,11 @@ fn crowd(c: &mut Criterion) {
                 if !aerate_benches::wanted_bench(&format!("crowd/{id}")) {
                     continue;
                 }
-                let sim = with_crowd((&water, side, depth), kind, n, |p| {
-                    p.separate = apart;
-                    // A raft lasts: the thinnest cap films of tap water
-                    // (5 um) give sub-millimetre bubbles seconds at the
-                    // surface.
-                    if kind == Crowd::Raft {
-                        p.rupture_thickness = 5e-6;
-                    }
-                });
+                let sim = with_crowd((&water, side, depth), kind, n, |p| p.separate = apart);
                 for t in [1usize, 2] {
                     let mut par = ParallelClassifier::new(t).expect("a thread pool");
                     group.bench_function(format!("{id}/{t}-threads"), |b| {
-                        b.iter_batched_ref(
-                            || sim.clone(),
-                            |s| black_box(par.step(s, &f, DT).expect("valid dt")),
-                            BatchSize::LargeInput,
-                        );
+                        bench_parallel_step(b, &mut par, &sim, &f);
                     });
                 }
             }

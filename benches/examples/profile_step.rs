@@ -36,13 +36,7 @@ fn main() {
     };
     let t = std::time::Instant::now();
     let mut sim = if let Some(kind) = crowd {
-        with_crowd((&water, side, depth), kind, bubbles, |p| {
-            p.separate = apart;
-            // A raft lasts: the thinnest cap films of tap water (5 um).
-            if kind == Crowd::Raft {
-                p.rupture_thickness = 5e-6;
-            }
-        })
+        with_crowd((&water, side, depth), kind, bubbles, |p| p.separate = apart)
     } else if bubbles > 0 {
         if !apart {
             aerate_benches::with_bubbles_edited(&water, bubbles, |p| p.separate = false)

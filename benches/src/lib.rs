@@ -301,7 +301,10 @@ pub enum Crowd {
     Plume,
     /// The raft at the surface: bubbles in a ring around the jet, their
     /// tops at the water's surface, placed at random at 70% cover (so
-    /// many overlap at first, as a raft pressed together by the flow).
+    /// many overlap at first, as a raft pressed together by the flow). Its
+    /// cap films rupture at 5 um, the thinnest of tap water's, so that
+    /// sub-millimetre bubbles last seconds at the surface (at the default
+    /// 50 um most burst within a step).
     Raft,
 }
 
@@ -386,7 +389,8 @@ pub fn crowd_bubbles(kind: Crowd, n: usize, side: f32, depth: f32, first: u64) -
 /// A simulation at physical sizes on `water` (of [`crowd_water`], its
 /// `side` and `depth`), warmed 10 steps, with `n` bubbles of `kind` added
 /// and stepped once (so the store is in its running order), its parameters
-/// changed by `edit` after [`Params::with_physical_sizes`].
+/// changed by `edit` after [`Params::with_physical_sizes`] (and the raft's
+/// cap films).
 #[must_use]
 pub fn with_crowd(
     (water, side, depth): (&Water, f32, f32),
@@ -396,6 +400,9 @@ pub fn with_crowd(
 ) -> BubbleSim {
     let mut sim = warmed_at(water, CROWD_SPACING, 10, |p| {
         *p = p.clone().with_physical_sizes();
+        if kind == Crowd::Raft {
+            p.rupture_thickness = 5e-6;
+        }
         edit(p);
     });
     let mut bubbles: Vec<Bubble> = sim.bubbles().iter().collect();

@@ -224,13 +224,7 @@ fn a_stream_from_one_site_rises_alike_at_24_48_and_96_fps() {
 /// until half its bubbles have left it, stepping at `fps` (interpolated
 /// between steps).
 fn pocket_half_life(fps: u32) -> f32 {
-    let c = Cavity {
-        centre: Vec3::new(0.3, 0.2, 0.3),
-        radius: 0.06,
-        chimney: 0.03,
-        close: 0.0,
-        collapse: 1e9,
-    };
+    let c = Cavity::closed(Vec3::new(0.3, 0.2, 0.3), 0.06);
     let params = Params {
         radius_min: 4e-3,
         radius_max: 8e-3,

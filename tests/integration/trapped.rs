@@ -333,13 +333,7 @@ fn a_pocket_too_large_for_its_bubbles_counts_the_air_it_could_not_place() {
 /// still in the pocket and the bubbles born.
 fn kept_pocket(separate: bool, seconds: f32) -> (Vec<f32>, usize, u64) {
     let size = Vec3::new(0.6, 0.4, 0.6);
-    let c = Cavity {
-        centre: Vec3::new(0.3, 0.2, 0.3),
-        radius: 0.06,
-        chimney: 0.03,
-        close: 0.0,
-        collapse: 1e9,
-    };
+    let c = Cavity::closed(Vec3::new(0.3, 0.2, 0.3), 0.06);
     let params = Params {
         separate,
         ..params_in(Vec3::new(0.6, 0.6, 0.6))

@@ -280,6 +280,19 @@ pub struct Cavity {
 }
 
 impl Cavity {
+    /// A pocket of `radius` (m) at `centre` that the water keeps closed
+    /// from the start and never fills.
+    #[must_use]
+    pub fn closed(centre: Vec3, radius: f32) -> Self {
+        Self {
+            centre,
+            radius,
+            chimney: 0.0,
+            close: 0.0,
+            collapse: f32::INFINITY,
+        }
+    }
+
     /// True when `p` is air at time `t` in a pool whose surface is at
     /// height `top` (m), the cavity carried by `drift` (m/s).
     #[must_use]

@@ -13,7 +13,7 @@ use crate::grid::CellKey;
 /// Sort order of voxels: z, then y, then x (x varies fastest), the order of
 /// the store's own spatial sort, so the sort here finds runs in place.
 #[inline]
-fn order(k: CellKey) -> (i32, i32, i32) {
+pub(super) fn order(k: CellKey) -> (i32, i32, i32) {
     (k.z, k.y, k.x)
 }
 
@@ -59,7 +59,7 @@ impl Around {
 /// The first index from `at` on whose voxel is not before `lo` (every
 /// voxel before `at` is).
 #[inline(always)]
-fn seek(cells: &[CellKey], mut at: usize, lo: (i32, i32, i32)) -> usize {
+pub(super) fn seek(cells: &[CellKey], mut at: usize, lo: (i32, i32, i32)) -> usize {
     let mut end = at;
     let mut step = 1;
     while end < cells.len() && order(cells[end]) < lo {
@@ -69,120 +69,6 @@ fn seek(cells: &[CellKey], mut at: usize, lo: (i32, i32, i32)) -> usize {
     }
     let end = end.min(cells.len());
     at + cells[at..end].partition_point(|&c| order(c) < lo)
-}
-
-/// The pairs of large bubbles beyond the neighbouring voxels. With bubbles
-/// at physical sizes (0.1 to 5 mm) the voxels of the sort fit nearly all of
-/// them ([`super::sort_scale`]); the few larger than half a voxel can touch
-/// bubbles a few voxels away, and this meets those pairs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Wide {
-    /// A bubble is large when its radius is over this (m): half a voxel.
-    pub(super) large: f32,
-    /// How many voxels away on each axis a large bubble may touch another
-    /// (0: there are no large bubbles).
-    pub(crate) reach: i32,
-}
-
-impl Wide {
-    /// No large bubbles: the neighbouring voxels hold every pair.
-    pub(super) const NONE: Self = Self {
-        large: f32::INFINITY,
-        reach: 0,
-    };
-
-    /// Whether a bubble of radius `r` is large.
-    #[inline(always)]
-    pub(super) fn is_large(&self, r: f32) -> bool {
-        r > self.large
-    }
-
-    /// The radius the test for straying takes for a bubble of radius `r`
-    /// ([`crate::grid::CellMapping::strays_from`]): its own when small; 0
-    /// when large, so that it strays when its centre leaves its voxel by
-    /// over half a voxel, which [`Wide::reach`] allows for.
-    #[inline(always)]
-    pub(super) fn stray_radius(&self, r: f32) -> f32 {
-        if self.is_large(r) { 0.0 } else { r }
-    }
-
-    /// Calls `f(a, b)` (`a < b`) for every pair of a large bubble with a
-    /// bubble whose voxel is within [`Wide::reach`] of its own on each axis
-    /// but not a neighbour (the sweeps meet those), once each: the large
-    /// bubbles in the order of `cells`, each with its window's rows in
-    /// order, a pair of two large ones from the first.
-    #[inline(always)]
-    pub(crate) fn visit(
-        &self,
-        cells: &[CellKey],
-        radii: &[f32],
-        cursors: &mut Vec<usize>,
-        mut f: impl FnMut(usize, usize),
-    ) {
-        let large = |(): &(), a: usize| self.is_large(radii[a]);
-        self.visit_from(cells, radii, cursors, &mut (), large, |(), a, b| f(a, b));
-    }
-
-    /// Calls `f(state, a, b)` (`a < b`) for every pair of a bubble `a` for
-    /// which `from(state, a)` holds and a bubble `b` in a voxel within
-    /// [`Wide::reach`] of its own on each axis but not a neighbour, one of
-    /// the two large, once each: the bubbles `from` takes in the order of
-    /// `cells`, each with its window's rows in order, a pair of two it
-    /// takes from the first. With `from` the large bubbles these are
-    /// [`Wide::visit`]'s pairs; with `from` some bubbles, those of their
-    /// pairs (a fast sweep's, with few fast bubbles). `from` must give the
-    /// same answer for a bubble throughout. A cursor a row of the window
-    /// (in `cursors`) only moves forward, as in [`Around`].
-    #[inline(always)]
-    pub(super) fn visit_from<S>(
-        &self,
-        cells: &[CellKey],
-        radii: &[f32],
-        cursors: &mut Vec<usize>,
-        state: &mut S,
-        from: impl Fn(&S, usize) -> bool,
-        mut f: impl FnMut(&mut S, usize, usize),
-    ) {
-        let m = self.reach;
-        if m <= 0 {
-            return;
-        }
-        let side = (2 * m + 1) as usize;
-        cursors.clear();
-        cursors.resize(side * side, 0);
-        for a in 0..cells.len() {
-            if !from(state, a) {
-                continue;
-            }
-            let a_large = self.is_large(radii[a]);
-            let key = cells[a];
-            let mut rows = cursors.iter_mut();
-            for dz in -m..=m {
-                for dy in -m..=m {
-                    let Some(c) = rows.next() else { return };
-                    let (Some(z), Some(y)) = (key.z.checked_add(dz), key.y.checked_add(dy)) else {
-                        continue;
-                    };
-                    let lo = (z, y, key.x.saturating_sub(m));
-                    let hi = (z, y, key.x.saturating_add(m));
-                    *c = seek(cells, *c, lo);
-                    let neighbour_row = dz.abs() <= 1 && dy.abs() <= 1;
-                    let mut j = *c;
-                    while j < cells.len() && order(cells[j]) <= hi {
-                        let dx = i64::from(cells[j].x) - i64::from(key.x);
-                        let met = (neighbour_row && dx.abs() <= 1)
-                            || j == a
-                            || !(a_large || self.is_large(radii[j]))
-                            || (j < a && from(state, j));
-                        if !met {
-                            f(state, a.min(j), a.max(j));
-                        }
-                        j += 1;
-                    }
-                }
-            }
-        }
-    }
 }
 
 /// Voxel of the bubbles the rounds leave alone (no voxel is this one).
@@ -479,6 +365,22 @@ mod tests {
         }
     }
 
+    /// The ids of two bubbles, smaller first, if their spheres overlap.
+    fn touching(a: &Bubble, b: &Bubble) -> Option<(u64, u64)> {
+        let reach = a.radius + b.radius;
+        (a.position.distance_squared(b.position) < reach * reach)
+            .then(|| (a.id.min(b.id), a.id.max(b.id)))
+    }
+
+    /// Every overlapping pair of `bs` by brute force, sorted.
+    fn overlapping(bs: &[Bubble]) -> Vec<(u64, u64)> {
+        let mut pairs: Vec<(u64, u64)> = (0..bs.len())
+            .flat_map(|i| bs[i + 1..].iter().filter_map(move |b| touching(&bs[i], b)))
+            .collect();
+        pairs.sort_unstable();
+        pairs
+    }
+
     #[test]
     fn the_sweep_meets_every_overlapping_pair_once() {
         // Against brute force.
@@ -500,23 +402,10 @@ mod tests {
             let sorted: Vec<Bubble> = store.iter().collect();
             let mut found = Vec::new();
             sweep(&s.cells, |a, b| {
-                let (a, b) = (&sorted[a as usize], &sorted[b as usize]);
-                let reach = a.radius + b.radius;
-                if a.position.distance_squared(b.position) < reach * reach {
-                    found.push((a.id.min(b.id), a.id.max(b.id)));
-                }
+                found.extend(touching(&sorted[a as usize], &sorted[b as usize]));
             });
             found.sort_unstable();
-            let mut want = Vec::new();
-            for (i, a) in bs.iter().enumerate() {
-                for b in &bs[i + 1..] {
-                    let reach = a.radius + b.radius;
-                    if a.position.distance_squared(b.position) < reach * reach {
-                        want.push((a.id.min(b.id), a.id.max(b.id)));
-                    }
-                }
-            }
-            want.sort_unstable();
+            let want = overlapping(&bs);
             assert!(want.len() > 50, "seed {seed}: {} pairs", want.len());
             assert_eq!(found, want, "seed {seed}");
         }
@@ -545,29 +434,14 @@ mod tests {
             );
             let sorted: Vec<Bubble> = store.iter().collect();
             let mut found = Vec::new();
-            let mut touch = |a: usize, b: usize| {
-                let (a, b) = (&sorted[a], &sorted[b]);
-                let reach = a.radius + b.radius;
-                if a.position.distance_squared(b.position) < reach * reach {
-                    found.push((a.id.min(b.id), a.id.max(b.id)));
-                }
-            };
+            let mut touch = |a: usize, b: usize| found.extend(touching(&sorted[a], &sorted[b]));
             sweep(&s.cells, |a, b| touch(a as usize, b as usize));
             wide.visit(&s.cells, store.radii(), &mut s.windows, |a, b| {
                 assert!(a < b);
                 touch(a, b);
             });
             found.sort_unstable();
-            let mut want = Vec::new();
-            for (i, a) in bs.iter().enumerate() {
-                for b in &bs[i + 1..] {
-                    let reach = a.radius + b.radius;
-                    if a.position.distance_squared(b.position) < reach * reach {
-                        want.push((a.id.min(b.id), a.id.max(b.id)));
-                    }
-                }
-            }
-            want.sort_unstable();
+            let want = overlapping(&bs);
             let large = bs.iter().filter(|b| wide.is_large(b.radius)).count();
             assert!(
                 want.len() > 200 && large > 5,
