@@ -82,10 +82,10 @@ fn radius_quantile(radii: &[f32]) -> f32 {
 }
 
 /// The voxels of the sort. Where the largest radius in the store is over
-/// a quarter of the water's voxel (or `radius_max` is: spacing-scaled
-/// radii), the least whole multiple of the water's voxel at which the
-/// largest radius is at most half a voxel (up to [`SCALE_MAX`]). Else
-/// (bubbles at physical sizes, 0.1 to 5 mm, in voxels of centimetres) a
+/// half the water's voxel, the least whole multiple of the water's voxel at which the
+/// largest radius is at most half a voxel (up to [`SCALE_MAX`]). Where
+/// `radius_max` is over a quarter of it (spacing-scaled radii), the
+/// water's voxel. Else (bubbles at physical sizes, 0.1 to 5 mm, in voxels of centimetres) a
 /// voxel as wide as the bubbles but one in [`LARGE_SHARE`] ([`radius_quantile`]),
 /// at least the largest across over [`WIDE_MAX`] and a [`REFINE_MAX`]th of
 /// the water's voxel: a voxel holds a few bubbles, not hundreds, and the
@@ -98,7 +98,10 @@ pub(crate) fn sort_scale(radii: &[f32], radius_max: f32, mapping: &CellMapping) 
         // `across` is finite (radii are) and above 1.
         return Scale::Coarse(libm::ceil(across).min(f64::from(SCALE_MAX)) as u32);
     }
-    let widest = 2.0 * f64::from(largest.max(radius_max)) / cell;
+    // The births' largest radius sets the regime, not the store's: a merge
+    // that rounds a hair past radius_max must not send a spectrum of
+    // sub-millimetre bubbles back to voxels of centimetres.
+    let widest = 2.0 * f64::from(radius_max) / cell;
     if widest > 0.5 || widest.is_nan() || largest <= 0.0 {
         return Scale::Water;
     }

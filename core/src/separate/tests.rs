@@ -309,6 +309,15 @@ fn the_sort_voxels_fit_the_bubbles() {
     let (fine, wide) = Scale::Fine(edge, reach).of(&mapping);
     assert!((fine.cell_size() - edge).abs() < 1e-15);
     assert!(wide.is_large(5e-3) && !wide.is_large(1.25e-3) && f64::from(wide.large) <= 0.5 * edge);
+    // A merge's rounding takes a bubble a hair over radius_max: the voxels
+    // still fit the spectrum (the water's 2 cm voxels would hold hundreds
+    // of sub-millimetre bubbles each).
+    let demo = CellMapping::new(&Params {
+        cell_size: 0.02,
+        ..Params::default()
+    });
+    radii[0] = f32::from_bits(5e-3f32.to_bits() + 3);
+    assert!(matches!(sort_scale(&radii, 5e-3, &demo), Scale::Fine(..)));
     // Tiny bubbles: a voxel at most 64 times smaller than the water's.
     let Scale::Fine(edge, _) = sort_scale(&[1e-6; 10], 1e-6, &mapping) else {
         panic!("fine voxels");
