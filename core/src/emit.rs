@@ -151,9 +151,11 @@ pub(crate) fn append_born(
     *next_id += 1;
 }
 
-/// Most bubbles one voxel's trapped air becomes (a bound on the draws when
-/// `radius_min` is tiny).
-pub const MAX_BUBBLES_PER_VOXEL: u32 = 1024;
+/// Most bubbles one voxel's trapped air becomes: a bound on the draws when
+/// `radius_min` is tiny. At physical sizes (0.1 to 5 mm, the spectrum's
+/// mean bubble about 4e-9 m^3) an 8 cm voxel's air needs about 128,000;
+/// `Params::max_bubbles` bounds them all first.
+pub const MAX_BUBBLES_PER_VOXEL: u32 = 1 << 20;
 
 /// `1 / phi`, the golden ratio's inverse: the step between the quantiles
 /// of the radii that split one voxel's air.
@@ -173,7 +175,9 @@ const GOLDEN: f32 = 0.618_034;
 /// below `radius_min`), so the bubbles hold the frame's trapped air to
 /// within one `radius_min` bubble. Each bubble is placed uniformly
 /// where its sphere fits in that part (in its middle on an axis where it
-/// does not). Ids in site order, then draw order.
+/// does not). Ids in site order, then draw order. Once
+/// [`Params::max_bubbles`] bubbles are alive, the frame's later sites are
+/// not drawn: each counts once in `capped`, and their air in `air_capped`.
 #[inline(never)]
 pub(crate) fn emit_trapped(
     bubbles: &mut Bubbles,
@@ -215,6 +219,12 @@ pub(crate) fn emit_trapped(
         left += air;
         offered += f64::from(air);
         let last_site = i + 1 == sites.len();
+        // The budget reached: this site's air is not born, and no more is
+        // drawn this frame (the tally below counts its air).
+        if bubbles.len() >= params.max_bubbles {
+            counts.capped += 1;
+            continue;
+        }
         for _ in 0..MAX_BUBBLES_PER_VOXEL {
             let mut radius = params.radius_at(q);
             let mut v_bubble = FOUR_THIRDS_PI * radius * radius * radius;
@@ -244,19 +254,17 @@ pub(crate) fn emit_trapped(
             left -= v_bubble;
             let w = [rng.unit(), rng.unit(), rng.unit()];
             let position = part.place(ctx, site, radius, w);
+            push_new(bubbles, next_id, &mut counts, position, velocity, radius);
             if bubbles.len() >= params.max_bubbles {
-                counts.capped += 1;
-                counts.air_capped += crate::math::ball_volume(radius);
-            } else {
-                push_new(bubbles, next_id, &mut counts, position, velocity, radius);
+                break;
             }
             if left <= 0.0 {
                 break;
             }
         }
     }
-    // Air no bubble took: a voxel's most bubbles reached (radii far under
-    // the voxel), or a last remnant under radius_min.
+    // Air no bubble took: the budget reached, a voxel's most bubbles
+    // reached, or a last remnant under radius_min.
     counts.air_capped += (offered - counts.air - counts.air_capped).max(0.0);
     counts
 }

@@ -293,19 +293,26 @@ fn bubbles_from_a_pocket_do_not_pass_through_each_other() {
 }
 
 #[test]
-fn a_pocket_too_large_for_its_bubbles_counts_the_air_it_could_not_place() {
+fn a_pocket_at_physical_sizes_is_born_whole_or_counted_where_the_budget_bites() {
     // The same pocket with the spacing's radii and with the spectrum's
-    // (0.1 to 5 mm): the small bubbles run into each voxel's most bubbles,
-    // and the air they leave is counted as dropped, so born plus dropped
-    // is the pocket's air either way.
+    // (0.1 to 5 mm): a 4 cm voxel's air then needs about 16,000 bubbles,
+    // and the pocket's about 10^5. They are born, so long as the budget
+    // allows; past it, the air not born is counted as dropped, and born
+    // plus dropped is the pocket's air either way.
     let size = Vec3::new(0.6, 0.4, 0.6);
-    let frames: Vec<Water> = (0..8)
-        .map(|k| cavity_pool(size, SPACING, Vec3::ZERO, &[cavity(0.2)], k as f32 / 24.0))
-        .collect();
-    let air = |params: Params| {
+    let small_pocket = Cavity {
+        radius: 0.06,
+        ..cavity(0.2)
+    };
+    let frames = |c: Cavity| -> Vec<Water> {
+        (0..8)
+            .map(|k| cavity_pool(size, SPACING, Vec3::ZERO, &[c], k as f32 / 24.0))
+            .collect()
+    };
+    let air = |params: Params, frames: &[Water]| {
         let mut sim = BubbleSim::new(params).unwrap();
-        let (mut born, mut dropped) = (0.0, 0.0);
-        for w in &frames {
+        let (mut born, mut dropped, mut most) = (0.0, 0.0, 0);
+        for w in frames {
             let s = sim
                 .step(
                     &WaterFrame::try_new(&w.positions, &w.velocities).unwrap(),
@@ -314,17 +321,36 @@ fn a_pocket_too_large_for_its_bubbles_counts_the_air_it_could_not_place() {
                 .unwrap();
             born += s.air_pockets;
             dropped += s.air_capped;
+            most = most.max(s.emitted);
         }
-        (born, dropped)
+        (born, dropped, most)
     };
-    let base = params_in(Vec3::new(0.6, 0.6, 0.6));
-    let (born, dropped) = air(base.clone());
+    let base = Params {
+        separate: false,
+        ..params_in(Vec3::new(0.6, 0.6, 0.6))
+    };
+    let (small, small_frames) = (frames(small_pocket), frames(cavity(0.2)));
+    let (born, dropped, _) = air(base.clone(), &small_frames);
     assert!(born > 1e-3 && dropped < 1e-3 * born, "{born} {dropped}");
-    let (small, lost) = air(base.with_physical_sizes());
-    assert!(lost > 0.5 * born, "{small} born, {lost} dropped of {born}");
+    // A roomy budget: every bubble born, many per voxel.
+    let (whole, none, most) = air(base.clone().with_physical_sizes(), &small);
+    let (coarse, _, _) = air(base.clone(), &small);
+    assert!(none < 1e-4 * whole, "{whole} born, {none} dropped");
     assert!(
-        ((small + lost) / (born + dropped) - 1.0).abs() < 1e-4,
-        "{small} + {lost} against {born}"
+        (whole / coarse - 1.0).abs() < 1e-3,
+        "{whole} against {coarse}"
+    );
+    assert!(most > 20_000, "{most} bubbles in one frame");
+    // A tight one: most of the large pocket's air is dropped, and counted.
+    let tight = Params {
+        max_bubbles: 20_000,
+        ..base.with_physical_sizes()
+    };
+    let (some, lost, _) = air(tight, &small_frames);
+    assert!(lost > 0.5 * born, "{some} born, {lost} dropped of {born}");
+    assert!(
+        ((some + lost) / (born + dropped) - 1.0).abs() < 1e-4,
+        "{some} + {lost} against {born}"
     );
 }
 

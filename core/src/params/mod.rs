@@ -186,7 +186,10 @@ pub struct Params {
     /// jet's free length (Ervine, McKeogh & Elsawy 1980; Cummings &
     /// Chanson 1999).
     pub entrain_onset: f32,
-    /// Largest number of live bubbles; emission stops there. Default unlimited.
+    /// Largest number of live bubbles; emission stops there, and the air
+    /// of the births not made is counted (`StepStats::air_capped`). Default
+    /// 1,000,000 (about 64 MB): a pour at physical sizes makes 10^5 to 10^6
+    /// bubbles, and a coarse cache's pockets at physical sizes far more.
     pub max_bubbles: usize,
     /// Seed of every random decision. Default 0.
     pub seed: u64,
@@ -228,7 +231,7 @@ impl Default for Params {
             particle_radius: 0.025,
             entrainment: Entrainment::Off,
             entrain_onset: 1.0,
-            max_bubbles: usize::MAX,
+            max_bubbles: 1_000_000,
             seed: 0,
         }
     }

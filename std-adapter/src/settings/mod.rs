@@ -405,9 +405,10 @@ settings! {
     /// particle spacing; 0 counts particle centres only).
     #[arg(long, allow_negative_numbers = true, help_heading = "Scene")]
     particle_radius: Option<f32> = number, "0.02" derived, "sphere each water particle covers, file units (default: spacing / 2)";
-    /// Largest number of live bubbles (default unlimited).
+    /// Largest number of live bubbles (about 64 B each); births past it are
+    /// not made, and their air is counted.
     #[arg(long, allow_negative_numbers = true, help_heading = "Bubbles")]
-    max_bubbles: Option<usize> = whole, "1000000" derived, "largest number of live bubbles (default unlimited)";
+    max_bubbles: Option<usize> = whole, "1000000" fixed, "largest number of live bubbles (about 64 B each); the air of births past it is counted";
     /// Compute water velocity by finite differences between neighbouring
     /// frames, for caches without velocity (needs ids or a stable order).
     #[arg(long, help_heading = "Input")]

@@ -282,8 +282,9 @@ fn a_bubble_cap_that_bites_says_how_much_air_it_dropped() {
     assert!(capped.contains("hint: raise --max-bubbles"), "{capped}");
     let free = run("1000000");
     assert!(!free.contains("--max-bubbles"), "{free}");
-    // Sub-millimetre radii in the fixture's 8 cm pockets: a voxel's 1,024
-    // bubbles hold a small part of its air, and the run says so.
+    // Sub-millimetre radii in the fixture's 8 cm pockets: a voxel's air
+    // needs about 128,000 bubbles, so a budget of 20,000 bites at once,
+    // and the run says how much of the air it dropped.
     let o = format!("{}/fine/b_####.bgeo", dir.display());
     let out = bin()
         .args(["run", "-q", "-i", &fixture_pattern(), "-o", &o])
@@ -293,13 +294,20 @@ fn a_bubble_cap_that_bites_says_how_much_air_it_dropped() {
             "--radius-min",
             "0.0001",
         ])
-        .args(["--radius-max", "0.005"])
+        .args(["--radius-max", "0.005", "--max-bubbles", "20000"])
+        .args(["--separate", "false"])
         .output()
         .unwrap();
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{e}");
-    assert!(e.contains("of air was not born ("), "{e}");
-    assert!(e.contains("makes at most 1024 bubbles"), "{e}");
+    assert!(e.contains("--max-bubbles 20000 was reached at"), "{e}");
+    let share: f64 = e
+        .split("m^3 of air was not born (")
+        .nth(1)
+        .and_then(|t| t.split('%').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("a share in {e}"));
+    assert!(share > 50.0, "{e}");
 }
 
 #[test]
