@@ -132,9 +132,10 @@ class BubbleSim:
         over a second gets an ``AerateWarning`` (a frame rate given as dt?)."""
     def bubbles(self) -> Bubbles:
         """The bubbles alive, as new numpy arrays."""
-    def write(self, path: _Path, *, ascii: bool = False, big_endian: bool = False) -> None:
+    def write(self, path: _Path, *, ascii: bool = False, big_endian: bool = False, fps: float = 24.0) -> None:
         """Writes the bubbles with the attributes ``aerate run`` writes, in
-        the format of the extension, atomically."""
+        the format of the extension, atomically. A ``.usda`` stage says the
+        engine's up axis, metres, ``fps`` and the steps taken as its time code."""
     def reset(self) -> None:
         """Forgets every bubble and starts again at step 0."""
     @property

@@ -37,6 +37,9 @@ const FORMATS: [(&str, Format); 11] = [
     ("xyz", Format::Xyz),
 ];
 
+/// Formats aerate writes but does not read: in the write groups only.
+const WRITE_ONLY: [(&str, Format); 1] = [("usda", Format::Usda)];
+
 fn frame() -> io::PointCloud {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../tests/fixtures/sph-a/ParticleData_Fluid_40.bgeo");
@@ -141,7 +144,7 @@ fn formats(c: &mut Criterion) {
     kept.finish();
 
     let mut write = c.benchmark_group("write");
-    for (name, f) in FORMATS {
+    for (name, f) in FORMATS.into_iter().chain(WRITE_ONLY) {
         let size = io::encode(f, &cloud).expect("encodes").len();
         write.throughput(Throughput::Bytes(size as u64));
         write.bench_function(BenchmarkId::new(name, cloud.len()), |b| {
@@ -153,7 +156,7 @@ fn formats(c: &mut Criterion) {
     // The same, through one `io::Encoder` kept across frames, as `aerate run`
     // writes (its buffers and, for gzip, its deflate state reused).
     let mut kept = c.benchmark_group("write-kept");
-    for (name, f) in FORMATS {
+    for (name, f) in FORMATS.into_iter().chain(WRITE_ONLY) {
         let size = io::encode(f, &cloud).expect("encodes").len();
         kept.throughput(Throughput::Bytes(size as u64));
         let mut encoder = io::Encoder::default();

@@ -320,12 +320,22 @@ impl PyBubbleSim {
     /// Writes the bubbles to `path` (the format by its extension) with the
     /// attributes `aerate run` writes (BGEO `v` `pscale` `id` `age` `type`;
     /// PDC `velocity` `radiusPP` `particleId`; others `velocity` `radius`
-    /// `id` `age` `type`), atomically.
-    #[pyo3(signature = (path, *, ascii=false, big_endian=false))]
-    fn write(&self, path: PathBuf, ascii: bool, big_endian: bool) -> PyResult<()> {
+    /// `id` `age` `type`; USD `velocities` `widths` `ids`), atomically. A
+    /// `.usda` stage says the engine's up axis, metres, `fps` frames per
+    /// second and the steps taken as its time code.
+    #[pyo3(signature = (path, *, ascii=false, big_endian=false, fps=24.0))]
+    fn write(&self, path: PathBuf, ascii: bool, big_endian: bool, fps: f64) -> PyResult<()> {
         let format = output_format(&path, ascii, big_endian)?;
         let cloud = aerate::water::bubble_cloud(self.sim.bubbles(), format, 1.0);
-        io::write(&path, format, &cloud).map_err(|e| PyOSError::new_err(e.to_string()))
+        let mut encoder = io::Encoder::default();
+        encoder.set_stage(io::usd::Stage {
+            z_up: self.sim.params().up == aerate_core::UpAxis::Z,
+            meters_per_unit: 1.0,
+            fps,
+            frame: i64::try_from(self.sim.frame()).unwrap_or(i64::MAX),
+        });
+        io::write_with(&mut encoder, &path, format, &cloud)
+            .map_err(|e| PyOSError::new_err(e.to_string()))
     }
 
     /// Bubbles alive.

@@ -39,7 +39,7 @@ pub struct ConvertArgs {
     pub input: String,
     /// The output file, or a pattern when the input is a sequence. The
     /// extension picks the format: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin,
-    /// .csv, .xyz.
+    /// .csv, .xyz, .usda.
     pub output: String,
     /// Only these frames: `A-B`, `A-`, `-B` or `A`.
     #[arg(long)]
@@ -340,9 +340,18 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
             ),
         ));
     }
+    // A `.usda` stage says its frame, metres (--scale made them so), and Z
+    // up where --axes y-to-z turned the scene (else Y, which the file's own
+    // up axis may not be: convert does not know it).
+    let mut encoder = io::Encoder::default();
     for f in &seq.frames {
         let (_, mut cloud) = io::read(&f.path).map_err(|e| CliError::frame(f.frame, &e))?;
         crate::water::transform_cloud(&mut cloud, args.scale, args.axes);
+        encoder.set_stage(io::usd::Stage {
+            frame: f.frame,
+            z_up: args.axes == Some(crate::water::Axes::YToZ),
+            ..io::usd::Stage::default()
+        });
         conventions(&mut cloud, format);
         if format == Format::RealFlow {
             keep_realflow_channels(&mut cloud);
@@ -358,7 +367,8 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
                 )
             })?;
         }
-        io::write(&out, format, &cloud).map_err(|e| CliError::frame(f.frame, &e))?;
+        io::write_with(&mut encoder, &out, format, &cloud)
+            .map_err(|e| CliError::frame(f.frame, &e))?;
         out!(
             "{} -> {} ({} particles)",
             f.path.display(),

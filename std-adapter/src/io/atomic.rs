@@ -110,6 +110,22 @@ pub fn write_pending(path: &Path, bytes: &[u8]) -> Result<Pending, IoError> {
 }
 
 impl Pending {
+    /// Writes more bytes after the ones given (a file too large to build in
+    /// memory first).
+    ///
+    /// # Errors
+    /// An [`IoError`] naming the destination.
+    pub fn append(&mut self, bytes: &[u8]) -> Result<(), IoError> {
+        let Some(f) = self.file.as_mut() else {
+            return Ok(());
+        };
+        f.write_all(bytes).map_err(|e| IoError {
+            path: self.path.clone(),
+            at: None,
+            message: format!("cannot write: {e}"),
+        })
+    }
+
     /// The destination.
     #[must_use]
     pub fn path(&self) -> &Path {

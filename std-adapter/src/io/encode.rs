@@ -1,7 +1,7 @@
 //! Encoding a cloud in a format: [`encode`], and the [`Encoder`] that
 //! `aerate run`'s writer keeps from one frame to the next.
 
-use super::{EncodeError, Format, PointCloud, bgeo, csv, pdc, ply, realflow, vtk};
+use super::{EncodeError, Format, PointCloud, bgeo, csv, pdc, ply, realflow, usd, vtk};
 
 /// Encodes a cloud in `format`.
 ///
@@ -24,6 +24,8 @@ pub struct Encoder {
     out: Vec<u8>,
     plain: Vec<u8>,
     deflate: Option<flate2::Compress>,
+    /// What a USD stage says besides the points ([`Encoder::set_stage`]).
+    stage: usd::Stage,
 }
 
 impl std::fmt::Debug for Encoder {
@@ -36,6 +38,13 @@ impl std::fmt::Debug for Encoder {
 }
 
 impl Encoder {
+    /// The up axis, units, frame rate and frame a `.usda` output's stage
+    /// says (the other formats have no place for them). Default: Y up,
+    /// metres, 24 fps, frame 1.
+    pub fn set_stage(&mut self, stage: usd::Stage) {
+        self.stage = stage;
+    }
+
     /// Encodes a cloud in `format`; the bytes live until the next call.
     ///
     /// # Errors
@@ -66,6 +75,7 @@ impl Encoder {
                 csv::encode_into(cloud, csv::Dialect::Xyz, out);
                 Ok(())
             }
+            Format::Usda => usd::encode_into(cloud, &self.stage, out),
             Format::Uni => Err(EncodeError::Unsupported(
                 "aerate reads Mantaflow .uni particles but does not write them".into(),
             )),

@@ -34,6 +34,8 @@ pub enum Format {
     /// Mantaflow particles (`pp_####.uni`, with `pVel_####.uni` beside it),
     /// read only, in domain units (see [`super::uni`]).
     Uni,
+    /// OpenUSD text, one `Points` prim (see [`super::usd`]); written only.
+    Usda,
 }
 
 impl Format {
@@ -83,6 +85,7 @@ impl Format {
             Format::Csv => "CSV",
             Format::Xyz => "XYZ text",
             Format::Uni => "Mantaflow particles (.uni)",
+            Format::Usda => "OpenUSD text (.usda)",
         }
     }
 }
@@ -106,7 +109,8 @@ pub const EXTENSIONS: &[(&str, Format)] = &[
     (".xyz", Format::Xyz),
     (".txt", Format::Xyz),
     (".uni", Format::Uni),
+    (".usda", Format::Usda),
 ];
 
 /// [`EXTENSIONS`] for messages (a test holds the two together).
-pub const EXTENSION_LIST: &str = ".bgeo, .bgeo.gz, .bgeogz, .bhclassic, .vtk, .ply, .pdc, .bin, .csv, .xyz, .txt or .uni (read only)";
+pub const EXTENSION_LIST: &str = ".bgeo, .bgeo.gz, .bgeogz, .bhclassic, .vtk, .ply, .pdc, .bin, .csv, .xyz, .txt or .uni (read only), .usda (written only)";

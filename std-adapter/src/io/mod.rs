@@ -20,6 +20,7 @@ pub mod ply;
 pub mod realflow;
 mod spare;
 pub mod uni;
+pub mod usd;
 pub mod vtk;
 
 mod atomic;
@@ -221,8 +222,7 @@ fn load_into(path: &Path, raw: &mut Vec<u8>) -> Result<Format, IoError> {
 }
 
 /// What an unknown extension is told.
-const UNKNOWN_EXTENSION: &str =
-    "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni)";
+const UNKNOWN_EXTENSION: &str = "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni; .usda is written only)";
 
 /// Parses bytes as `format` (the format found may differ in its encoding).
 ///
@@ -269,6 +269,11 @@ fn parse_with(
         Format::Csv => csv::parse_with(raw, csv::Dialect::Csv, spare)?,
         Format::Xyz => csv::parse_with(raw, csv::Dialect::Xyz, spare)?,
         Format::Uni => uni::cloud(uni::parse_with(uni_bytes(raw, inflater, inflated)?, spare)?)?,
+        Format::Usda => {
+            return Err(ParseError::new(
+                "aerate writes OpenUSD (.usda) but does not read it: export the water as BGEO, VTK or PLY",
+            ));
+        }
     };
     Ok((format, cloud))
 }
@@ -397,12 +402,26 @@ pub fn gunzip(raw: &[u8]) -> Result<Vec<u8>, ParseError> {
 /// # Errors
 /// An [`IoError`] naming the file.
 pub fn write(path: &Path, format: Format, cloud: &PointCloud) -> Result<(), IoError> {
-    let bytes = encode(format, cloud).map_err(|e| IoError {
+    write_with(&mut Encoder::default(), path, format, cloud)
+}
+
+/// [`write()`] through `encoder` (its buffers and its USD stage,
+/// [`Encoder::set_stage`]).
+///
+/// # Errors
+/// As [`write()`].
+pub fn write_with(
+    encoder: &mut Encoder,
+    path: &Path,
+    format: Format,
+    cloud: &PointCloud,
+) -> Result<(), IoError> {
+    let bytes = encoder.encode(format, cloud).map_err(|e| IoError {
         path: path.to_owned(),
         at: None,
         message: e.to_string(),
     })?;
-    write_atomic(path, &bytes)
+    write_atomic(path, bytes)
 }
 
 #[cfg(test)]

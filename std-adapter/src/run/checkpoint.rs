@@ -411,6 +411,7 @@ mod tests {
                 })
                 .collect(),
             out: Pattern::parse("b_####.bgeo").unwrap(),
+            one_file: None,
             format: crate::io::Format::Bgeo { gzip: false },
             params: aerate_core::Params {
                 bounds: Some(aerate_core::Aabb::new(Vec3::ZERO, Vec3::ONE)),

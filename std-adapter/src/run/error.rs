@@ -230,6 +230,12 @@ pub enum RunError {
         /// The file and the OS error.
         source: IoError,
     },
+    /// The one-file USD stage (`-o bubbles.usda`) cannot be joined from its
+    /// frames: every frame is written, and `--resume` joins them again.
+    Assemble {
+        /// The stage or the frame that failed, and why.
+        source: IoError,
+    },
     /// The checkpoint cannot be written.
     Checkpoint {
         /// The last frame it would cover.
@@ -275,7 +281,7 @@ impl RunError {
                 "give a cell of at least the particle spacing (twice it, the default, sees the water as one body); `aerate inspect` measures the spacing"
             }
             RunError::ReadOnlyFormat { .. } => {
-                "write bubbles as .bgeo, .vtk, .ply, .pdc, .bin, .csv or .xyz; Blender reads .ply and .bgeo"
+                "write bubbles as .bgeo, .vtk, .ply, .pdc, .bin, .csv, .xyz or .usda; Blender reads .ply and .bgeo"
             }
             RunError::Frames(_) => "for example --frames 10-50",
             RunError::OutputIsInput { .. } => {
@@ -337,6 +343,9 @@ impl RunError {
                 "use a format that can hold the bubbles (BGEO, VTK and PLY take ids below 2^31)"
             }
             RunError::Write { .. } => HINT_DISK,
+            RunError::Assemble { .. } => {
+                "every frame is written in the stage's .frames folder; free space or fix the file, then run again with --resume to join them"
+            }
             RunError::Checkpoint { .. } => {
                 "the checkpoint lives next to the outputs; check that directory"
             }
@@ -462,6 +471,9 @@ impl fmt::Display for RunError {
                 write!(f, "frame {frame}: {source}")
             }
             RunError::WriterStopped => write!(f, "the writer stopped"),
+            RunError::Assemble { source } => {
+                write!(f, "cannot join the frames into one stage: {source}")
+            }
             RunError::Interrupted { last: Some(l) } => {
                 write!(f, "interrupted; every frame up to {l} is written whole")
             }

@@ -246,6 +246,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
                 plan.frames[plan.frames.len() - 1].frame
             );
         }
+        plan.join_one_file()?;
         return Ok(Totals {
             alive: sim.bubbles().len() as u64,
             ..totals
@@ -264,9 +265,18 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
     let (job_tx, job_rx) = sync_channel::<Job>(2);
     let (spent_tx, spent_rx) = sync_channel::<Spent>(SPENT_KEPT);
     let (format, checkpoint_path) = (plan.format, plan.checkpoint.clone());
+    let stage = plan.stage();
     let writer = thread::Builder::new()
         .name("aerate-write".into())
-        .spawn(move || writer(format, checkpoint_path, stats_file, job_rx, spent_tx))
+        .spawn(move || {
+            writer(
+                (format, stage),
+                checkpoint_path,
+                stats_file,
+                job_rx,
+                spent_tx,
+            )
+        })
         .map_err(|source| RunError::Thread {
             what: "the writer thread",
             source,
@@ -318,6 +328,7 @@ pub fn run(args: &RunArgs) -> Result<Totals, RunError> {
         (Err(RunError::WriterStopped), Err(e)) | (Ok(()), Err(e)) | (Err(e), _) => return Err(e),
         (Ok(()), Ok(())) => {}
     }
+    plan.join_one_file()?;
     if !args.quiet {
         report::summary(&totals, began.elapsed().as_secs_f64());
     }

@@ -182,11 +182,19 @@ pub(super) fn chosen(plan: &Plan, start: usize, threads: usize) {
         ),
         None => eprintln!("  no container (unbounded)"),
     }
-    eprintln!(
-        "  output {} ({})",
-        plan.out.path(first.frame).display(),
-        plan.format.name()
-    );
+    match &plan.one_file {
+        Some(stage) => eprintln!(
+            "  output {} ({}, one stage time-sampled at every frame; each frame first as {})",
+            stage.display(),
+            plan.format.name(),
+            plan.out.path(first.frame).display()
+        ),
+        None => eprintln!(
+            "  output {} ({})",
+            plan.out.path(first.frame).display(),
+            plan.format.name()
+        ),
+    }
 }
 
 /// The closing line: frames, time and what happened to the bubbles.

@@ -38,9 +38,10 @@ pub(super) const SPENT_KEPT: usize = 2 * super::stepper::JOB_BUFFERS;
 
 /// Encodes and writes each frame under a temporary name, then hands it to
 /// the committer, so that encoding the next frame overlaps the wait for the
-/// disk. Spent buffers go back on `spent`.
+/// disk. Spent buffers go back on `spent`. A `.usda` frame's stage is
+/// `stage` at its frame.
 pub(super) fn writer(
-    plan_format: Format,
+    (plan_format, stage): (Format, io::usd::Stage),
     checkpoint: PathBuf,
     stats: Option<StatsFile>,
     jobs: Receiver<Job>,
@@ -58,6 +59,10 @@ pub(super) fn writer(
     let mut encoder = io::Encoder::default();
     let mut result = Ok(());
     for job in jobs {
+        encoder.set_stage(io::usd::Stage {
+            frame: job.frame,
+            ..stage
+        });
         let written = encoder
             .encode(plan_format, &job.cloud)
             .map_err(|source| RunError::Encode {

@@ -329,3 +329,51 @@ fn a_resumed_run_does_not_trap_a_pocket_again() {
         );
     }
 }
+
+#[test]
+fn a_one_file_usd_stage_killed_midway_resumes_to_the_same_bytes() {
+    // `-o bubbles.usda`: its frames go to a hidden folder beside it as the
+    // run goes, and are joined at the end; a run killed midway leaves no
+    // stage, and its resume joins the same bytes as a clean run.
+    let (_input_dir, input) = long_input("usd", 150);
+    let args = |dir: &Path| {
+        let mut a = long_run_args(&input, dir);
+        a[5] = format!("{}/bubbles.usda", dir.display());
+        a
+    };
+    let clean = tmp("usd-clean");
+    run_ok(&args(&clean).iter().map(String::as_str).collect::<Vec<_>>());
+    let stage = std::fs::read_to_string(clean.join("bubbles.usda")).unwrap();
+    assert!(stage.contains("    startTimeCode = 1\n    timeCodesPerSecond = 25.0"));
+    assert!(stage.contains("    endTimeCode = 150\n"));
+    assert!(stage.contains("    point3f[] points.timeSamples = {\n        1: ["));
+    assert!(stage.contains("\n        150: ["));
+    let killed = tmp("usd-killed");
+    let frames = killed.join(".bubbles.usda.frames");
+    let mut child = bin().args(args(&killed)).spawn().unwrap();
+    let start = Instant::now();
+    while !frames.exists() && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    wait_for_entries(&frames, 12);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !killed.join("bubbles.usda").exists(),
+        "the run was cut before its end"
+    );
+    let mut resumed = args(&killed);
+    resumed.push("--resume".into());
+    run_ok(&resumed.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(
+        std::fs::read_to_string(killed.join("bubbles.usda")).unwrap(),
+        stage
+    );
+    // Nothing of the join is left beside the stage and its frames.
+    let mut left: Vec<String> = std::fs::read_dir(&killed)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, [".bubbles.usda.frames", "bubbles.usda"], "{left:?}");
+}

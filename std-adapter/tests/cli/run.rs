@@ -692,3 +692,56 @@ fn entrainment_says_when_it_sees_no_jet_and_turns_off_on_derived_velocities() {
     assert!(err.contains("--entrainment plunging is off"), "{err}");
     assert!(!err.contains("found no jet"), "{err}");
 }
+
+#[test]
+fn a_usda_output_is_a_points_stage_a_frame_with_the_runs_axis_units_and_rate() {
+    // The same run in BGEO and in USD: each frame's stage holds as many
+    // points as the BGEO frame, ids equal, and says Z up, 0.5 m a unit,
+    // 25 fps and its frame.
+    let dir = tmp("usda");
+    let run = |name: &str, extra: &[&str]| {
+        let o = format!("{}/{name}", dir.display());
+        let out = bin()
+            .args(["run", "-q", "-i", &fixture_pattern(), "-o", &o])
+            .args(["--fps", "25", "--up", "z", "--scale", "0.5"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run("bgeo/b_####.bgeo", &[]);
+    run("usd/b_####.usda", &[]);
+    let mut points = 0;
+    for frame in 39..=41 {
+        let (_, b) = io::read(&dir.join(format!("bgeo/b_{frame:04}.bgeo"))).unwrap();
+        let usd = std::fs::read_to_string(dir.join(format!("usd/b_{frame:04}.usda"))).unwrap();
+        for line in [
+            "    upAxis = \"Z\"".to_owned(),
+            "    metersPerUnit = 0.5".to_owned(),
+            "    timeCodesPerSecond = 25.0".to_owned(),
+            format!("    startTimeCode = {frame}"),
+            format!("    endTimeCode = {frame}"),
+            "def Points \"bubbles\"".to_owned(),
+        ] {
+            assert!(usd.lines().any(|l| l == line), "{line} in frame {frame}");
+        }
+        let ids = match &b.attribute("id").unwrap().values {
+            io::Values::Int(v) => v.iter().map(i64::to_string).collect::<Vec<_>>().join(", "),
+            io::Values::Float(_) => panic!("int ids"),
+        };
+        assert!(
+            usd.lines()
+                .any(|l| l == format!("    int64[] ids = [{ids}]")),
+            "frame {frame}'s ids"
+        );
+        points += b.len();
+    }
+    assert!(points > 0, "the fixture's run made bubbles");
+    // USD is written, not read: inspect says so.
+    let e = run_err(&["inspect", &format!("{}/usd/b_0039.usda", dir.display())]);
+    assert!(e.contains("does not read it"), "{e}");
+}

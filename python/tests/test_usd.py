@@ -1,0 +1,114 @@
+"""aerate's OpenUSD output, opened with Pixar's own library (`pip install usd-core`).
+
+Each frame's `.usda` holds the bubbles of the same run written as BGEO: the
+points, widths (twice pscale), velocities and ids, and a stage that says the
+run's up axis, metres a unit and frame rate. CI installs usd-core; without it
+these tests are skipped and say so.
+"""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+import aerate
+
+from test_aerate import FIXTURE, cli
+
+pxr = pytest.importorskip("pxr", reason="Pixar's usd-core is not installed: pip install usd-core")
+from pxr import Usd, UsdGeom  # noqa: E402
+
+
+def run(out, *extra):
+    args = [cli(), "run", "-q", "-i", str(FIXTURE / "ParticleData_Fluid_{}.bgeo"), "-o", str(out), *extra]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.parametrize(
+    "extra, up, mpu, fps",
+    [
+        (["--fps", "25"], "Y", 1.0, 25.0),
+        (["--fps", "23.976", "--up", "z", "--scale", "0.5"], "Z", 0.5, 23.976),
+    ],
+)
+def test_usd_frames_hold_the_bubbles_of_the_bgeo_run_and_say_the_stage(tmp_path, extra, up, mpu, fps):
+    run(tmp_path / "bgeo" / "b_####.bgeo", *extra)
+    run(tmp_path / "usd" / "b_####.usda", *extra)
+    names = sorted(p.stem for p in (tmp_path / "bgeo").glob("*.bgeo"))
+    assert names == sorted(p.stem for p in (tmp_path / "usd").glob("*.usda")) and names
+    seen = 0
+    for name in names:
+        frame = int(name.split("_")[-1])
+        b = aerate.read(str(tmp_path / "bgeo" / f"{name}.bgeo"))
+        stage = Usd.Stage.Open(str(tmp_path / "usd" / f"{name}.usda"))
+        assert UsdGeom.GetStageUpAxis(stage) == up
+        assert UsdGeom.GetStageMetersPerUnit(stage) == mpu
+        assert stage.GetTimeCodesPerSecond() == fps
+        assert stage.GetStartTimeCode() == frame and stage.GetEndTimeCode() == frame
+        prim = stage.GetDefaultPrim()
+        assert prim.GetPath() == "/bubbles" and prim.IsA(UsdGeom.Points)
+        points = UsdGeom.Points(prim)
+        p = np.array(points.GetPointsAttr().Get() or [], dtype=np.float32).reshape(-1, 3)
+        v = np.array(points.GetVelocitiesAttr().Get() or [], dtype=np.float32).reshape(-1, 3)
+        w = np.array(points.GetWidthsAttr().Get() or [], dtype=np.float32)
+        ids = np.array(points.GetIdsAttr().Get() or [], dtype=np.int64)
+        np.testing.assert_array_equal(p, b["position"])
+        np.testing.assert_array_equal(v, b["velocity"])
+        np.testing.assert_array_equal(w, 2 * b["radius"])
+        np.testing.assert_array_equal(ids, b["id"])
+        pv = UsdGeom.PrimvarsAPI(prim)
+        age = np.array(pv.GetPrimvar("age").Get() or [], dtype=np.float32)
+        kind = np.array(pv.GetPrimvar("type").Get() or [], dtype=np.int64)
+        assert pv.GetPrimvar("age").GetInterpolation() == "vertex"
+        np.testing.assert_array_equal(age, b["age"])
+        np.testing.assert_array_equal(kind, b["type"])
+        if len(p):
+            # The written extent is the schema's own, computed by USD.
+            ours = np.array(points.GetExtentAttr().Get(), dtype=np.float32)
+            usd = np.array(UsdGeom.Boundable.ComputeExtentFromPlugins(points, Usd.TimeCode.Default()))
+            np.testing.assert_allclose(ours, usd, rtol=0, atol=1e-6)
+        seen += len(p)
+    assert seen > 0, "the fixture's run made no bubbles to compare"
+
+
+def test_one_usd_file_holds_every_frame_as_time_samples_equal_to_the_bgeo_run(tmp_path):
+    run(tmp_path / "bgeo" / "b_####.bgeo", "--fps", "25")
+    run(tmp_path / "bubbles.usda", "--fps", "25")
+    stage = Usd.Stage.Open(str(tmp_path / "bubbles.usda"))
+    names = sorted((tmp_path / "bgeo").glob("*.bgeo"))
+    frames = [int(p.stem.split("_")[-1]) for p in names]
+    assert stage.GetStartTimeCode() == frames[0] and stage.GetEndTimeCode() == frames[-1]
+    assert stage.GetTimeCodesPerSecond() == 25.0 and UsdGeom.GetStageUpAxis(stage) == "Y"
+    points = UsdGeom.Points(stage.GetDefaultPrim())
+    assert points.GetPointsAttr().GetTimeSamples() == [float(f) for f in frames]
+    assert points.GetWidthsInterpolation() == "vertex"
+    age = UsdGeom.PrimvarsAPI(points.GetPrim()).GetPrimvar("age")
+    for frame, path in zip(frames, names):
+        b = aerate.read(str(path))
+        p = np.array(points.GetPointsAttr().Get(frame) or [], dtype=np.float32).reshape(-1, 3)
+        np.testing.assert_array_equal(p, b["position"])
+        np.testing.assert_array_equal(
+            np.array(points.GetVelocitiesAttr().Get(frame) or [], dtype=np.float32).reshape(-1, 3), b["velocity"]
+        )
+        np.testing.assert_array_equal(np.array(points.GetWidthsAttr().Get(frame) or [], dtype=np.float32), 2 * b["radius"])
+        np.testing.assert_array_equal(np.array(points.GetIdsAttr().Get(frame) or [], dtype=np.int64), b["id"])
+        np.testing.assert_array_equal(np.array(age.Get(frame) or [], dtype=np.float32), b["age"])
+
+
+def test_live_mode_writes_a_usd_stage_of_its_bubbles_at_its_step(tmp_path):
+    pattern = str(FIXTURE / "ParticleData_Fluid_{}.bgeo")
+    sim = aerate.BubbleSim.for_cache(input=pattern, fps=25)
+    for f in sorted(FIXTURE.glob("ParticleData_Fluid_*.bgeo")):
+        w = aerate.read(f)
+        sim.step(w["position"], w["velocity"], 1 / 25)
+    sim.write(tmp_path / "live.usda", fps=25)
+    stage = Usd.Stage.Open(str(tmp_path / "live.usda"))
+    assert UsdGeom.GetStageUpAxis(stage) == "Y" and stage.GetTimeCodesPerSecond() == 25.0
+    assert stage.GetStartTimeCode() == sim.frame
+    b = sim.bubbles()
+    points = UsdGeom.Points(stage.GetDefaultPrim())
+    np.testing.assert_array_equal(np.array(points.GetPointsAttr().Get(), dtype=np.float32).reshape(-1, 3), b["position"])
+    np.testing.assert_array_equal(np.array(points.GetWidthsAttr().Get(), dtype=np.float32), 2 * b["radius"])
+    np.testing.assert_array_equal(np.array(points.GetIdsAttr().Get(), dtype=np.uint64), b["id"])
+    assert len(b["id"]) > 0
