@@ -112,3 +112,37 @@ def test_live_mode_writes_a_usd_stage_of_its_bubbles_at_its_step(tmp_path):
     np.testing.assert_array_equal(np.array(points.GetWidthsAttr().Get(), dtype=np.float32), 2 * b["radius"])
     np.testing.assert_array_equal(np.array(points.GetIdsAttr().Get(), dtype=np.uint64), b["id"])
     assert len(b["id"]) > 0
+
+
+def test_water_written_by_pxr_gives_the_bubbles_of_the_same_particles_in_bgeo(tmp_path):
+    # Each fixture frame as a stage of its own, as an export from Solaris or
+    # Omniverse writes it: a Points prim under an Xform, with velocities,
+    # ids and more, written by Pixar's library.
+    from pxr import Gf, Sdf, Vt
+
+    (tmp_path / "usd").mkdir()
+    for f in sorted(FIXTURE.glob("ParticleData_Fluid_*.bgeo")):
+        w = aerate.read(f)
+        stage = Usd.Stage.CreateNew(str(tmp_path / "usd" / f"water_{f.stem.split('_')[-1]}.usda"))
+        UsdGeom.SetStageUpAxis(stage, "Y")
+        stage.SetTimeCodesPerSecond(25)
+        root = UsdGeom.Xform.Define(stage, "/sim")
+        stage.SetDefaultPrim(root.GetPrim())
+        pts = UsdGeom.Points.Define(stage, "/sim/water")
+        pts.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(w["position"], dtype=np.float32)))
+        pts.GetVelocitiesAttr().Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(w["velocity"], dtype=np.float32)))
+        pts.GetIdsAttr().Set(Vt.Int64Array.FromNumpy(np.ascontiguousarray(w["id"], dtype=np.int64)))
+        pts.CreateWidthsAttr(Vt.FloatArray([0.04] * len(w["id"])))
+        UsdGeom.PrimvarsAPI(pts.GetPrim()).CreatePrimvar("density", Sdf.ValueTypeNames.Float, "constant").Set(1000.0)
+        stage.GetRootLayer().Save()
+    run(tmp_path / "from-bgeo" / "b_####.bgeo", "--fps", "25")
+    args = [cli(), "run", "-q", "-i", str(tmp_path / "usd" / "water_{}.usda"), "-o", str(tmp_path / "from-usd" / "b_####.bgeo"), "--fps", "25"]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    names = sorted(p.name for p in (tmp_path / "from-bgeo").glob("*.bgeo"))
+    assert names and names == sorted(p.name for p in (tmp_path / "from-usd").glob("*.bgeo"))
+    for name in names:
+        assert (tmp_path / "from-bgeo" / name).read_bytes() == (tmp_path / "from-usd" / name).read_bytes(), name
+    # And aerate.read gives the canonical names.
+    w = aerate.read(str(tmp_path / "usd" / "water_40.usda"))
+    assert set(w) >= {"position", "velocity", "id"}

@@ -34,7 +34,8 @@ pub enum Format {
     /// Mantaflow particles (`pp_####.uni`, with `pVel_####.uni` beside it),
     /// read only, in domain units (see [`super::uni`]).
     Uni,
-    /// OpenUSD text, one `Points` prim (see [`super::usd`]); written only.
+    /// OpenUSD text, one `Points` prim (written by [`super::usd`], read by
+    /// [`super::usda`]).
     Usda,
 }
 
@@ -113,4 +114,4 @@ pub const EXTENSIONS: &[(&str, Format)] = &[
 ];
 
 /// [`EXTENSIONS`] for messages (a test holds the two together).
-pub const EXTENSION_LIST: &str = ".bgeo, .bgeo.gz, .bgeogz, .bhclassic, .vtk, .ply, .pdc, .bin, .csv, .xyz, .txt or .uni (read only), .usda (written only)";
+pub const EXTENSION_LIST: &str = ".bgeo, .bgeo.gz, .bgeogz, .bhclassic, .vtk, .ply, .pdc, .bin, .csv, .xyz, .txt or .uni (read only), .usda";

@@ -21,6 +21,7 @@ pub mod realflow;
 mod spare;
 pub mod uni;
 pub mod usd;
+pub mod usda;
 pub mod vtk;
 
 mod atomic;
@@ -222,7 +223,8 @@ fn load_into(path: &Path, raw: &mut Vec<u8>) -> Result<Format, IoError> {
 }
 
 /// What an unknown extension is told.
-const UNKNOWN_EXTENSION: &str = "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni; .usda is written only)";
+const UNKNOWN_EXTENSION: &str =
+    "unknown extension (known: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .uni, .usda)";
 
 /// Parses bytes as `format` (the format found may differ in its encoding).
 ///
@@ -269,11 +271,7 @@ fn parse_with(
         Format::Csv => csv::parse_with(raw, csv::Dialect::Csv, spare)?,
         Format::Xyz => csv::parse_with(raw, csv::Dialect::Xyz, spare)?,
         Format::Uni => uni::cloud(uni::parse_with(uni_bytes(raw, inflater, inflated)?, spare)?)?,
-        Format::Usda => {
-            return Err(ParseError::new(
-                "aerate writes OpenUSD (.usda) but does not read it: export the water as BGEO, VTK or PLY",
-            ));
-        }
+        Format::Usda => usda::parse(raw)?,
     };
     Ok((format, cloud))
 }

@@ -741,7 +741,11 @@ fn a_usda_output_is_a_points_stage_a_frame_with_the_runs_axis_units_and_rate() {
         points += b.len();
     }
     assert!(points > 0, "the fixture's run made bubbles");
-    // USD is written, not read: inspect says so.
-    let e = run_err(&["inspect", &format!("{}/usd/b_0039.usda", dir.display())]);
-    assert!(e.contains("does not read it"), "{e}");
+    // And read back: inspect lists its points' attributes.
+    let seen = run_ok(&["inspect", &format!("{}/usd/b_0041.usda", dir.display())]);
+    let said = String::from_utf8_lossy(&seen.stdout);
+    assert!(
+        said.contains("velocity (float x 3)") && said.contains("id (int x 1)"),
+        "{said}"
+    );
 }

@@ -1,0 +1,679 @@
+//! Reading OpenUSD text (`.usda`) water: the points of one `Points` prim, a
+//! file a frame, as Houdini Solaris, Omniverse or Pixar's `pxr` write them.
+//!
+//! The layer is read as USD's text grammar has it: layer metadata, prims
+//! (`def`, `over`, `class`, nested, with their metadata), properties
+//! (`TYPE[] name = value`, `.timeSamples`, `.connect`, `rel`), variant
+//! sets and `reorder` statements; what is not water is skipped by its
+//! brackets. The water is the one `Points` prim's `points`, with its
+//! `velocities` and `ids` where present: the default value, or the one time
+//! sample (or the sample at the layer's start time code, when start and end
+//! agree). Composition (references, payloads, sublayers, variants) is not
+//! followed, and a prim under a transform (`xformOp`) is refused: its points
+//! are not where they are written.
+
+use super::{Attribute, ParseError, PointCloud, Values, number};
+
+/// Deepest nesting of prims and brackets read: a layer deeper is refused,
+/// not recursed into.
+const MAX_DEPTH: usize = 512;
+
+/// A token of the text, with its byte offset.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Tok<'a> {
+    Punct(u8),
+    /// An identifier or keyword (`def`, `point3f`, `primvars:age`,
+    /// `points.timeSamples`), or a number (`-1.5e-3`, `inf`).
+    Word(&'a [u8]),
+    /// A quoted string, its contents.
+    Str(&'a [u8]),
+    /// `@asset@` or `</path>`.
+    Other,
+    End,
+}
+
+struct Lexer<'a> {
+    b: &'a [u8],
+    i: usize,
+}
+
+impl<'a> Lexer<'a> {
+    fn err(&self, at: usize, message: impl Into<String>) -> ParseError {
+        ParseError::at_byte(at, message)
+    }
+
+    /// The next token and its offset.
+    fn next(&mut self) -> Result<(Tok<'a>, usize), ParseError> {
+        let b = self.b;
+        loop {
+            while self.i < b.len() && b[self.i].is_ascii_whitespace() {
+                self.i += 1;
+            }
+            if self.i < b.len() && b[self.i] == b'#' {
+                while self.i < b.len() && b[self.i] != b'\n' {
+                    self.i += 1;
+                }
+                continue;
+            }
+            break;
+        }
+        let at = self.i;
+        let Some(&c) = b.get(at) else {
+            return Ok((Tok::End, at));
+        };
+        let word =
+            |c: u8| c.is_ascii_alphanumeric() || matches!(c, b'_' | b':' | b'.' | b'-' | b'+');
+        match c {
+            b'(' | b')' | b'[' | b']' | b'{' | b'}' | b',' | b'=' | b';' => {
+                self.i += 1;
+                Ok((Tok::Punct(c), at))
+            }
+            b'"' | b'\'' => {
+                let triple = b.get(at..at + 3) == Some(&[c, c, c][..]);
+                let (open, close): (usize, &[u8]) = if triple {
+                    (3, &b[at..at + 3])
+                } else {
+                    (1, &b[at..=at])
+                };
+                let mut j = at + open;
+                while j < b.len() {
+                    if b[j] == b'\\' {
+                        j += 2;
+                        continue;
+                    }
+                    if b[j..].starts_with(close) {
+                        self.i = j + close.len();
+                        return Ok((Tok::Str(&b[at + open..j]), at));
+                    }
+                    if !triple && b[j] == b'\n' {
+                        break;
+                    }
+                    j += 1;
+                }
+                Err(self.err(at, "a string is not closed"))
+            }
+            b'@' | b'<' => {
+                let (close, skip): (&[u8], usize) = if c == b'<' {
+                    (b">", 1)
+                } else if b[at..].starts_with(b"@@@") {
+                    (b"@@@", 3)
+                } else {
+                    (b"@", 1)
+                };
+                let rest = &b[at + skip..];
+                let end = rest
+                    .windows(close.len())
+                    .position(|w| w == close)
+                    .ok_or_else(|| self.err(at, "an asset path or a prim path is not closed"))?;
+                self.i = at + skip + end + close.len();
+                Ok((Tok::Other, at))
+            }
+            c if word(c) => {
+                let mut j = at;
+                while j < b.len() && word(b[j]) {
+                    j += 1;
+                }
+                self.i = j;
+                Ok((Tok::Word(&b[at..j]), at))
+            }
+            _ => Err(self.err(
+                at,
+                format!("unexpected byte {}", number::show_bytes(&b[at..at + 1])),
+            )),
+        }
+    }
+
+    fn peek(&mut self) -> Result<Tok<'a>, ParseError> {
+        let i = self.i;
+        let t = self.next()?.0;
+        self.i = i;
+        Ok(t)
+    }
+
+    fn expect(&mut self, p: u8, what: &str) -> Result<usize, ParseError> {
+        match self.next()? {
+            (Tok::Punct(q), at) if q == p => Ok(at),
+            (_, at) => Err(self.err(at, format!("expected `{}` {what}", p as char))),
+        }
+    }
+
+    /// Skips to the bracket closing the one just read (`open`), over any
+    /// brackets, strings and comments between.
+    fn skip_group(&mut self, open: u8, at: usize) -> Result<(), ParseError> {
+        let mut stack = vec![open];
+        while let Some(&top) = stack.last() {
+            match self.next()? {
+                (Tok::Punct(c @ (b'(' | b'[' | b'{')), _) => {
+                    if stack.len() >= MAX_DEPTH {
+                        return Err(self.err(at, "brackets nested too deep"));
+                    }
+                    stack.push(c);
+                }
+                (Tok::Punct(c @ (b')' | b']' | b'}')), p) => {
+                    let want = match top {
+                        b'(' => b')',
+                        b'[' => b']',
+                        _ => b'}',
+                    };
+                    if c != want {
+                        return Err(
+                            self.err(p, format!("`{}` closes `{}`", c as char, top as char))
+                        );
+                    }
+                    stack.pop();
+                }
+                (Tok::End, _) => return Err(self.err(at, "a bracket is not closed")),
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Skips one value: a word, string or path, or a bracketed group.
+    fn skip_value(&mut self) -> Result<(), ParseError> {
+        match self.next()? {
+            (Tok::Punct(c @ (b'(' | b'[' | b'{')), at) => self.skip_group(c, at),
+            (Tok::Word(_) | Tok::Str(_) | Tok::Other, _) => Ok(()),
+            (_, at) => Err(self.err(at, "expected a value")),
+        }
+    }
+}
+
+/// Where a wanted property's value is: its offset, and whether it is a
+/// dictionary of time samples.
+#[derive(Clone, Copy, Debug)]
+struct Value {
+    at: usize,
+    sampled: bool,
+}
+
+/// A `Points` prim found, and the offsets of its water's values.
+#[derive(Debug, Default)]
+struct Prim {
+    path: String,
+    points: Option<Value>,
+    velocities: Option<Value>,
+    ids: Option<Value>,
+    /// A transform on it or above it.
+    moved: bool,
+}
+
+/// What a read of the layer found.
+#[derive(Default)]
+struct Layer {
+    prims: Vec<Prim>,
+    /// The layer's start and end time codes, where given.
+    start: Option<f64>,
+    end: Option<f64>,
+}
+
+/// Parses a `.usda` file's water.
+///
+/// # Errors
+/// A [`ParseError`] with the byte offset: not USD text, a grammar the reader
+/// cannot follow, no `Points` prim (or several: they are named), or points
+/// whose values do not read.
+pub fn parse(raw: &[u8]) -> Result<PointCloud, ParseError> {
+    if !raw.starts_with(b"#usda ") {
+        return Err(ParseError::at_byte(
+            0,
+            if raw.starts_with(b"PXR-USDC") {
+                "a binary USD (.usdc) file: aerate reads USD text; save the layer as .usda"
+                    .to_owned()
+            } else {
+                format!(
+                    "not a USD text file: it starts {}, not `#usda 1.0`",
+                    number::show_bytes(&raw[..raw.len().min(8)])
+                )
+            },
+        ));
+    }
+    let mut lx = Lexer { b: raw, i: 0 };
+    let mut layer = Layer::default();
+    if lx.peek()? == Tok::Punct(b'(') {
+        let at = lx.next()?.1;
+        layer_metadata(&mut lx, &mut layer, at)?;
+    }
+    loop {
+        match lx.next()? {
+            (Tok::End, _) => break,
+            (Tok::Word(b"def" | b"over" | b"class"), _) => prim(&mut lx, &mut layer, "", false, 1)?,
+            (_, at) => return Err(lx.err(at, "expected a prim (`def`, `over` or `class`)")),
+        }
+    }
+    water(raw, &layer)
+}
+
+/// The layer's metadata, after its `(`: the start and end time codes kept.
+fn layer_metadata(lx: &mut Lexer<'_>, layer: &mut Layer, open: usize) -> Result<(), ParseError> {
+    loop {
+        match lx.next()? {
+            (Tok::Punct(b')'), _) => return Ok(()),
+            (Tok::Word(key @ (b"startTimeCode" | b"endTimeCode")), at) => {
+                lx.expect(b'=', "after a time code's name")?;
+                let (Tok::Word(v), vat) = lx.next()? else {
+                    return Err(lx.err(at, "a time code is not a number"));
+                };
+                let t = std::str::from_utf8(v)
+                    .ok()
+                    .and_then(number::parse_float)
+                    .ok_or_else(|| lx.err(vat, "a time code is not a number"))?;
+                if key == b"startTimeCode" {
+                    layer.start = Some(t);
+                } else {
+                    layer.end = Some(t);
+                }
+            }
+            (Tok::Word(_), _) => {
+                if lx.peek()? == Tok::Punct(b'=') {
+                    lx.next()?;
+                    lx.skip_value()?;
+                }
+            }
+            (Tok::Str(_) | Tok::Other | Tok::Punct(b',' | b';'), _) => {}
+            (Tok::Punct(c @ (b'(' | b'[' | b'{')), at) => lx.skip_group(c, at)?,
+            (Tok::End, _) => return Err(lx.err(open, "the layer's metadata is not closed")),
+            (_, at) => return Err(lx.err(at, "unexpected in the layer's metadata")),
+        }
+    }
+}
+
+/// One prim, after its specifier: its type and name, metadata, and body
+/// (nested prims and properties).
+fn prim(
+    lx: &mut Lexer<'_>,
+    layer: &mut Layer,
+    parent: &str,
+    moved_above: bool,
+    depth: usize,
+) -> Result<(), ParseError> {
+    let (mut tok, mut at) = lx.next()?;
+    let mut type_name: &[u8] = b"";
+    if let Tok::Word(t) = tok {
+        type_name = t;
+        (tok, at) = lx.next()?;
+    }
+    let Tok::Str(name) = tok else {
+        return Err(lx.err(at, "expected the prim's name, in quotes"));
+    };
+    if depth > MAX_DEPTH {
+        return Err(lx.err(at, "prims nested too deep"));
+    }
+    let path = format!("{parent}/{}", String::from_utf8_lossy(name));
+    if lx.peek()? == Tok::Punct(b'(') {
+        let open = lx.next()?.1;
+        lx.skip_group(b'(', open)?;
+    }
+    lx.expect(b'{', "to open the prim's body")?;
+    let mut me = Prim {
+        path,
+        moved: moved_above,
+        ..Prim::default()
+    };
+    loop {
+        let (tok, at) = lx.next()?;
+        let Tok::Word(w) = tok else {
+            if tok == Tok::Punct(b'}') {
+                break;
+            }
+            if tok == Tok::Punct(b';') {
+                continue;
+            }
+            return Err(lx.err(at, "expected a property, a prim or `}`"));
+        };
+        match w {
+            b"def" | b"over" | b"class" => {
+                // A nested prim: read now, with this prim's transform known
+                // so far (USD writes properties before children).
+                prim(lx, layer, &me.path.clone(), me.moved, depth + 1)?;
+            }
+            b"variantSet" => {
+                lx.next()?;
+                lx.expect(b'=', "after the variant set's name")?;
+                let open = lx.expect(b'{', "to open the variant set")?;
+                lx.skip_group(b'{', open)?;
+            }
+            b"reorder" => {
+                lx.next()?;
+                lx.expect(b'=', "after `reorder`")?;
+                lx.skip_value()?;
+            }
+            _ => property(lx, w, &mut me)?,
+        }
+    }
+    if type_name == b"Points" {
+        layer.prims.push(me);
+    }
+    Ok(())
+}
+
+/// One property, from its first word: qualifiers, type, name, value,
+/// metadata. The water's values are noted, not read.
+fn property(lx: &mut Lexer<'_>, first: &[u8], me: &mut Prim) -> Result<(), ParseError> {
+    let mut w = first;
+    while matches!(
+        w,
+        b"custom"
+            | b"uniform"
+            | b"varying"
+            | b"config"
+            | b"prepend"
+            | b"append"
+            | b"delete"
+            | b"add"
+    ) {
+        let (t, at) = lx.next()?;
+        let Tok::Word(next) = t else {
+            return Err(lx.err(at, "expected a property's type"));
+        };
+        w = next;
+    }
+    let rel = w == b"rel";
+    if !rel && lx.peek()? == Tok::Punct(b'[') {
+        lx.next()?;
+        lx.expect(b']', "after `[` in an array type")?;
+    }
+    let (t, at) = lx.next()?;
+    let Tok::Word(name) = t else {
+        return Err(lx.err(at, "expected a property's name"));
+    };
+    if name.starts_with(b"xformOp:") || name == b"xformOpOrder" {
+        me.moved = true;
+    }
+    if lx.peek()? == Tok::Punct(b'=') {
+        lx.next()?;
+        let at = lx.i;
+        let (base, sampled) = match name.strip_suffix(b".timeSamples") {
+            Some(base) => (base, true),
+            None => (name, false),
+        };
+        let v = Some(Value { at, sampled });
+        match base {
+            b"points" if !rel => me.points = v,
+            b"velocities" if !rel => me.velocities = v,
+            b"ids" if !rel => me.ids = v,
+            _ => {}
+        }
+        lx.skip_value()?;
+    }
+    if lx.peek()? == Tok::Punct(b'(') {
+        let open = lx.next()?.1;
+        lx.skip_group(b'(', open)?;
+    }
+    Ok(())
+}
+
+/// The chosen prim's water as a cloud.
+fn water(raw: &[u8], layer: &Layer) -> Result<PointCloud, ParseError> {
+    let prim = match layer.prims.as_slice() {
+        [] => {
+            return Err(ParseError::new(
+                "no `Points` prim in the layer (aerate reads water from one UsdGeomPoints prim's points)",
+            ));
+        }
+        [one] => one,
+        many => {
+            let names: Vec<&str> = many.iter().map(|p| p.path.as_str()).collect();
+            return Err(ParseError::new(format!(
+                "{} `Points` prims ({}): aerate reads water from one; write the water alone",
+                many.len(),
+                names.join(", ")
+            )));
+        }
+    };
+    if prim.moved {
+        return Err(ParseError::new(format!(
+            "the points of {} are under a transform (xformOp): aerate reads them as written; flatten the transforms when exporting",
+            prim.path
+        )));
+    }
+    let Some(points) = prim.points else {
+        return Err(ParseError::new(format!(
+            "{} has no `points` value",
+            prim.path
+        )));
+    };
+    let time = layer.start.filter(|s| Some(*s) == layer.end);
+    let positions = read_array(raw, points, time, (3, f32_of))?;
+    let n = positions.len() / 3;
+    let mut cloud = PointCloud {
+        positions: positions
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+        attributes: Vec::new(),
+    };
+    if let Some(v) = prim.velocities {
+        let values = read_array(raw, v, time, (3, f32_of))?;
+        if values.len() != 3 * n {
+            return Err(ParseError::at_byte(
+                v.at,
+                format!("{} velocities for {n} points", values.len() / 3),
+            ));
+        }
+        cloud.attributes.push(Attribute {
+            name: "velocity".into(),
+            components: 3,
+            values: Values::Float(values),
+        });
+    }
+    if let Some(v) = prim.ids {
+        let ids = read_array(raw, v, time, (1, i64_of))?;
+        if ids.len() != n {
+            return Err(ParseError::at_byte(
+                v.at,
+                format!("{} ids for {n} points", ids.len()),
+            ));
+        }
+        cloud.attributes.push(Attribute {
+            name: "id".into(),
+            components: 1,
+            values: Values::Int(ids),
+        });
+    }
+    Ok(cloud)
+}
+
+/// The numbers of an array value at `v` (tuples of `k` flattened):
+/// the default value, or the one time sample, or the sample at `time`.
+fn read_array<T>(
+    raw: &[u8],
+    v: Value,
+    time: Option<f64>,
+    (k, parse): (usize, fn(&str) -> Option<T>),
+) -> Result<Vec<T>, ParseError> {
+    let mut lx = Lexer { b: raw, i: v.at };
+    if !v.sampled {
+        return numbers(&mut lx, k, parse);
+    }
+    let open = lx.expect(b'{', "to open the time samples")?;
+    let mut samples: Vec<(f64, usize)> = Vec::new();
+    loop {
+        match lx.next()? {
+            (Tok::Punct(b'}'), _) => break,
+            (Tok::Punct(b','), _) => {}
+            (Tok::Word(t), at) => {
+                // `t:` comes as one word with its colon.
+                let t = t
+                    .strip_suffix(b":")
+                    .ok_or_else(|| lx.err(at, "expected `time: value`"))?;
+                let t = std::str::from_utf8(t)
+                    .ok()
+                    .and_then(number::parse_float)
+                    .ok_or_else(|| lx.err(at, "a time sample's time is not a number"))?;
+                samples.push((t, lx.i));
+                lx.skip_value()?;
+            }
+            (Tok::End, _) => return Err(lx.err(open, "the time samples are not closed")),
+            (_, at) => return Err(lx.err(at, "expected `time: value`")),
+        }
+    }
+    let pick = match (samples.as_slice(), time) {
+        ([one], _) => Some(one.1),
+        (many, Some(t)) => many.iter().find(|s| s.0 == t).map(|s| s.1),
+        _ => None,
+    };
+    let Some(at) = pick else {
+        return Err(ParseError::at_byte(
+            v.at,
+            format!(
+                "{} time samples: aerate reads water a file a frame (one sample, or the layer's start and end time code equal)",
+                samples.len()
+            ),
+        ));
+    };
+    lx.i = at;
+    numbers(&mut lx, k, parse)
+}
+
+/// An f32 as its text gives it, rounded once (as USD reads a `float`).
+fn f32_of(s: &str) -> Option<f32> {
+    s.parse::<f32>()
+        .ok()
+        .or_else(|| number::parse_float(s).map(|x| x as f32))
+}
+
+/// A whole number (`int`, `int64`).
+fn i64_of(s: &str) -> Option<i64> {
+    s.parse::<i64>().ok()
+}
+
+/// A `[...]` of numbers (`k` = 1) or of `k`-tuples, flattened, each read by
+/// `parse`.
+fn numbers<T>(
+    lx: &mut Lexer<'_>,
+    k: usize,
+    parse: fn(&str) -> Option<T>,
+) -> Result<Vec<T>, ParseError> {
+    let open = lx.expect(b'[', "to open an array")?;
+    let mut out = Vec::new();
+    let read = |lx: &mut Lexer<'_>, out: &mut Vec<T>| -> Result<(), ParseError> {
+        let (t, at) = lx.next()?;
+        let Tok::Word(w) = t else {
+            return Err(lx.err(at, "expected a number"));
+        };
+        let x = std::str::from_utf8(w).ok().and_then(parse).ok_or_else(|| {
+            lx.err(
+                at,
+                format!("{} is not a number of its type", String::from_utf8_lossy(w)),
+            )
+        })?;
+        out.push(x);
+        Ok(())
+    };
+    loop {
+        match lx.peek()? {
+            Tok::Punct(b']') => {
+                lx.next()?;
+                return Ok(out);
+            }
+            Tok::Punct(b',') => {
+                lx.next()?;
+            }
+            Tok::End => return Err(lx.err(open, "an array is not closed")),
+            _ if k == 1 => read(lx, &mut out)?,
+            _ => {
+                lx.expect(b'(', "to open a tuple")?;
+                for j in 0..k {
+                    if j > 0 {
+                        lx.expect(b',', "between a tuple's numbers")?;
+                    }
+                    read(lx, &mut out)?;
+                }
+                lx.expect(b')', &format!("after a tuple's {k} numbers"))?;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PXR: &str = r#"#usda 1.0
+(
+    defaultPrim = "sim"
+    timeCodesPerSecond = 25
+    upAxis = "Y"
+)
+
+def Xform "sim"
+{
+    def Points "water" (
+        'a "quoted" comment'
+    )
+    {
+        int64[] ids = [3, 4]
+        point3f[] points = [(0, 1.5, 2e-8), (-3, 4, 5)]
+        float[] primvars:density = [1000, 999.5] (
+            interpolation = "vertex"
+        )
+        vector3f[] velocities = [(0, 1, 2), (3, 4, 5)]
+        float[] widths = [0.1, 0.1]
+    }
+}
+"#;
+
+    #[test]
+    fn a_pxr_layer_gives_its_points_velocities_and_ids() {
+        let c = parse(PXR.as_bytes()).unwrap();
+        assert_eq!(c.positions, vec![[0.0, 1.5, 2e-8], [-3.0, 4.0, 5.0]]);
+        assert_eq!(
+            c.attribute("velocity").unwrap().values,
+            Values::Float(vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+        );
+        assert_eq!(c.attribute("id").unwrap().values, Values::Int(vec![3, 4]));
+    }
+
+    #[test]
+    fn our_own_stages_read_back_one_frame_or_the_samples_by_time() {
+        let cloud = PointCloud {
+            positions: vec![[0.25, 1.0, -2.0]],
+            attributes: vec![Attribute {
+                name: "id".into(),
+                components: 1,
+                values: Values::Int(vec![9]),
+            }],
+        };
+        let mut out = Vec::new();
+        super::super::usd::encode_into(&cloud, &super::super::usd::Stage::default(), &mut out)
+            .unwrap();
+        assert_eq!(parse(&out).unwrap(), cloud);
+        let sampled = "#usda 1.0\n(\n    startTimeCode = 2\n    endTimeCode = 2\n)\ndef Points \"p\"\n{\n    point3f[] points.timeSamples = {\n        1: [(1, 1, 1)],\n        2: [(2, 2, 2)],\n    }\n}\n";
+        assert_eq!(
+            parse(sampled.as_bytes()).unwrap().positions,
+            vec![[2.0, 2.0, 2.0]]
+        );
+        let many = sampled.replace("startTimeCode = 2", "startTimeCode = 1");
+        let e = parse(many.as_bytes()).unwrap_err().to_string();
+        assert!(e.contains("2 time samples"), "{e}");
+    }
+
+    #[test]
+    fn what_is_not_water_is_named() {
+        let e = |s: &str| parse(s.as_bytes()).unwrap_err().to_string();
+        assert!(e("PXR-USDC").contains("binary USD"));
+        assert!(e("ply\n").contains("not a USD text file"));
+        assert!(e("#usda 1.0\ndef Mesh \"m\"\n{\n}\n").contains("no `Points` prim"));
+        let two = "#usda 1.0\ndef Points \"a\"\n{\n}\ndef Points \"b\"\n{\n}\n";
+        assert!(e(two).contains("/a, /b"), "{}", e(two));
+        let moved = PXR.replace(
+            "int64[] ids",
+            "double3 xformOp:translate = (1, 0, 0)\n        uniform token[] xformOpOrder = [\"xformOp:translate\"]\n        int64[] ids",
+        );
+        assert!(e(&moved).contains("under a transform"), "{}", e(&moved));
+        assert!(
+            e("#usda 1.0\ndef Points \"a\"\n{\n    point3f[] points = [(1, 2)]\n}\n")
+                .contains("`,`")
+        );
+        assert!(
+            e("#usda 1.0\ndef Points \"a\"\n{\n    point3f[] points = [(1, 2, 3)\n")
+                .contains("not closed")
+        );
+        let deep = format!(
+            "#usda 1.0\ndef Points \"a\"\n{{\n    float[] x = {}\n}}\n",
+            "[".repeat(2000)
+        );
+        assert!(e(&deep).contains("too deep"), "{}", e(&deep));
+    }
+}
