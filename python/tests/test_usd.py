@@ -134,15 +134,20 @@ def test_water_written_by_pxr_gives_the_bubbles_of_the_same_particles_in_bgeo(tm
         pts.GetIdsAttr().Set(Vt.Int64Array.FromNumpy(np.ascontiguousarray(w["id"], dtype=np.int64)))
         pts.CreateWidthsAttr(Vt.FloatArray([0.04] * len(w["id"])))
         UsdGeom.PrimvarsAPI(pts.GetPrim()).CreatePrimvar("density", Sdf.ValueTypeNames.Float, "constant").Set(1000.0)
+        # Another Points prim beside the water: --usd-prim names the water.
+        UsdGeom.Points.Define(stage, "/sim/spray").GetPointsAttr().Set(Vt.Vec3fArray([Gf.Vec3f(0, 9, 0)]))
         stage.GetRootLayer().Save()
     run(tmp_path / "from-bgeo" / "b_####.bgeo", "--fps", "25")
     args = [cli(), "run", "-q", "-i", str(tmp_path / "usd" / "water_{}.usda"), "-o", str(tmp_path / "from-usd" / "b_####.bgeo"), "--fps", "25"]
     done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode != 0 and "/sim/water, /sim/spray" in done.stderr, done.stderr
+    done = subprocess.run(args + ["--usd-prim", "/sim/water"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     names = sorted(p.name for p in (tmp_path / "from-bgeo").glob("*.bgeo"))
     assert names and names == sorted(p.name for p in (tmp_path / "from-usd").glob("*.bgeo"))
     for name in names:
         assert (tmp_path / "from-bgeo" / name).read_bytes() == (tmp_path / "from-usd" / name).read_bytes(), name
-    # And aerate.read gives the canonical names.
-    w = aerate.read(str(tmp_path / "usd" / "water_40.usda"))
+    # And aerate.read gives our own stages back under the canonical names.
+    run(tmp_path / "bubbles" / "b_####.usda", "--fps", "25")
+    w = aerate.read(str(tmp_path / "bubbles" / "b_0041.usda"))
     assert set(w) >= {"position", "velocity", "id"}

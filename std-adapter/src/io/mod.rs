@@ -85,6 +85,10 @@ pub struct ReadBuffers {
     side_inflated: Vec<u8>,
     /// Vectors the next cloud may be decoded into.
     pub spare: Spare,
+    /// The `Points` prim a `.usda` frame's water is read from, by the key
+    /// of its path ([`usda::prim_key`], `--usd-prim`); `None`: the layer's
+    /// one `Points` prim.
+    pub usd_prim: Option<u64>,
 }
 
 /// [`parse`] through `buffers`: a gzip BGEO inflated into their inflated
@@ -102,7 +106,7 @@ pub fn parse_kept(
         format,
         raw,
         (&mut buffers.inflated, &mut buffers.gunzip),
-        &mut buffers.spare,
+        (&mut buffers.spare, buffers.usd_prim),
     )
 }
 
@@ -131,7 +135,7 @@ fn read_through(
         format,
         raw,
         (&mut buffers.inflated, &mut buffers.gunzip),
-        &mut buffers.spare,
+        (&mut buffers.spare, buffers.usd_prim),
     )
     .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
@@ -236,18 +240,18 @@ pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseEr
         format,
         raw,
         (&mut Vec::new(), &mut inflater),
-        &mut Spare::default(),
+        (&mut Spare::default(), None),
     )
 }
 
 /// [`parse`], a gzip BGEO inflated into `inflated` by its inflater, and
 /// every format but Mantaflow's decoded into vectors from `spare` where it
-/// has them.
+/// has them; a `.usda` frame's water from the prim `usd_prim` names.
 fn parse_with(
     format: Format,
     raw: &[u8],
     (inflated, inflater): (&mut Vec<u8>, &mut gunzip::Gunzip),
-    spare: &mut Spare,
+    (spare, usd_prim): (&mut Spare, Option<u64>),
 ) -> Result<(Format, PointCloud), ParseError> {
     let cloud = match format {
         Format::Bgeo { .. } => {
@@ -271,7 +275,7 @@ fn parse_with(
         Format::Csv => csv::parse_with(raw, csv::Dialect::Csv, spare)?,
         Format::Xyz => csv::parse_with(raw, csv::Dialect::Xyz, spare)?,
         Format::Uni => uni::cloud(uni::parse_with(uni_bytes(raw, inflater, inflated)?, spare)?)?,
-        Format::Usda => usda::parse(raw)?,
+        Format::Usda => usda::parse_with(raw, usd_prim)?,
     };
     Ok((format, cloud))
 }

@@ -214,6 +214,22 @@ struct Layer {
 /// cannot follow, no `Points` prim (or several: they are named), or points
 /// whose values do not read.
 pub fn parse(raw: &[u8]) -> Result<PointCloud, ParseError> {
+    parse_with(raw, None)
+}
+
+/// The key a prim's path is chosen by (`--usd-prim`): a hash of its text.
+#[must_use]
+pub fn prim_key(path: &str) -> u64 {
+    xxhash_rust::xxh3::xxh3_64(path.as_bytes())
+}
+
+/// [`parse`], the water read from the `Points` prim whose path has the key
+/// `prim` ([`prim_key`]), or from the layer's one `Points` prim.
+///
+/// # Errors
+/// As [`parse`]; also when no `Points` prim has that path (the layer's are
+/// named).
+pub fn parse_with(raw: &[u8], want: Option<u64>) -> Result<PointCloud, ParseError> {
     if !raw.starts_with(b"#usda ") {
         return Err(ParseError::at_byte(
             0,
@@ -241,7 +257,7 @@ pub fn parse(raw: &[u8]) -> Result<PointCloud, ParseError> {
             (_, at) => return Err(lx.err(at, "expected a prim (`def`, `over` or `class`)")),
         }
     }
-    water(raw, &layer)
+    water(raw, &layer, want)
 }
 
 /// The layer's metadata, after its `(`: the start and end time codes kept.
@@ -404,7 +420,24 @@ fn property(lx: &mut Lexer<'_>, first: &[u8], me: &mut Prim) -> Result<(), Parse
 }
 
 /// The chosen prim's water as a cloud.
-fn water(raw: &[u8], layer: &Layer) -> Result<PointCloud, ParseError> {
+fn water(raw: &[u8], layer: &Layer, want: Option<u64>) -> Result<PointCloud, ParseError> {
+    let names = || {
+        let names: Vec<&str> = layer.prims.iter().map(|p| p.path.as_str()).collect();
+        if names.is_empty() {
+            "none".to_owned()
+        } else {
+            names.join(", ")
+        }
+    };
+    if let Some(key) = want {
+        let Some(prim) = layer.prims.iter().find(|p| prim_key(&p.path) == key) else {
+            return Err(ParseError::new(format!(
+                "no `Points` prim at the path --usd-prim gives; the layer's Points prims: {}",
+                names()
+            )));
+        };
+        return points_of(raw, layer, prim);
+    }
     let prim = match layer.prims.as_slice() {
         [] => {
             return Err(ParseError::new(
@@ -413,14 +446,18 @@ fn water(raw: &[u8], layer: &Layer) -> Result<PointCloud, ParseError> {
         }
         [one] => one,
         many => {
-            let names: Vec<&str> = many.iter().map(|p| p.path.as_str()).collect();
             return Err(ParseError::new(format!(
-                "{} `Points` prims ({}): aerate reads water from one; write the water alone",
+                "{} `Points` prims ({}): aerate reads water from one; name it with --usd-prim",
                 many.len(),
-                names.join(", ")
+                names()
             )));
         }
     };
+    points_of(raw, layer, prim)
+}
+
+/// The water of `prim`.
+fn points_of(raw: &[u8], layer: &Layer, prim: &Prim) -> Result<PointCloud, ParseError> {
     if prim.moved {
         return Err(ParseError::new(format!(
             "the points of {} are under a transform (xformOp): aerate reads them as written; flatten the transforms when exporting",
@@ -655,8 +692,19 @@ def Xform "sim"
         assert!(e("PXR-USDC").contains("binary USD"));
         assert!(e("ply\n").contains("not a USD text file"));
         assert!(e("#usda 1.0\ndef Mesh \"m\"\n{\n}\n").contains("no `Points` prim"));
-        let two = "#usda 1.0\ndef Points \"a\"\n{\n}\ndef Points \"b\"\n{\n}\n";
-        assert!(e(two).contains("/a, /b"), "{}", e(two));
+        let two = "#usda 1.0\ndef Points \"a\"\n{\n}\ndef Xform \"x\"\n{\n    def Points \"b\"\n    {\n        point3f[] points = [(1, 2, 3)]\n    }\n}\n";
+        assert!(
+            e(two).contains("/a, /x/b") && e(two).contains("--usd-prim"),
+            "{}",
+            e(two)
+        );
+        // --usd-prim picks one, by its path.
+        let b = parse_with(two.as_bytes(), Some(prim_key("/x/b"))).unwrap();
+        assert_eq!(b.positions, vec![[1.0, 2.0, 3.0]]);
+        let none = parse_with(two.as_bytes(), Some(prim_key("/b")))
+            .unwrap_err()
+            .to_string();
+        assert!(none.contains("Points prims: /a, /x/b"), "{none}");
         let moved = PXR.replace(
             "int64[] ids",
             "double3 xformOp:translate = (1, 0, 0)\n        uniform token[] xformOpOrder = [\"xformOp:translate\"]\n        int64[] ids",

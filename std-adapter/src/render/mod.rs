@@ -339,6 +339,7 @@ pub fn detected_up(water: &str) -> Option<UpAxis> {
     let units = crate::run::Units {
         scale: 1.0,
         uni: None,
+        usd_prim: None,
     };
     let (wa, _) = crate::run::read_water(a, units).ok()?;
     let (wb, _) = crate::run::read_water(b, units).ok()?;

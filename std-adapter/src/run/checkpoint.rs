@@ -426,6 +426,7 @@ mod tests {
             units: crate::run::Units {
                 scale: 1.0,
                 uni: None,
+                usd_prim: None,
             },
             threads: 1,
             derive: false,

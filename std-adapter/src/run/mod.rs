@@ -106,6 +106,8 @@ impl std::fmt::Debug for Progress {
 pub(crate) struct Units {
     pub(crate) scale: f32,
     pub(crate) uni: Option<io::uni::Domain>,
+    /// `--usd-prim`, by its key ([`io::usda::prim_key`]).
+    pub(crate) usd_prim: Option<u64>,
 }
 
 /// A frame's water, and the hash of its file's bytes (for `--resume`, which
@@ -121,6 +123,7 @@ pub(crate) fn read_water_with(
     units: Units,
     buffers: &mut io::ReadBuffers,
 ) -> Result<(Water, u64), RunError> {
+    buffers.usd_prim = units.usd_prim;
     let (format, mut cloud, hash) =
         io::read_hashed_with(&f.path, buffers).map_err(|source| RunError::Read {
             frame: f.frame,

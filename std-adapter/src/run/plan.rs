@@ -145,6 +145,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     let units = super::Units {
         scale,
         uni: uni_domain(s)?,
+        usd_prim: s.usd_prim.as_deref().map(io::usda::prim_key),
     };
     // Spacing and bounds come from the whole sequence, whatever `--frames`
     // picks, so a part of a run chooses the same defaults as the whole run:

@@ -275,6 +275,10 @@ settings! {
     /// (Blender: the domain object's bounding box in world space).
     #[arg(long, allow_hyphen_values = true, help_heading = "Input")]
     uni_domain: Option<String> = string, "\"-1,-1,0,1,1,2\"" derived, "Mantaflow .uni input: the domain's corners x0,y0,z0,x1,y1,z1 (file units)";
+    /// An OpenUSD (`.usda`) cache: the path of the `Points` prim that holds
+    /// the water, when its layer has several.
+    #[arg(long, help_heading = "Input", hide_short_help = true)]
+    usd_prim: Option<String> = string, "\"/sim/water\"" derived, "USD .usda input: the Points prim holding the water (default: the layer's one)";
     /// A Mantaflow cache: its time units a second, for the velocities
     /// (Blender's fluid domain advances `0.1 * 25 / fps * time_scale` units a
     /// frame, so give 2.5 times its Time Scale).
