@@ -7,7 +7,7 @@ are those of ``aerate run``'s TOML keys (``aerate config`` prints them).
 """
 
 from os import PathLike
-from typing import Any, Callable, Dict, Iterable, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -88,10 +88,12 @@ class Totals(TypedDict):
     peak_alive: int
     skipped: int
     air_skipped: int
+    warnings: List[str]  # the run's warnings and notes, each with its hints, as issued
 
 class AerateWarning(UserWarning):
     """What aerate warns about through ``warnings``: a likely slip (a frame
-    rate given as ``dt``, a ``BubbleSim`` with no spacing)."""
+    rate given as ``dt``, a ``BubbleSim`` with no spacing), and every warning
+    and note of ``run`` (its hints in Python's keywords: ``max_bubbles=``)."""
 
 class Interrupted(RuntimeError):
     """A run stopped by its progress callback, Ctrl-C or SIGTERM: every

@@ -184,7 +184,7 @@ pyo3::create_exception!(
 /// Issues `message` as an [`AerateWarning`] through Python's `warnings`
 /// (so `warnings.catch_warnings` and filters see it), pointing at the
 /// caller's line.
-fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
+pub(crate) fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
     let category = py.get_type::<AerateWarning>();
     let text = std::ffi::CString::new(message).unwrap_or_default();
     PyErr::warn(py, &category, &text, 1)

@@ -135,7 +135,13 @@ pub(crate) fn run<'py>(
         quiet,
         progress: Some(hook),
     };
-    let result = py.detach(|| aerate::run::run(&args));
+    let (result, lines) = py.detach(|| aerate::run::notes::collecting(|| aerate::run::run(&args)));
+    // The run's warnings and notes, each with its hints, in Python's names,
+    // through Python's `warnings` (also when the run failed after them).
+    let said = warnings_of(&lines);
+    for w in &said {
+        crate::warn(py, w)?;
+    }
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);
     }
@@ -150,7 +156,87 @@ pub(crate) fn run<'py>(
     for (name, value) in totals.fields() {
         d.set_item(name, value)?;
     }
+    d.set_item("warnings", said)?;
     Ok(d)
+}
+
+/// Settings whose values are words: a hint's `--up z` is `up="z"`.
+const WORD_VALUED: [&str; 9] = [
+    "up",
+    "entrainment",
+    "emission",
+    "surface",
+    "radius_distribution",
+    "motion",
+    "purity",
+    "shape",
+    "dimension",
+];
+
+/// A run's lines grouped into warnings (a `warning:` or `note:` line and
+/// the hints after it), the command line's flags in Python's keywords:
+/// `--max-bubbles 5` is `max_bubbles=5`, `--up z` is `up="z"`, a flag
+/// alone is `fps=`.
+fn warnings_of(lines: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for line in lines {
+        let text = python_names(line);
+        match out.last_mut() {
+            Some(last) if line.starts_with("  ") => {
+                last.push('\n');
+                last.push_str(&text);
+            }
+            _ => out.push(text),
+        }
+    }
+    out
+}
+
+/// `text` with each `--flag [value]` as Python's `flag=value`.
+fn python_names(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(k) = rest.find("--") {
+        let after = &rest[k + 2..];
+        let len = after
+            .find(|c: char| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'))
+            .unwrap_or(after.len());
+        if len == 0 || !after.starts_with(|c: char| c.is_ascii_lowercase()) {
+            out.push_str(&rest[..k + 2]);
+            rest = after;
+            continue;
+        }
+        out.push_str(&rest[..k]);
+        let name = after[..len].replace('-', "_");
+        out.push_str(&name);
+        out.push('=');
+        let tail = &after[len..];
+        let value = tail.strip_prefix(' ').map(|t| {
+            let end = t
+                .find(|c: char| c.is_whitespace() || matches!(c, ',' | ';' | ')' | ':'))
+                .unwrap_or(t.len());
+            (&t[..end], &t[end..])
+        });
+        rest = match value {
+            Some((v, after_value)) if !v.is_empty() && v.parse::<f64>().is_ok() => {
+                out.push_str(v);
+                after_value
+            }
+            Some((v, after_value))
+                if WORD_VALUED.contains(&name.as_str())
+                    && v.chars().all(|c| c.is_ascii_alphanumeric())
+                    && !v.is_empty() =>
+            {
+                out.push('"');
+                out.push_str(v);
+                out.push('"');
+                after_value
+            }
+            _ => tail,
+        };
+    }
+    out.push_str(rest);
+    out
 }
 
 /// A run's error as the Python exception of its kind: `OSError` for what

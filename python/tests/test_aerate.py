@@ -433,6 +433,28 @@ def test_slips_are_warned_through_warnings_and_named():
         aerate.BubbleSim(0.02, bounds=((1, 1, 1), (0, 0, 0)))
 
 
+def test_a_runs_warnings_come_through_warnings_in_python_names_not_on_stderr(tmp_path, capfd):
+    # A cell under the fixture's spacing, and a budget of 5 bubbles.
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        totals = aerate.run(
+            input=str(FIXTURE / "ParticleData_Fluid_{}.bgeo"),
+            output=str(tmp_path / "b_####.bgeo"),
+            fps=25,
+            cell_size=0.02,
+            max_bubbles=5,
+        )
+    said = [str(w.message) for w in caught if w.category is aerate.AerateWarning]
+    assert said == totals["warnings"] and len(said) >= 2, said
+    cell = next(w for w in said if "is under the particle spacing" in w)
+    assert cell.startswith("warning: cell_size=0.02 is under") and "--" not in cell, cell
+    cap = next(w for w in said if "max_bubbles=5 was reached" in w)
+    assert "hint: raise max_bubbles=" in cap, cap
+    assert "warning" not in capfd.readouterr().err
+
+
 def test_a_run_stopped_by_its_callback_is_interrupted_and_a_bad_callback_fails_first(tmp_path):
     pattern = str(FIXTURE / "ParticleData_Fluid_{}.bgeo")
     out = tmp_path / "b_####.bgeo"

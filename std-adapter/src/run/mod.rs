@@ -17,6 +17,7 @@ use aerate_core::{BubbleSim, WaterFrame};
 
 mod checkpoint;
 mod error;
+pub mod notes;
 mod params;
 mod plan;
 mod readers;

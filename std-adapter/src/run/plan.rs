@@ -1,5 +1,6 @@
 //! The plan of a run: everything decided before the first step.
 
+use super::notes::say;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -133,7 +134,7 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     let seq = Sequence::find(&input, range).map_err(RunError::Sequence)?;
     let gaps = seq.gaps();
     if !gaps.is_empty() && !quiet {
-        eprintln!(
+        say!(
             "note: {} frame(s) missing from the input: {}; the time still follows the frame numbers",
             gaps.len(),
             crate::sequence::ranges(&gaps)
@@ -288,12 +289,12 @@ fn check_cell(cell: f32, spacing: Option<f32>, scale: f32) -> Result<(), RunErro
         });
     }
     if cell < spacing {
-        eprintln!(
+        say!(
             "warning: --cell-size {} is under the particle spacing {}: the gaps between particles read as air, so trapped air is found nearly everywhere and bubbles flood the water",
             cell / scale,
             spacing / scale
         );
-        eprintln!(
+        say!(
             "  hint: give a cell of at least the spacing; twice the spacing (the default) sees the water as one body"
         );
     }
@@ -309,10 +310,10 @@ fn check_entrainment(params: &mut Params, derived: bool) {
         return;
     }
     params.entrainment = aerate_core::Entrainment::Off;
-    eprintln!(
+    say!(
         "warning: --entrainment plunging is off: it measures each jet by the cache's own velocities, and these are derived from positions (--derive-velocity), which lag half a frame and smooth the jump where a jet meets the pool"
     );
-    eprintln!("  hint: export the solver's velocity attribute with the cache");
+    say!("  hint: export the solver's velocity attribute with the cache");
 }
 
 /// The frame rate (24 by default) and the scale to metres (1 by default),
@@ -380,27 +381,25 @@ fn gravity_warnings(g: &crate::gravity::Gravity, up_given: bool, up: UpAxis, fps
     if detected_up != Some(up) {
         let sign = if g.down_is_negative { "-" } else { "+" };
         let given = if up_given { "given" } else { "the default" };
-        eprintln!(
+        say!(
             "warning: the water falls along {sign}{name} ({:.1} m/s^2 between the first two frames), but the up axis is {up:?} ({given})",
             g.magnitude
         );
         if let Some(d) = detected_up {
-            eprintln!("  hint: --up {}", format!("{d:?}").to_lowercase());
+            say!("  hint: --up {}", format!("{d:?}").to_lowercase());
         } else {
-            eprintln!(
-                "  hint: aerate's up axis is +Y or +Z; turn the cache so that one of them is up"
-            );
+            say!("  hint: aerate's up axis is +Y or +Z; turn the cache so that one of them is up");
         }
     }
     if let Some(k) = g.scale_slip() {
         let right = g.right_scale(scale, k);
-        eprintln!(
+        say!(
             "warning: falling water accelerates at {:.*} m/s^2 with --scale {scale}: {}x g, as if the units were off; at --scale {right} it would be 9.8",
             if g.magnitude < 1.0 { 3 } else { 1 },
             g.magnitude,
             10f32.powi(k)
         );
-        eprintln!(
+        say!(
             "  hint: --scale is metres per file unit: 1 for a cache in metres, 0.01 for centimetres"
         );
         return;
@@ -408,11 +407,12 @@ fn gravity_warnings(g: &crate::gravity::Gravity, up_given: bool, up: UpAxis, fps
     let plausible = g.plausible_fps(fps);
     let tol = crate::gravity::FPS_TOLERANCE;
     if !((1.0 - tol)..=(1.0 + tol)).contains(&(plausible / fps)) {
-        eprintln!(
+        say!(
             "warning: falling water accelerates at {:.1} m/s^2 at {fps} fps; at {:.0} fps it would be 9.81",
-            g.magnitude, plausible
+            g.magnitude,
+            plausible
         );
-        eprintln!("  hint: give the cache's frame rate with --fps (or its units with --scale)");
+        say!("  hint: give the cache's frame rate with --fps (or its units with --scale)");
     }
 }
 

@@ -1,5 +1,6 @@
 //! What a run reports: its totals, the settings it chose, and the summary.
 
+use super::notes::say;
 use aerate_core::{Dimension, StepStats};
 
 use super::plan::Plan;
@@ -245,22 +246,25 @@ pub(super) fn budget(plan: &Plan, b: &super::stepper::Budget) {
         0.0
     };
     if let Some(first) = b.first {
-        eprintln!(
+        say!(
             "warning: --max-bubbles {} was reached at {} frame(s) from frame {first}: births at {} site(s) (voxels of trapped air, jets) were dropped; {:.3e} m^3 of air was not born ({share:.1}% of the air the water trapped and entrained); the stats' air_capped column has it frame by frame",
-            plan.params.max_bubbles, b.frames, b.cut, b.air_dropped,
+            plan.params.max_bubbles,
+            b.frames,
+            b.cut,
+            b.air_dropped,
         );
-        eprintln!(
+        say!(
             "  hint: raise --max-bubbles (about 64 B a bubble), or make fewer and larger bubbles with a larger --radius-min"
         );
     } else if share >= 1.0 {
-        eprintln!(
+        say!(
             "warning: {:.3e} m^3 of air was not born ({share:.1}% of the air the water trapped): a voxel of trapped air makes at most {} bubbles, and at radii {} to {} its air needs more; the stats' air_capped column has it frame by frame",
             b.air_dropped,
             aerate_core::spec::MAX_BUBBLES_PER_VOXEL,
             plan.params.radius_min / plan.scale,
             plan.params.radius_max / plan.scale,
         );
-        eprintln!("  hint: a larger --radius-min makes fewer and larger bubbles");
+        say!("  hint: a larger --radius-min makes fewer and larger bubbles");
     }
 }
 
@@ -272,49 +276,51 @@ pub(super) fn warnings(plan: &Plan, t: &Totals, most_births: Option<(i64, f64)>)
     let u = 1.0 / plan.scale;
     let cell = plan.params.cell_size * u;
     if t.frames > 0 && t.jets == 0 && plan.params.entrainment != aerate_core::Entrainment::Off {
-        eprintln!(
+        say!(
             "warning: --entrainment plunging found no jet in {} frames: no falling water passed the surface {} m/s faster than the pool beside it while falling at least half as far as it is wide",
-            t.frames, plan.params.entrain_onset
+            t.frames,
+            plan.params.entrain_onset
         );
-        eprintln!(
+        say!(
             "  hint: a jet is seen when it is a voxel of {cell} wide or more, with the solver's velocities; --entrain-onset sets the onset"
         );
     }
     if t.frames > 0 && t.emitted == 0 {
         if plan.params.emission == aerate_core::Emission::Trapped {
-            eprintln!(
+            say!(
                 "warning: no bubble was born in {} frames: no pocket of air closed under this water (voxels of {cell})",
                 t.frames
             );
-            eprintln!(
+            say!(
                 "  hint: water that never folds over air traps none; a cell near twice the particle spacing (`aerate inspect` measures it) sees the pockets; `--emission paper` emits under any water"
             );
         } else {
-            eprintln!(
+            say!(
                 "warning: no bubble was born in {} frames: no voxel of {cell} traps air under this water",
                 t.frames
             );
-            eprintln!(
+            say!(
                 "  hint: a cell size near twice the particle spacing (`aerate inspect` measures it) finds the air pockets; or lower --emit-water-above-min"
             );
         }
     }
     if t.air_skipped > 0 {
-        eprintln!(
+        say!(
             "warning: trapped air was not looked for at {} of {} frames: the water is too sparse in its box (more than 64 voxels a water voxel, and 4M), so no bubble was born there",
-            t.air_skipped, t.frames
+            t.air_skipped,
+            t.frames
         );
-        eprintln!(
+        say!(
             "  hint: particles far from the rest of the water make its box sparse: give --bounds around the water (auto bounds include them), or use --emission paper"
         );
     }
     if let Some((frame, share)) = most_births
         && share > 0.25
     {
-        eprintln!(
+        say!(
             "warning: at frame {frame}, bubbles were born in {:.0}% as many voxels as hold water: voxels of {cell} are too small for this water, whose gaps between particles count as air",
             100.0 * share
         );
-        eprintln!("  hint: give a larger --cell-size, about twice the particle spacing");
+        say!("  hint: give a larger --cell-size, about twice the particle spacing");
     }
 }

@@ -2,6 +2,7 @@
 //! asked, the step, the totals, the checkpoint bytes, and the job for the
 //! writer.
 
+use super::notes::say;
 use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Instant;
 
@@ -176,7 +177,7 @@ impl Stepper<'_> {
         {
             self.note_kept_velocity = false;
             self.bar.suspend(|| {
-                eprintln!(
+                say!(
                     "note: frame {} has velocities: --derive-velocity keeps them, and derives only for frames without",
                     f.frame
                 );
