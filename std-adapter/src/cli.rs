@@ -52,13 +52,27 @@ pub enum Command {
 /// Options of `aerate render`.
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
-    /// The water: a file or a pattern.
-    pub water: String,
+    /// The water: a file or a pattern (or give it with `-i`).
+    #[arg(value_name = "WATER", required_unless_present = "input")]
+    pub water: Option<String>,
+    /// The water, as `aerate run` takes its input.
+    #[arg(
+        short = 'i',
+        long = "input",
+        value_name = "WATER",
+        conflicts_with = "water"
+    )]
+    pub input: Option<String>,
     /// The bubbles: a pattern (same frame numbers as the water).
     #[arg(short, long)]
     pub bubbles: Option<String>,
     /// The output directory.
-    #[arg(short, long, default_value = "pictures")]
+    #[arg(
+        short = 'o',
+        long = "output",
+        visible_alias = "out",
+        default_value = "pictures"
+    )]
     pub out: std::path::PathBuf,
     /// Only these frames.
     #[arg(long)]
@@ -75,10 +89,25 @@ pub struct RenderArgs {
 /// Options of `aerate plot`.
 #[derive(Debug, clap::Args)]
 pub struct PlotArgs {
-    /// A stats CSV from `aerate run --stats` or `aerate demo`.
-    pub stats: std::path::PathBuf,
+    /// A stats CSV from `aerate run --stats` or `aerate demo` (or give it
+    /// with `-i`).
+    #[arg(value_name = "STATS", required_unless_present = "input")]
+    pub stats: Option<std::path::PathBuf>,
+    /// The stats CSV, as `aerate run` takes its input.
+    #[arg(
+        short = 'i',
+        long = "input",
+        value_name = "STATS",
+        conflicts_with = "stats"
+    )]
+    pub input: Option<std::path::PathBuf>,
     /// The PNG to write.
-    #[arg(short, long, default_value = "stats.png")]
+    #[arg(
+        short = 'o',
+        long = "output",
+        visible_alias = "out",
+        default_value = "stats.png"
+    )]
     pub out: std::path::PathBuf,
 }
 
@@ -196,9 +225,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Demo(args) => Ok(crate::demo::demo(&args)?),
         Command::Render(args) => {
             let range = crate::sequence::FrameRange::parse_opt(args.frames.as_deref())?;
+            let water = args
+                .input
+                .as_deref()
+                .or(args.water.as_deref())
+                .unwrap_or_default();
             let up = match args.up {
                 Some(u) => u.0,
-                None => match crate::render::detected_up(&args.water) {
+                None => match crate::render::detected_up(water) {
                     Some(u) => {
                         eprintln!(
                             "up {u:?}: the water falls along -{u:?} between its first two frames (--up chooses)"
@@ -209,7 +243,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 },
             };
             let r = crate::render::render(
-                &args.water,
+                water,
                 args.bubbles.as_deref(),
                 &args.out,
                 range,
@@ -224,7 +258,13 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Plot(args) => {
-            crate::render::plot(&args.stats, &args.out)?;
+            let stats = args.input.as_ref().or(args.stats.as_ref());
+            crate::render::plot(
+                stats
+                    .map(std::path::PathBuf::as_path)
+                    .unwrap_or_else(|| std::path::Path::new("")),
+                &args.out,
+            )?;
             println!("{}", args.out.display());
             Ok(())
         }

@@ -25,22 +25,64 @@ use crate::water::{ids_of, velocity_of};
 #[derive(Debug, clap::Args)]
 pub struct InspectArgs {
     /// A file, or a pattern: `fluid_####.bgeo`, `fluid_%04d.vtk`,
-    /// `fluid_$F4.ply`, or `ParticleData_Fluid_{}.bgeo` for unpadded numbers.
-    pub input: String,
+    /// `fluid_$F4.ply`, or `ParticleData_Fluid_{}.bgeo` for unpadded numbers
+    /// (or give it with `-i`, as `aerate run` takes it).
+    #[arg(value_name = "INPUT", required_unless_present = "input_flag")]
+    pub input: Option<String>,
+    /// The input, as `aerate run` takes it.
+    #[arg(
+        short = 'i',
+        long = "input",
+        value_name = "INPUT",
+        conflicts_with = "input"
+    )]
+    pub input_flag: Option<String>,
     /// Only these frames: `A-B`, `A-`, `-B` or `A`.
     #[arg(long)]
     pub frames: Option<String>,
 }
 
-/// Options of `aerate convert`.
+impl InspectArgs {
+    /// The input, however it was given.
+    #[must_use]
+    pub fn input(&self) -> &str {
+        either(self.input_flag.as_deref(), self.input.as_deref())
+    }
+}
+
+/// The flag's value, else the positional one's (clap requires one).
+fn either<'a>(flag: Option<&'a str>, positional: Option<&'a str>) -> &'a str {
+    flag.or(positional).unwrap_or_default()
+}
+
+/// Options of `aerate convert`: the input and output positional or as
+/// `-i` and `-o`.
 #[derive(Debug, clap::Args)]
 pub struct ConvertArgs {
-    /// The input file or pattern.
-    pub input: String,
-    /// The output file, or a pattern when the input is a sequence. The
-    /// extension picks the format: .bgeo, .bgeo.gz, .vtk, .ply, .pdc, .bin,
-    /// .csv, .xyz, .usda.
-    pub output: String,
+    /// The input file or pattern (or give it with `-i`).
+    #[arg(value_name = "INPUT", required_unless_present = "input_flag")]
+    pub input: Option<String>,
+    /// The output file, or a pattern when the input is a sequence (or give
+    /// it with `-o`). The extension picks the format: .bgeo, .bgeo.gz,
+    /// .vtk, .ply, .pdc, .bin, .csv, .xyz, .usda.
+    #[arg(value_name = "OUTPUT", required_unless_present = "output_flag")]
+    pub output: Option<String>,
+    /// The input, as `aerate run` takes it.
+    #[arg(
+        short = 'i',
+        long = "input",
+        value_name = "INPUT",
+        conflicts_with = "input"
+    )]
+    pub input_flag: Option<String>,
+    /// The output, as `aerate run` takes it.
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "OUTPUT",
+        conflicts_with = "output"
+    )]
+    pub output_flag: Option<String>,
     /// Only these frames: `A-B`, `A-`, `-B` or `A`.
     #[arg(long)]
     pub frames: Option<String>,
@@ -59,15 +101,29 @@ pub struct ConvertArgs {
     pub axes: Option<crate::water::Axes>,
 }
 
+impl ConvertArgs {
+    /// The input, however it was given.
+    #[must_use]
+    pub fn input(&self) -> &str {
+        either(self.input_flag.as_deref(), self.input.as_deref())
+    }
+
+    /// The output, however it was given.
+    #[must_use]
+    pub fn output(&self) -> &str {
+        either(self.output_flag.as_deref(), self.output.as_deref())
+    }
+}
+
 /// `aerate inspect`.
 ///
 /// # Errors
 /// A missing sequence; unreadable frames are listed and make it fail at the end.
 pub fn inspect(args: &InspectArgs) -> Result<(), CliError> {
-    let seq = Sequence::find(&args.input, FrameRange::parse_opt(args.frames.as_deref())?)?;
+    let seq = Sequence::find(args.input(), FrameRange::parse_opt(args.frames.as_deref())?)?;
     let first = &seq.frames[0];
     let last = &seq.frames[seq.frames.len() - 1];
-    out!("input:      {}", args.input);
+    out!("input:      {}", args.input());
     if seq.pattern.is_none() {
         // One file: no sequence to describe (its frame number, taken from
         // the digits of its name, is what `aerate run` would call it).
@@ -88,7 +144,7 @@ pub fn inspect(args: &InspectArgs) -> Result<(), CliError> {
             }
         );
     }
-    let whole = Sequence::find(&args.input, FrameRange::default())?;
+    let whole = Sequence::find(args.input(), FrameRange::default())?;
     let scan = Scan::of(&seq, &whole.frames[0]);
     scan.print()?;
     let failures = scan.failures;
@@ -322,21 +378,21 @@ fn join_split_velocity(cloud: &mut io::PointCloud) {
 /// # Errors
 /// The first frame that cannot be read or written; frames already written stay.
 pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
-    let seq = Sequence::find(&args.input, FrameRange::parse_opt(args.frames.as_deref())?)?;
-    let format = output_format(&args.output, args.ascii, args.big_endian)?;
+    let seq = Sequence::find(args.input(), FrameRange::parse_opt(args.frames.as_deref())?)?;
+    let format = output_format(args.output(), args.ascii, args.big_endian)?;
     if !(args.scale.is_finite() && args.scale > 0.0) {
         return Err(CliError::usage(
             format!("--scale {} must be a positive number", args.scale),
             "metres per file unit: 0.01 turns centimetres into metres",
         ));
     }
-    let out_pattern = Pattern::parse(&args.output);
+    let out_pattern = Pattern::parse(args.output());
     if seq.frames.len() > 1 && out_pattern.is_none() {
         return Err(CliError::usage(
             format!("{} frames in, one file out", seq.frames.len()),
             format!(
                 "give the output a frame placeholder, such as out_####.{}",
-                args.output.rsplit('.').next().unwrap_or("bgeo")
+                args.output().rsplit('.').next().unwrap_or("bgeo")
             ),
         ));
     }
@@ -358,7 +414,7 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
         }
         let out: std::path::PathBuf = out_pattern
             .as_ref()
-            .map_or_else(|| args.output.clone().into(), |p| p.path(f.frame));
+            .map_or_else(|| args.output().into(), |p| p.path(f.frame));
         if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| {
                 CliError::new(

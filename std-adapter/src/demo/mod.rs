@@ -93,7 +93,12 @@ impl Scene {
 #[derive(Clone, Debug, clap::Args)]
 pub struct DemoArgs {
     /// Where everything goes.
-    #[arg(long, default_value = "aerate-demo")]
+    #[arg(
+        short = 'o',
+        long = "output",
+        visible_alias = "out",
+        default_value = "aerate-demo"
+    )]
     pub out: PathBuf,
     /// Frames to simulate (at 24 frames per second).
     #[arg(long, default_value_t = 96)]

@@ -749,3 +749,46 @@ fn a_usda_output_is_a_points_stage_a_frame_with_the_runs_axis_units_and_rate() {
         "{said}"
     );
 }
+
+#[test]
+fn every_command_takes_its_input_with_i_and_its_output_with_o_and_the_old_spellings() {
+    let dir = tmp("io-spelling");
+    let d = |p: &str| format!("{}/{p}", dir.display());
+    let f = fixture_pattern();
+    run_ok(&[
+        "run",
+        "-q",
+        "-i",
+        &f,
+        "-o",
+        &d("b/b_####.bgeo"),
+        "--fps",
+        "25",
+        "--stats",
+        &d("s.csv"),
+    ]);
+    for args in [
+        vec!["inspect", "-i", &f],
+        vec!["inspect", &f],
+        vec!["convert", "-i", &f, "-o", &d("c1/w_####.csv")],
+        vec!["convert", &f, &d("c2/w_####.csv")],
+        vec!["render", "-i", &f, "-o", &d("r1"), "--size", "32"],
+        vec!["render", &f, "--out", &d("r2"), "--size", "32"],
+        vec!["plot", "-i", &d("s.csv"), "-o", &d("p1.png")],
+        vec!["plot", &d("s.csv"), "--out", &d("p2.png")],
+    ] {
+        run_ok(&args);
+    }
+    for made in [
+        "c1/w_0039.csv",
+        "c2/w_0041.csv",
+        "r1/contact_sheet.png",
+        "r2/contact_sheet.png",
+        "p1.png",
+        "p2.png",
+    ] {
+        assert!(dir.join(made).exists(), "{made}");
+    }
+    let e = run_err(&["inspect", &f, "-i", &f]);
+    assert!(e.contains("cannot be used with"), "{e}");
+}
