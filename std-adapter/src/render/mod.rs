@@ -229,28 +229,47 @@ pub struct Scene<'a> {
     pub up: UpAxis,
 }
 
+/// The band at the top of each frame the header's two text lines take, a
+/// glyph scale (px): the views are drawn under it.
+const HEADER: f32 = 24.0;
+
+/// The header's glyph scale for views `panel` px square: 2 from 240 px,
+/// else 1 (small views keep room to draw).
+fn text_scale(panel: usize) -> i64 {
+    if panel >= 240 { 2 } else { 1 }
+}
+
 /// Draws a side view (x right, up up) and a top view (x right, looking
-/// down) of the box `lo..hi`, each `panel` px square.
+/// down) of the box `lo..hi`, each `panel` px square, under a header band.
+/// Water dots and bubbles are drawn together from the far side of the view
+/// to the near, so a bubble inside the water shows through the water in
+/// front of it, and one in front of the water over it.
 #[must_use]
 pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
     let mut c = Canvas::new(2 * panel, panel, BG);
     let ext = (hi - lo).max(Vec3::splat(1e-9));
     let span = ext.x.max(ext.y).max(ext.z);
-    let s = (panel as f32 - 40.0) / span;
-    // (screen x axis, screen y axis, panel offset, y flipped, depth axis)
-    let views: [(usize, usize, usize, bool, usize); 2] = match scene.up {
-        // Y up: side x-y, top x-z (z toward the viewer at the bottom).
-        UpAxis::Y => [(0, 1, 0, true, 2), (0, 2, panel, false, 1)],
-        // Z up: side x-z, top x-y (y away from the viewer at the top).
-        UpAxis::Z => [(0, 2, 0, true, 1), (0, 1, panel, true, 2)],
+    let k = text_scale(panel);
+    let header = HEADER * k as f32;
+    let s = ((panel as f32 - 40.0 - header) / span).max(1e-9);
+    // (screen x axis, screen y axis, panel offset, y flipped, depth axis,
+    // the depth axis's sign toward the viewer)
+    let views: [(usize, usize, usize, bool, usize, f32); 2] = match scene.up {
+        // Y up: side x-y seen from +z, top x-z seen from +y (z toward the
+        // viewer at the bottom).
+        UpAxis::Y => [(0, 1, 0, true, 2, 1.0), (0, 2, panel, false, 1, 1.0)],
+        // Z up: side x-z seen from -y, top x-y seen from +z (y away from
+        // the viewer at the top).
+        UpAxis::Z => [(0, 2, 0, true, 1, -1.0), (0, 1, panel, true, 2, 1.0)],
     };
-    for (u, v, x0, flip, depth_axis) in views {
+    let mut order: Vec<(f32, u32)> = Vec::with_capacity(scene.water.len() + scene.bubbles.len());
+    for (u, v, x0, flip, depth_axis, toward) in views {
         let map = |p: Vec3| -> (f32, f32) {
             let px = x0 as f32 + 20.0 + (p[u] - lo[u]) * s;
             let py = if flip {
                 panel as f32 - 20.0 - (p[v] - lo[v]) * s
             } else {
-                20.0 + (p[v] - lo[v]) * s
+                20.0 + header + (p[v] - lo[v]) * s
             };
             (px, py)
         };
@@ -274,12 +293,36 @@ pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
             }
             _ => ((0.6 * s * span / 400.0).clamp(0.7, 2.5), 0.12),
         };
-        for p in scene.water {
-            let (x, y) = map(*p);
-            c.disc(x, y, dot, WATER, alpha);
-        }
-        for (i, (p, r)) in scene.bubbles.iter().zip(scene.radii).enumerate() {
-            let (x, y) = map(*p);
+        // Far to near: water dots (indices below the water's count) and
+        // bubbles (above), by their depth toward the viewer; ties keep
+        // the water first.
+        let nw = scene.water.len();
+        order.clear();
+        order.extend(
+            scene
+                .water
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (toward * p[depth_axis], i as u32)),
+        );
+        order.extend(
+            scene
+                .bubbles
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (toward * p[depth_axis], (nw + i) as u32)),
+        );
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, k) in &order {
+            let k = k as usize;
+            if k < nw {
+                let (x, y) = map(scene.water[k]);
+                c.disc(x, y, dot, WATER, alpha);
+                continue;
+            }
+            let i = k - nw;
+            let (x, y) = map(scene.bubbles[i]);
+            let r = scene.radii.get(i).copied().unwrap_or(0.0);
             if scene.foam.get(i).copied().unwrap_or(false) {
                 c.disc(x, y, (0.6 * r * s).max(1.0), FOAM, 0.8);
             } else {
@@ -287,21 +330,21 @@ pub fn draw(scene: &Scene<'_>, lo: Vec3, hi: Vec3, panel: usize) -> Canvas {
             }
         }
     }
-    c.text(10, 8, &format!("frame {}", scene.frame), 2, INK);
+    c.text(4 * k, 4 * k, &format!("frame {}", scene.frame), k, INK);
     c.text(
-        10,
-        28,
+        4 * k,
+        14 * k,
         &format!(
             "water {}  bubbles {}  foam {}",
             scene.water.len(),
             scene.bubbles.len() - scene.foam.iter().filter(|f| **f).count(),
             scene.foam.iter().filter(|f| **f).count()
         ),
-        2,
+        k,
         INK,
     );
-    c.text(panel as i64 + 10, 8, "top", 2, INK);
-    c.text(panel as i64 - 60, 8, "side", 2, INK);
+    c.text(panel as i64 + 4 * k, 4 * k, "top", k, INK);
+    c.text(panel as i64 - 30 * k, 4 * k, "side", k, INK);
     c
 }
 
@@ -612,4 +655,51 @@ pub fn plot(stats: &Path, out: &Path) -> Result<(), DrawError> {
         c.text(left as i64 + 10 + k as i64 * 170, 14, name, 2, *color);
     }
     c.save_png(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bubble_behind_water_is_drawn_under_it_and_one_in_front_over_it() {
+        // A slab of water dots, ten layers at z 0.45 to 0.54, over x, y in
+        // [0.3, 0.7], and two
+        // bubbles at the slab's middle, one behind it (z = 0.1) and one in
+        // front (z = 0.9), seen from +z in the side view of a Y-up scene.
+        let mut water = Vec::new();
+        for i in 0..40 {
+            for j in 0..40 {
+                for k in 0..10 {
+                    let z = 0.45 + 0.01 * k as f32;
+                    water.push(Vec3::new(0.3 + 0.01 * i as f32, 0.3 + 0.01 * j as f32, z));
+                }
+            }
+        }
+        let brightness = |z: f32| {
+            let bubbles = [Vec3::new(0.5, 0.5, z)];
+            let scene = Scene {
+                frame: 1,
+                water: &water,
+                bubbles: &bubbles,
+                radii: &[0.03],
+                foam: &[],
+                spacing: Some(0.01),
+                up: UpAxis::Y,
+            };
+            let c = draw(&scene, Vec3::ZERO, Vec3::ONE, 400);
+            // The bubble's centre in the side view: x 20 + 0.5 s, y from
+            // the bottom 20 + 0.5 s.
+            let s = (400.0 - 40.0 - 2.0 * HEADER) / 1.0;
+            let (x, y) = (20.0 + 0.5 * s, 400.0 - 20.0 - 0.5 * s);
+            // Red: white bubbles have it, blue water little.
+            c.px[y as usize * c.width + x as usize][0]
+        };
+        let (behind, front) = (brightness(0.1), brightness(0.9));
+        assert!(front > 0.85, "in front: {front}");
+        assert!(
+            behind < 0.7 * front,
+            "behind {behind} against in front {front}"
+        );
+    }
 }
