@@ -215,7 +215,7 @@ def test_for_cache_on_a_gapped_cache_steps_by_the_frames_between(tmp_path):
 # --- files ------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("ext", ["bgeo", "bgeo.gz", "vtk", "ply", "pdc", "bin", "csv", "xyz"])
+@pytest.mark.parametrize("ext", ["bgeo", "bgeo.gz", "vtk", "ply", "pdc", "bin", "csv", "xyz", "usda"])
 def test_write_then_read_gives_the_points_back(tmp_path, ext):
     x, v = pool(6)
     ids = np.arange(len(x), dtype=np.int64)
@@ -258,7 +258,7 @@ def test_read_gives_every_attribute_of_a_bgeo():
     assert aerate.read(FIXTURE / "ParticleData_Fluid_40.bgeo", raw=True)["id"].dtype == np.int64
 
 
-@pytest.mark.parametrize("ext", ["bgeo", "vtk", "ply", "pdc", "bin", "csv"])
+@pytest.mark.parametrize("ext", ["bgeo", "vtk", "ply", "pdc", "bin", "csv", "usda"])
 def test_a_written_bubble_file_reads_back_under_the_names_of_bubbles(tmp_path, ext):
     # What the run writes (BGEO v/pscale, PDC velocity/radiusPP/particleId,
     # PLY vx vy vz...) comes back as sim.bubbles() gives it: same names,

@@ -6,7 +6,9 @@
 //! (`TYPE[] name = value`, `.timeSamples`, `.connect`, `rel`), variant
 //! sets and `reorder` statements; what is not water is skipped by its
 //! brackets. The water is the one `Points` prim's `points`, with its
-//! `velocities` and `ids` where present: the default value, or the one time
+//! `velocities` and `ids` where present (and `widths` as `radius`, and each
+//! array primvar of numbers with a value a point, by its name): the default
+//! value, or the one time
 //! sample (or the sample at the layer's start time code, when start and end
 //! agree). Composition (references, payloads, sublayers, variants) is not
 //! followed, and a prim under a transform (`xformOp`) is refused: its points
@@ -194,8 +196,29 @@ struct Prim {
     points: Option<Value>,
     velocities: Option<Value>,
     ids: Option<Value>,
+    /// `widths`: twice the radii.
+    widths: Option<Value>,
+    /// Array primvars of numbers: the name after `primvars:`, the value,
+    /// the components and whether they are integers.
+    primvars: Vec<(String, Value, usize, bool)>,
     /// A transform on it or above it.
     moved: bool,
+}
+
+/// The components and integer-ness of an array type's numbers, for the
+/// types a primvar of numbers has; `None` for the rest (tokens, strings,
+/// matrices), which are skipped.
+fn number_type(ty: &[u8]) -> Option<(usize, bool)> {
+    Some(match ty {
+        b"float" | b"double" | b"half" => (1, false),
+        b"int" | b"int64" | b"uint" | b"uint64" => (1, true),
+        b"float2" | b"double2" | b"texCoord2f" | b"texCoord2d" => (2, false),
+        b"float3" | b"double3" | b"vector3f" | b"vector3d" | b"normal3f" | b"point3f"
+        | b"color3f" => (3, false),
+        b"int3" => (3, true),
+        b"float4" | b"double4" | b"color4f" => (4, false),
+        _ => return None,
+    })
 }
 
 /// What a read of the layer found.
@@ -385,9 +408,12 @@ fn property(lx: &mut Lexer<'_>, first: &[u8], me: &mut Prim) -> Result<(), Parse
         w = next;
     }
     let rel = w == b"rel";
+    let ty = w;
+    let mut array = false;
     if !rel && lx.peek()? == Tok::Punct(b'[') {
         lx.next()?;
         lx.expect(b']', "after `[` in an array type")?;
+        array = true;
     }
     let (t, at) = lx.next()?;
     let Tok::Word(name) = t else {
@@ -408,7 +434,16 @@ fn property(lx: &mut Lexer<'_>, first: &[u8], me: &mut Prim) -> Result<(), Parse
             b"points" if !rel => me.points = v,
             b"velocities" if !rel => me.velocities = v,
             b"ids" if !rel => me.ids = v,
-            _ => {}
+            b"widths" if array => me.widths = v,
+            _ => {
+                let primvar = base
+                    .strip_prefix(b"primvars:")
+                    .filter(|n| !n.contains(&b':') && array);
+                if let (Some(n), Some((k, int)), Some(v)) = (primvar, number_type(ty), v) {
+                    me.primvars
+                        .push((String::from_utf8_lossy(n).into_owned(), v, k, int));
+                }
+            }
         }
         lx.skip_value()?;
     }
@@ -493,6 +528,45 @@ fn points_of(raw: &[u8], layer: &Layer, prim: &Prim) -> Result<PointCloud, Parse
             components: 3,
             values: Values::Float(values),
         });
+    }
+    // Widths as radii, and the primvars with a value a point, under their
+    // own names: what is not water is read where it can be, and left out
+    // where it cannot (another size, a constant, values of another kind).
+    if let Some(v) = prim.widths
+        && let Ok(w) = read_array(raw, v, time, (1, f32_of))
+        && w.len() == n
+    {
+        cloud.attributes.push(Attribute {
+            name: "radius".into(),
+            components: 1,
+            values: Values::Float(w.iter().map(|x| 0.5 * x).collect()),
+        });
+    }
+    for (name, v, k, int) in &prim.primvars {
+        if cloud.attributes.iter().any(|a| &a.name == name)
+            || ["velocity", "id"].contains(&name.as_str())
+        {
+            continue;
+        }
+        let values = if *int {
+            read_array(raw, *v, time, (*k, i64_of)).map(Values::Int)
+        } else {
+            read_array(raw, *v, time, (*k, f32_of)).map(Values::Float)
+        };
+        let Ok(values) = values else {
+            continue;
+        };
+        let len = match &values {
+            Values::Float(x) => x.len(),
+            Values::Int(x) => x.len(),
+        };
+        if len == n * k {
+            cloud.attributes.push(Attribute {
+                name: name.clone(),
+                components: *k,
+                values,
+            });
+        }
     }
     if let Some(v) = prim.ids {
         let ids = read_array(raw, v, time, (1, i64_of))?;
@@ -676,6 +750,23 @@ def Xform "sim"
         super::super::usd::encode_into(&cloud, &super::super::usd::Stage::default(), &mut out)
             .unwrap();
         assert_eq!(parse(&out).unwrap(), cloud);
+        // A bubble's widths and primvars come back as its radius and
+        // attributes (a constant primvar, one value for all, is left out).
+        let text = String::from_utf8(out).unwrap().replace(
+            "    int64[] ids = [9]\n",
+            "    int64[] ids = [9]\n    float[] widths = [0.5]\n    float[] primvars:age = [1.25]\n    int[] primvars:type = [1]\n    color3f[] primvars:displayColor = [(1, 0, 0), (0, 1, 0)]\n",
+        );
+        let b = parse(text.as_bytes()).unwrap();
+        assert_eq!(
+            b.attribute("radius").unwrap().values,
+            Values::Float(vec![0.25])
+        );
+        assert_eq!(
+            b.attribute("age").unwrap().values,
+            Values::Float(vec![1.25])
+        );
+        assert_eq!(b.attribute("type").unwrap().values, Values::Int(vec![1]));
+        assert!(b.attribute("displayColor").is_none());
         let sampled = "#usda 1.0\n(\n    startTimeCode = 2\n    endTimeCode = 2\n)\ndef Points \"p\"\n{\n    point3f[] points.timeSamples = {\n        1: [(1, 1, 1)],\n        2: [(2, 2, 2)],\n    }\n}\n";
         assert_eq!(
             parse(sampled.as_bytes()).unwrap().positions,
