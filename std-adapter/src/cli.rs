@@ -86,6 +86,14 @@ pub struct RenderArgs {
     pub size: u16,
 }
 
+impl RenderArgs {
+    /// The water, however it was given.
+    #[must_use]
+    pub fn water(&self) -> &str {
+        crate::commands::either(self.input.as_deref(), self.water.as_deref(), "")
+    }
+}
+
 /// Options of `aerate plot`.
 #[derive(Debug, clap::Args)]
 pub struct PlotArgs {
@@ -109,6 +117,18 @@ pub struct PlotArgs {
         default_value = "stats.png"
     )]
     pub out: std::path::PathBuf,
+}
+
+impl PlotArgs {
+    /// The stats CSV, however it was given.
+    #[must_use]
+    pub fn stats(&self) -> &std::path::Path {
+        crate::commands::either(
+            self.input.as_deref(),
+            self.stats.as_deref(),
+            std::path::Path::new(""),
+        )
+    }
 }
 
 /// The command line's definition, with each fixed default of `aerate run`
@@ -225,11 +245,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Demo(args) => Ok(crate::demo::demo(&args)?),
         Command::Render(args) => {
             let range = crate::sequence::FrameRange::parse_opt(args.frames.as_deref())?;
-            let water = args
-                .input
-                .as_deref()
-                .or(args.water.as_deref())
-                .unwrap_or_default();
+            let water = args.water();
             let up = match args.up {
                 Some(u) => u.0,
                 None => match crate::render::detected_up(water) {
@@ -258,13 +274,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Plot(args) => {
-            let stats = args.input.as_ref().or(args.stats.as_ref());
-            crate::render::plot(
-                stats
-                    .map(std::path::PathBuf::as_path)
-                    .unwrap_or_else(|| std::path::Path::new("")),
-                &args.out,
-            )?;
+            crate::render::plot(args.stats(), &args.out)?;
             println!("{}", args.out.display());
             Ok(())
         }

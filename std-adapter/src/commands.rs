@@ -46,13 +46,18 @@ impl InspectArgs {
     /// The input, however it was given.
     #[must_use]
     pub fn input(&self) -> &str {
-        either(self.input_flag.as_deref(), self.input.as_deref())
+        either(self.input_flag.as_deref(), self.input.as_deref(), "")
     }
 }
 
-/// The flag's value, else the positional one's (clap requires one).
-fn either<'a>(flag: Option<&'a str>, positional: Option<&'a str>) -> &'a str {
-    flag.or(positional).unwrap_or_default()
+/// The flag's value, else the positional one's (clap requires one of
+/// them; the empty value, which names no file, is never reached).
+pub(crate) fn either<'a, T: AsRef<std::path::Path> + ?Sized>(
+    flag: Option<&'a T>,
+    positional: Option<&'a T>,
+    empty: &'a T,
+) -> &'a T {
+    flag.or(positional).unwrap_or(empty)
 }
 
 /// Options of `aerate convert`: the input and output positional or as
@@ -105,13 +110,13 @@ impl ConvertArgs {
     /// The input, however it was given.
     #[must_use]
     pub fn input(&self) -> &str {
-        either(self.input_flag.as_deref(), self.input.as_deref())
+        either(self.input_flag.as_deref(), self.input.as_deref(), "")
     }
 
     /// The output, however it was given.
     #[must_use]
     pub fn output(&self) -> &str {
-        either(self.output_flag.as_deref(), self.output.as_deref())
+        either(self.output_flag.as_deref(), self.output.as_deref(), "")
     }
 }
 
