@@ -699,22 +699,14 @@ fn a_usda_output_is_a_points_stage_a_frame_with_the_runs_axis_units_and_rate() {
     // points as the BGEO frame, ids equal, and says Z up, 0.5 m a unit,
     // 25 fps and its frame.
     let dir = tmp("usda");
-    let run = |name: &str, extra: &[&str]| {
+    let (input, z) = (
+        fixture_pattern(),
+        ["--fps", "25", "--up", "z", "--scale", "0.5"],
+    );
+    for name in ["bgeo/b_####.bgeo", "usd/b_####.usda"] {
         let o = format!("{}/{name}", dir.display());
-        let out = bin()
-            .args(["run", "-q", "-i", &fixture_pattern(), "-o", &o])
-            .args(["--fps", "25", "--up", "z", "--scale", "0.5"])
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
-    run("bgeo/b_####.bgeo", &[]);
-    run("usd/b_####.usda", &[]);
+        run_ok(&[&["run", "-q", "-i", &input, "-o", &o][..], &z].concat());
+    }
     let mut points = 0;
     for frame in 39..=41 {
         let (_, b) = io::read(&dir.join(format!("bgeo/b_{frame:04}.bgeo"))).unwrap();
