@@ -74,6 +74,17 @@ fn slot(a: &Attribute, taken: &mut [bool; 3]) -> Slot {
     }
 }
 
+/// The cloud's attributes with their slots ([`slot`]), in order; the same
+/// every time, so each pass of the encoder asks again instead of keeping
+/// them (no allocation a frame).
+fn slotted(cloud: &PointCloud) -> impl Iterator<Item = (&Attribute, Slot)> {
+    let mut taken = [false; 3];
+    cloud
+        .attributes
+        .iter()
+        .map(move |a| (a, slot(a, &mut taken)))
+}
+
 /// Whether `name` is a USD identifier (a primvar's name must be).
 fn identifier(name: &str) -> bool {
     let mut c = name.chars();
@@ -123,14 +134,18 @@ fn tuple(out: &mut Vec<u8>, v: &[f32]) {
 /// Writes the stage's metadata for frames `first` to `last`, and opens the
 /// prim.
 fn header(out: &mut Vec<u8>, stage: &Stage, (first, last): (i64, i64)) {
-    let frames = if first == last {
-        format!("frame {first}")
+    let _ = write!(
+        out,
+        "#usda 1.0\n(\n    defaultPrim = \"{PRIM}\"\n    doc = \"aerate bubbles, "
+    );
+    let _ = if first == last {
+        write!(out, "frame {first}")
     } else {
-        format!("frames {first} to {last}")
+        write!(out, "frames {first} to {last}")
     };
     let _ = write!(
         out,
-        "#usda 1.0\n(\n    defaultPrim = \"{PRIM}\"\n    doc = \"aerate bubbles, {frames}\"\n    endTimeCode = {last}\n    metersPerUnit = {mpu:?}\n    startTimeCode = {first}\n    timeCodesPerSecond = {fps:?}\n    upAxis = \"{up}\"\n)\n\ndef Points \"{PRIM}\"\n{{\n",
+        "\"\n    endTimeCode = {last}\n    metersPerUnit = {mpu:?}\n    startTimeCode = {first}\n    timeCodesPerSecond = {fps:?}\n    upAxis = \"{up}\"\n)\n\ndef Points \"{PRIM}\"\n{{\n",
         mpu = stage.meters_per_unit,
         fps = stage.fps,
         up = if stage.z_up { "Z" } else { "Y" },
@@ -149,13 +164,7 @@ pub fn encode_into(
 ) -> Result<(), EncodeError> {
     out.clear();
     let n = cloud.len();
-    let mut taken = [false; 3];
-    let slots: Vec<Slot> = cloud
-        .attributes
-        .iter()
-        .map(|a| slot(a, &mut taken))
-        .collect();
-    for (a, s) in cloud.attributes.iter().zip(&slots) {
+    for (a, s) in slotted(cloud) {
         if !matches!(s, Slot::Primvar) {
             continue;
         }
@@ -177,10 +186,7 @@ pub fn encode_into(
     out.reserve(n * 96 + 512);
     header(out, stage, (stage.frame, stage.frame));
     // The spheres' box: the points grown by their radii (0 without any).
-    let radius = cloud
-        .attributes
-        .iter()
-        .zip(&slots)
+    let radius = slotted(cloud)
         .find(|(_, s)| matches!(s, Slot::Widths))
         .and_then(|(a, _)| match &a.values {
             Values::Float(r) => Some(r.as_slice()),
@@ -204,7 +210,7 @@ pub fn encode_into(
     out.extend_from_slice(b"    point3f[] points = ");
     array(out, n, |out, i| tuple(out, &cloud.positions[i]));
     out.push(b'\n');
-    for (a, s) in cloud.attributes.iter().zip(&slots) {
+    for (a, s) in slotted(cloud) {
         let k = a.components;
         match (s, &a.values) {
             (Slot::Velocities, Values::Float(v)) => {
@@ -234,17 +240,18 @@ pub fn encode_into(
 /// Writes attribute `a` as a vertex primvar.
 fn primvar(out: &mut Vec<u8>, a: &Attribute, k: usize, values: &Values, n: usize) {
     let scalar = k == 1;
-    let ty = match (values, k) {
-        (Values::Float(_), 1) => "float[]".to_owned(),
-        (Values::Float(_), 2..=4) => format!("float{k}[]"),
-        (Values::Int(_), 1) => "int[]".to_owned(),
-        (Values::Int(_), 2..=4) => format!("int{k}[]"),
-        // More components than a USD tuple: a flat array of them all.
-        (Values::Float(_), _) => "float[]".to_owned(),
-        (Values::Int(_), _) => "int[]".to_owned(),
-    };
+    // More components than a USD tuple: a flat array of them all.
     let flat = !scalar && k > 4;
-    let _ = write!(out, "    {ty} primvars:{} = ", a.name);
+    let base = if matches!(values, Values::Float(_)) {
+        "float"
+    } else {
+        "int"
+    };
+    let _ = if scalar || flat {
+        write!(out, "    {base}[] primvars:{} = ", a.name)
+    } else {
+        write!(out, "    {base}{k}[] primvars:{} = ", a.name)
+    };
     let count = if flat { n * k } else { n };
     array(out, count, |out, i| match values {
         Values::Float(v) if scalar || flat => float(out, v[i]),
@@ -263,15 +270,11 @@ fn primvar(out: &mut Vec<u8>, a: &Attribute, k: usize, values: &Values, n: usize
             out.push(b')');
         }
     });
-    let _ = write!(
-        out,
-        " (\n        interpolation = \"vertex\"{}\n    )\n",
-        if flat {
-            format!("\n        elementSize = {k}")
-        } else {
-            String::new()
-        }
-    );
+    out.extend_from_slice(b" (\n        interpolation = \"vertex\"");
+    if flat {
+        let _ = write!(out, "\n        elementSize = {k}");
+    }
+    out.extend_from_slice(b"\n    )\n");
 }
 
 /// One attribute of the joined stage: its declaration (`float[] widths`),
@@ -441,6 +444,16 @@ mod tests {
                     components: 1,
                     values: Values::Int(vec![0, 1]),
                 },
+                Attribute {
+                    name: "tint".into(),
+                    components: 3,
+                    values: Values::Float(vec![1.0, 0.5, 0.0, 0.0, 0.25, 1.0]),
+                },
+                Attribute {
+                    name: "w5".into(),
+                    components: 5,
+                    values: Values::Int((1..=10).collect()),
+                },
             ],
         }
     }
@@ -470,6 +483,9 @@ mod tests {
             "    float[] widths = [0.5, 1.0] (",
             "    int64[] ids = [7, 1099511627776]",
             "    int[] primvars:type = [0, 1] (",
+            "    float3[] primvars:tint = [(1.0, 0.5, 0.0), (0.0, 0.25, 1.0)] (",
+            "    int[] primvars:w5 = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10] (",
+            "        elementSize = 5",
             "    float3[] extent = [(-0.25, -0.75, -0.4999999), (1.0, 1.25, 2.25)]",
         ] {
             assert!(s.lines().any(|l| l == line), "{line:?} not in\n{s}");
