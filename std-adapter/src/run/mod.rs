@@ -23,6 +23,7 @@ mod plan;
 mod readers;
 mod report;
 mod sample;
+mod stage;
 mod stepper;
 mod writer;
 
