@@ -78,7 +78,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub frames: Option<String>,
     /// The scene's up axis: y (Maya, Houdini) or z (Blender). Left out, the
-    /// axis the water falls along between the first two frames, else y.
+    /// axis the water falls along (as `aerate run` sees it), else y.
     #[arg(long)]
     pub up: Option<crate::settings::UpChoice>,
     /// Size of each view (px, 32 to 4096); frames are twice as wide.

@@ -22,6 +22,9 @@ pub struct Gravity {
     pub down_is_negative: bool,
     /// Their mean acceleration (m/s^2, at the frame rate given).
     pub magnitude: f32,
+    /// Whether `magnitude` measures the frame rate and units: false for
+    /// water followed by its motion over more than [`MOTION_RATE_DT`].
+    pub rate_checked: bool,
 }
 
 /// How far the frame rate may be off before a run warns: the fall is
@@ -53,19 +56,19 @@ impl Gravity {
     }
 }
 
-/// Why [`detect`] saw no fall between `a` and `b`: the words the run
-/// prints after "up axis not checked".
+/// Why [`detect`] saw no fall between `a` and `b`, `dt` seconds apart: the
+/// words the run prints after "up axis not checked".
 #[must_use]
-pub fn why_not(a: &Water, b: &Water) -> &'static str {
+pub fn why_not(a: &Water, b: &Water, dt: f32) -> &'static str {
     if a.velocities.is_empty() || b.velocities.is_empty() {
         return "the cache has no velocities";
     }
     let paired =
         matches!((&a.ids, &b.ids), (Some(_), Some(_))) || a.velocities.len() == b.velocities.len();
-    if paired {
+    if paired || pairs_by_motion(a, b, dt).is_some() {
         "no water falls freely between the first two frames"
     } else {
-        "the first two frames cannot be paired (no particle ids, and their counts differ)"
+        "the first two frames' particles cannot be followed (no particle ids, their counts differ, and under half move as their velocities say)"
     }
 }
 
@@ -78,9 +81,11 @@ fn slip_of(magnitude: f32) -> Option<i32> {
     (k != 0.0 && k.abs() <= 6.0 && (0.7..1.3).contains(&off)).then_some(k as i32)
 }
 
-/// The free fall seen between `a` and `b`, `dt` seconds apart: `None` when
-/// the frames cannot be paired (different counts and no ids), have no
-/// velocities, or no clear fall: the fastest tenth accelerates by under
+/// The free fall seen between `a` and `b`, `dt` seconds apart. Particles
+/// are paired by id, else by index when the counts are equal, else (or when
+/// pairing by index shows no fall) by their motion ([`pairs_by_motion`]).
+/// `None` when the frames cannot be paired, have no velocities, or show no
+/// clear fall: the fastest tenth accelerates by under
 /// 2 m/s^2 on average, or not mostly along one axis (at least 80% of the
 /// mean's length), or along X or upward (a splash against a wall, as in
 /// the middle of a dam break, not a fall). Under 2 m/s^2, a fall a power of
@@ -92,7 +97,27 @@ pub fn detect(a: &Water, b: &Water, dt: f32) -> Option<Gravity> {
     if dt.is_nan() || dt <= 0.0 || a.velocities.is_empty() || b.velocities.is_empty() {
         return None;
     }
-    let pairs: Vec<(Vec3, Vec3)> = match (&a.ids, &b.ids) {
+    if let (Some(_), Some(_)) = (&a.ids, &b.ids) {
+        return fall_of(&paired(a, b)?, dt);
+    }
+    if a.velocities.len() == b.velocities.len()
+        && let Some(g) = paired(a, b).and_then(|p| fall_of(&p, dt))
+    {
+        return Some(g);
+    }
+    // Pairs by motion are neighbours, not the very particles: the fastest
+    // tenth's accelerations then hold the pairing's noise too.
+    let g = falling_cone(&accelerations(&pairs_by_motion(a, b, dt)?, dt))?;
+    Some(Gravity {
+        rate_checked: dt <= MOTION_RATE_DT,
+        ..g
+    })
+}
+
+/// The velocity pairs of the same particles in `a` and `b`: by id when both
+/// have ids, by index when the counts are equal, else `None`.
+fn paired(a: &Water, b: &Water) -> Option<Vec<(Vec3, Vec3)>> {
+    Some(match (&a.ids, &b.ids) {
         (Some(ia), Some(ib)) => {
             let mut index: Vec<(u64, usize)> = ia.iter().copied().zip(0..).collect();
             index.sort_unstable();
@@ -111,12 +136,167 @@ pub fn detect(a: &Water, b: &Water, dt: f32) -> Option<Gravity> {
             .zip(b.velocities.iter().copied())
             .collect(),
         _ => return None,
+    })
+}
+
+/// The share of `b`'s particles that [`pairs_by_motion`] must pair (and at
+/// least 20): below it, the frames are too far apart (or the water too
+/// disordered) to follow. Free fall is then sought among the pairs found:
+/// mismatched neighbours add accelerations every way, which the cones of
+/// [`falling_cone`] tell from a fall.
+const MOTION_PAIRED: f32 = 0.01;
+
+/// The longest time between two frames over which the fall of water followed
+/// by its motion measures the frame rate (s). Over longer gaps (a cache of
+/// every 4th frame) most of a jet meets the pool before the second frame, so
+/// the mean acceleration of the water followed is under g: the axis is
+/// still clear, the rate is not (a Blender FLIP pour of every 4th frame at
+/// 24 fps: 6 to 8.7 m/s^2 at five points of the pour, against 8.8 to 9.9 on
+/// its consecutive frames).
+pub const MOTION_RATE_DT: f32 = 0.05;
+
+/// Particles of `b` whose motion is followed in [`pairs_by_motion`], at most
+/// (evenly strided): enough for the fastest tenth to hold a pour's jet.
+const MOTION_SAMPLE: usize = 100_000;
+
+/// Velocity pairs for frames with no ids whose counts differ (a FLIP cache
+/// that adds water, or sheds it). Under a constant acceleration over `dt`, a
+/// particle at `p_a` with velocity `v_a` reaches `p_b` with `v_b` where
+/// `p_a + v_a dt/2 = p_b - v_b dt/2` (the trapezoid rule is exact there), so
+/// each particle of `b` is paired with the particle of `a` whose half-step
+/// forward lands nearest its half-step back, within one particle spacing.
+/// Where the match is not the very particle (a cache a few frames apart), it
+/// is a neighbour in the same parcel of water, moving with it: its velocity
+/// is what the fall test needs. `None` when under half of `b`'s particles
+/// (sampled, at most [`MOTION_SAMPLE`]) find one.
+fn pairs_by_motion(a: &Water, b: &Water, dt: f32) -> Option<Vec<(Vec3, Vec3)>> {
+    use std::collections::HashMap;
+    if a.velocities.len() != a.positions.len() || b.velocities.len() != b.positions.len() {
+        return None;
+    }
+    let h = aerate_core::estimate_spacing(&a.positions)?;
+    if !(h.is_finite() && h > 0.0) {
+        return None;
+    }
+    let half = 0.5 * dt;
+    // Cells of one spacing, bounded so a neighbour's index cannot overflow.
+    let cell = |p: Vec3| {
+        let c = (p / h).floor().clamp(Vec3::splat(-1e9), Vec3::splat(1e9));
+        [c.x as i32, c.y as i32, c.z as i32]
     };
-    let mut acc: Vec<Vec3> = pairs
+    let forward = |i: usize| a.positions[i] + a.velocities[i] * half;
+    let mut sorted: Vec<([i32; 3], u32)> = (0..a.positions.len())
+        .filter(|&i| forward(i).is_finite())
+        .map(|i| (cell(forward(i)), i as u32))
+        .collect();
+    sorted.sort_unstable();
+    let mut runs: HashMap<[i32; 3], (usize, usize)> = HashMap::new();
+    for (k, (c, _)) in sorted.iter().enumerate() {
+        runs.entry(*c).or_insert((k, k)).1 = k + 1;
+    }
+    let stride = b.positions.len().div_ceil(MOTION_SAMPLE).max(1);
+    let (mut tried, mut pairs) = (0usize, Vec::new());
+    for (p, v) in b.positions.iter().zip(&b.velocities).step_by(stride) {
+        let back = *p - *v * half;
+        if !back.is_finite() {
+            continue;
+        }
+        tried += 1;
+        let c = cell(back);
+        let mut best = (h * h, None);
+        for d in 0..27 {
+            let k = [c[0] + d % 3 - 1, c[1] + d / 3 % 3 - 1, c[2] + d / 9 - 1];
+            let Some(&(s, e)) = runs.get(&k) else {
+                continue;
+            };
+            for &(_, i) in &sorted[s..e] {
+                let gap = (forward(i as usize) - back).length_squared();
+                if gap < best.0 {
+                    best = (gap, Some(i as usize));
+                }
+            }
+        }
+        if let (_, Some(i)) = best {
+            pairs.push((a.velocities[i], *v));
+        }
+    }
+    (pairs.len() >= 20 && pairs.len() as f32 >= MOTION_PAIRED * tried as f32).then_some(pairs)
+}
+
+/// The free fall [`detect`] sees in the velocity pairs of particles `dt`
+/// seconds apart: the fastest tenth's ([`fastest_tenth`]), or where their
+/// accelerations scatter (a FLIP cache's particle velocities are noisy),
+/// the largest group that accelerates the same way ([`falling_cone`]).
+fn fall_of(pairs: &[(Vec3, Vec3)], dt: f32) -> Option<Gravity> {
+    let mut acc = accelerations(pairs, dt);
+    fastest_tenth(&mut acc).or_else(|| falling_cone(&acc))
+}
+
+/// The finite accelerations (m/s^2) of velocity pairs `dt` seconds apart.
+fn accelerations(pairs: &[(Vec3, Vec3)], dt: f32) -> Vec<Vec3> {
+    pairs
         .iter()
         .map(|(va, vb)| (*vb - *va) / dt)
         .filter(|x| x.is_finite())
+        .collect()
+}
+
+/// Half-angle of the cones of [`falling_cone`]: 20 degrees.
+const CONE_COS: f32 = 0.94;
+
+/// The fall of the water whose accelerations (m/s^2, at least 1) point
+/// within 20 degrees of -Y or -Z, the axis with more of them: their median
+/// magnitude. Water in free fall (a jet, spray) accelerates the same way
+/// however noisy the rest is; noise and impacts point every way, or up. The
+/// axis must hold at least 20 such particles and at least twice as many as
+/// the same cone about any other axis's either side (X, or the other of Y
+/// and Z), and the median must be at least 2 m/s^2.
+fn falling_cone(acc: &[Vec3]) -> Option<Gravity> {
+    let directions = [
+        Vec3::NEG_Y,
+        Vec3::NEG_Z,
+        Vec3::X,
+        Vec3::NEG_X,
+        Vec3::Y,
+        Vec3::Z,
+    ];
+    let mut counts = [0usize; 6];
+    for a in acc {
+        let m = a.length();
+        if m >= 1.0 {
+            for (d, n) in directions.iter().zip(&mut counts) {
+                *n += usize::from(a.dot(*d) >= CONE_COS * m);
+            }
+        }
+    }
+    let (axis, down, others) = if counts[0] >= counts[1] {
+        (1, Vec3::NEG_Y, [counts[1], counts[2], counts[3], counts[5]])
+    } else {
+        (2, Vec3::NEG_Z, [counts[0], counts[2], counts[3], counts[4]])
+    };
+    let n = counts[axis - 1];
+    if n < 20 || others.iter().any(|&o| 2 * o > n) {
+        return None;
+    }
+    let mut along: Vec<f32> = acc
+        .iter()
+        .filter(|a| a.dot(down) >= CONE_COS * a.length() && a.length() >= 1.0)
+        .map(|a| a.length())
         .collect();
+    let mid = along.len() / 2;
+    along.select_nth_unstable_by(mid, f32::total_cmp);
+    let magnitude = along[mid];
+    (magnitude >= 2.0).then_some(Gravity {
+        axis,
+        down_is_negative: true,
+        magnitude,
+        rate_checked: true,
+    })
+}
+
+/// The fall of the fastest-accelerating tenth of `acc` (m/s^2), if they
+/// accelerate together along -Y or -Z ([`detect`]'s rules).
+fn fastest_tenth(acc: &mut [Vec3]) -> Option<Gravity> {
     if acc.len() < 10 {
         return None;
     }
@@ -151,6 +331,7 @@ pub fn detect(a: &Water, b: &Water, dt: f32) -> Option<Gravity> {
         axis,
         down_is_negative: mean[axis] < 0.0,
         magnitude,
+        rate_checked: true,
     })
 }
 
@@ -199,6 +380,7 @@ mod tests {
             axis: 1,
             down_is_negative: true,
             magnitude,
+            rate_checked: true,
         };
         assert_eq!(g(0.098).scale_slip(), Some(-2));
         assert_eq!(g(981.0).scale_slip(), Some(2));
@@ -207,6 +389,65 @@ mod tests {
         assert_eq!(g(19.6).scale_slip(), None);
         assert_eq!(g(4.9).scale_slip(), None);
         assert_eq!(g(0.098).right_scale(0.01, -2), 1.0);
+    }
+
+    /// A FLIP-like cache at time `t` (s): a pool at rest on a 2 cm lattice
+    /// and a column of 400 particles falling along -Z from 1 m/s, with no
+    /// ids, `extra` more pool particles, and the order reversed.
+    fn flip_pour(t: f32, extra: usize) -> Water {
+        let mut w = pour(Vec3::ZERO, 0.0);
+        w.positions.truncate(2000);
+        w.velocities.truncate(2000);
+        for i in 0..extra {
+            w.positions.push(Vec3::new(i as f32 * 0.02, 0.5, 0.0));
+            w.velocities.push(Vec3::ZERO);
+        }
+        for i in 0..400 {
+            let start = Vec3::new(
+                0.1 + (i % 4) as f32 * 0.02,
+                0.1 + (i / 4 % 4) as f32 * 0.02,
+                0.3 + (i / 16) as f32 * 0.02,
+            );
+            w.positions
+                .push(start + Vec3::new(0.0, 0.0, -t - 0.5 * G * t * t));
+            w.velocities.push(Vec3::new(0.0, 0.0, -1.0 - G * t));
+        }
+        w.positions.reverse();
+        w.velocities.reverse();
+        w
+    }
+
+    #[test]
+    fn frames_with_no_ids_and_other_counts_are_followed_by_their_motion() {
+        // Every 4th frame at 24 fps, and one with 7 more particles.
+        let dt = 4.0 / 24.0;
+        let (a, b) = (flip_pour(0.05, 0), flip_pour(0.05 + dt, 7));
+        let g = detect(&a, &b, dt).unwrap();
+        assert_eq!(
+            (g.axis, g.down_is_negative, g.rate_checked),
+            (2, true, false)
+        );
+        assert!((g.magnitude - G).abs() < 0.02 * G, "{g:?}");
+        let near = detect(
+            &flip_pour(0.05, 0),
+            &flip_pour(0.05 + 1.0 / 24.0, 7),
+            1.0 / 24.0,
+        )
+        .unwrap();
+        assert_eq!((near.axis, near.rate_checked), (2, true));
+        assert!((near.magnitude - G).abs() < 0.02 * G, "{near:?}");
+        // The same frames taken as 1/24 s apart: the fall looks 4 times g,
+        // so the frame rate is caught, not the axis lost.
+        let fast = detect(&a, &b, 1.0 / 24.0);
+        assert!(fast.is_none_or(|g| g.axis == 2), "{fast:?}");
+        // Water that does not move as its velocities say is not followed.
+        let mut scrambled = b.clone();
+        for (k, p) in scrambled.positions.iter_mut().enumerate() {
+            *p += Vec3::new(5.0 + (k % 7) as f32 * 0.11, 0.0, 0.0);
+        }
+        assert_eq!(detect(&a, &scrambled, dt), None);
+        assert!(why_not(&a, &scrambled, dt).contains("cannot be followed"));
+        assert!(why_not(&a, &b, 1.0 / 24.0).contains("no water falls"));
     }
 
     #[test]

@@ -372,21 +372,18 @@ fn radii_of(c: &io::PointCloud) -> Vec<f32> {
 }
 
 /// The up axis the water of sequence `water` shows: the one it falls along
-/// between its first two frames (`crate::gravity::detect`), if any.
+/// between its first two frames, or a few pairs further on
+/// (`crate::run::detect_gravity`), at 24 fps (the axis does not depend on
+/// the rate), if any.
 #[must_use]
 pub fn detected_up(water: &str) -> Option<UpAxis> {
     let seq = Sequence::find(water, FrameRange::default()).ok()?;
-    let [a, b, ..] = seq.frames.as_slice() else {
-        return None;
-    };
     let units = crate::run::Units {
         scale: 1.0,
         uni: None,
         usd_prim: None,
     };
-    let (wa, _) = crate::run::read_water(a, units).ok()?;
-    let (wb, _) = crate::run::read_water(b, units).ok()?;
-    let g = crate::gravity::detect(&wa, &wb, (b.frame - a.frame) as f32 / 24.0)?;
+    let (g, ..) = crate::run::detect_gravity(&seq, &[], units, 24.0).0.ok()?;
     match g.axis {
         1 => Some(UpAxis::Y),
         2 => Some(UpAxis::Z),

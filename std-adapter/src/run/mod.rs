@@ -23,6 +23,7 @@ mod plan;
 mod readers;
 mod report;
 mod sample;
+pub(crate) use sample::detect_gravity;
 mod stage;
 mod stepper;
 mod writer;

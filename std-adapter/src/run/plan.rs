@@ -178,8 +178,8 @@ pub(super) fn plan(s: &Settings, quiet: bool) -> Result<Plan, RunError> {
     let (seen, second) = detect_gravity(&whole, &samples.kept, units, fps);
     let gravity = seen.as_ref().ok().copied();
     let unchecked = seen.err().map(|why| (why, s.up.is_some()));
-    if let Some((g, ..)) = &gravity {
-        gravity_warnings(g, s.up.is_some(), params.up, fps, scale);
+    if let Some(fall) = &gravity {
+        gravity_warnings(fall, s.up.is_some(), params.up, fps, scale);
     }
     let mut sampled = samples.kept;
     if let Some(second) = second {
@@ -342,7 +342,8 @@ fn checkpoint_path(out: &Pattern, first_frame: i64) -> (PathBuf, PathBuf) {
 
 /// Says (even with `--quiet`) when the cache's fall disagrees with the up
 /// axis, or looks like another frame rate. A flag given is never changed.
-fn gravity_warnings(g: &crate::gravity::Gravity, up_given: bool, up: UpAxis, fps: f32, scale: f32) {
+fn gravity_warnings(fall: &Fall, up_given: bool, up: UpAxis, fps: f32, scale: f32) {
+    let (g, a, b) = fall;
     let name = ["X", "Y", "Z"][g.axis];
     let detected_up = match (g.axis, g.down_is_negative) {
         (1, true) => Some(UpAxis::Y),
@@ -353,7 +354,7 @@ fn gravity_warnings(g: &crate::gravity::Gravity, up_given: bool, up: UpAxis, fps
         let sign = if g.down_is_negative { "-" } else { "+" };
         let given = if up_given { "given" } else { "the default" };
         say!(
-            "warning: the water falls along {sign}{name} ({:.1} m/s^2 between the first two frames), but the up axis is {up:?} ({given})",
+            "warning: the water falls along {sign}{name} ({:.1} m/s^2 between frames {a} and {b}), but the up axis is {up:?} ({given})",
             g.magnitude
         );
         if let Some(d) = detected_up {
@@ -361,6 +362,9 @@ fn gravity_warnings(g: &crate::gravity::Gravity, up_given: bool, up: UpAxis, fps
         } else {
             say!("  hint: aerate's up axis is +Y or +Z; turn the cache so that one of them is up");
         }
+    }
+    if !g.rate_checked {
+        return;
     }
     if let Some(k) = g.scale_slip() {
         let right = g.right_scale(scale, k);

@@ -154,6 +154,10 @@ pub(super) fn chosen(plan: &Plan, start: usize, threads: usize) {
     if let Some((g, a, b)) = &plan.gravity {
         let sign = if g.down_is_negative { "-" } else { "+" };
         let would = match g.scale_slip() {
+            _ if !g.rate_checked => format!(
+                "frame rate not checked: followed by their motion over {:.3} s, too long for a fall to stay free",
+                (b - a) as f32 / plan.fps
+            ),
             Some(k) => format!("--scale {} would make it 9.8", g.right_scale(plan.scale, k)),
             None => format!("{:.0} fps would make it 9.81", g.plausible_fps(plan.fps)),
         };

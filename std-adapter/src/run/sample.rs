@@ -18,13 +18,13 @@ use crate::water::Water;
 pub(crate) type Prefetched = (usize, Water, u64);
 
 /// A frame read while planning, by its number: its water and file hash.
-pub(super) type Sampled = (i64, Water, u64);
+pub(crate) type Sampled = (i64, Water, u64);
 
 /// The fall seen, and between which frames.
-pub(super) type Fall = (crate::gravity::Gravity, i64, i64);
+pub(crate) type Fall = (crate::gravity::Gravity, i64, i64);
 
-/// The fall seen between the first two frames, or why none was.
-pub(super) type FallSeen = Result<Fall, &'static str>;
+/// The fall seen, or why none was.
+pub(crate) type FallSeen = Result<Fall, &'static str>;
 
 /// The most water (bytes of positions, velocities and ids) the plan keeps
 /// for the run; frames beyond it are read again when their turn comes.
@@ -138,43 +138,69 @@ fn water_bytes(w: &Water) -> usize {
     w.positions.len() * 12 + w.velocities.len() * 12 + w.ids.as_ref().map_or(0, |v| v.len() * 8)
 }
 
-/// The free fall between the whole sequence's first two frames, if they
-/// have velocities (reusing them from `samples` when they are there), and
-/// the second frame as read when it was not, with its number and hash (for
-/// the run). A frame that cannot be read says nothing here: the run stops
-/// at it and names it.
-pub(super) fn detect_gravity(
+/// Frame pairs tried for the fall beyond the first: the second and third
+/// frames, and the pairs a third and half way through the sequence (a pour
+/// may start from rest, its jet not yet falling between frames 1 and 2).
+const MORE_PAIRS: [fn(usize) -> usize; 3] = [|_| 1, |n| n / 3, |n| n / 2];
+
+/// The free fall between the whole sequence's first two frames or, when
+/// they show none, between a few pairs further on ([`MORE_PAIRS`]); and the
+/// second frame as read when it was not sampled, with its number and hash
+/// (for the run). Frames with velocities are reused from `samples` when
+/// they are there. A frame that cannot be read says nothing here: the run
+/// stops at it and names it.
+pub(crate) fn detect_gravity(
     whole: &Sequence,
     samples: &[Sampled],
     units: super::Units,
     fps: f32,
 ) -> (FallSeen, Option<Sampled>) {
-    let [a, b, ..] = whole.frames.as_slice() else {
+    let n = whole.frames.len();
+    if n < 2 {
         return (Err("the sequence has one frame"), None);
-    };
-    let sampled = |f: &FrameFile| samples.iter().find(|(k, _, _)| *k == f.frame);
-    let read_a;
-    let wa = match sampled(a) {
-        Some((_, w, _)) => w,
-        None => match super::read_water(a, units) {
-            Ok((w, _)) => {
-                read_a = w;
-                &read_a
-            }
-            Err(_) => return (Err("its first frame cannot be read"), None),
-        },
-    };
-    let dt = (b.frame - a.frame) as f32 / fps;
-    let fall = |wb: &Water| {
-        crate::gravity::detect(wa, wb, dt)
-            .map(|g| (g, a.frame, b.frame))
-            .ok_or_else(|| crate::gravity::why_not(wa, wb))
-    };
-    if let Some((_, wb, _)) = sampled(b) {
-        return (fall(wb), None);
     }
-    let Ok((wb, hash)) = super::read_water(b, units) else {
+    let sampled = |f: &FrameFile| samples.iter().find(|(k, _, _)| *k == f.frame);
+    let read = |f: &FrameFile| match sampled(f) {
+        Some((_, w, _)) => Ok((std::borrow::Cow::Borrowed(w), None)),
+        None => {
+            super::read_water(f, units).map(|(w, hash)| (std::borrow::Cow::Owned(w), Some(hash)))
+        }
+    };
+    let (a, b) = (&whole.frames[0], &whole.frames[1]);
+    let Ok((wa, _)) = read(a) else {
+        return (Err("its first frame cannot be read"), None);
+    };
+    let Ok((wb, hash)) = read(b) else {
         return (Err("its second frame cannot be read"), None);
     };
-    (fall(&wb), Some((b.frame, wb, hash)))
+    let dt = (b.frame - a.frame) as f32 / fps;
+    let seen = crate::gravity::detect(&wa, &wb, dt).map(|g| (g, a.frame, b.frame));
+    let why = crate::gravity::why_not(&wa, &wb, dt);
+    let second = hash.map(|h| (b.frame, wb.into_owned(), h));
+    if let Some(fall) = seen {
+        return (Ok(fall), second);
+    }
+    let mut starts: Vec<usize> = MORE_PAIRS
+        .iter()
+        .map(|at| at(n))
+        .filter(|&i| i >= 1 && i + 1 < n)
+        .collect();
+    starts.dedup();
+    for i in &starts {
+        let (a, b) = (&whole.frames[*i], &whole.frames[i + 1]);
+        let (Ok((wa, _)), Ok((wb, _))) = (read(a), read(b)) else {
+            break;
+        };
+        let dt = (b.frame - a.frame) as f32 / fps;
+        if let Some(g) = crate::gravity::detect(&wa, &wb, dt) {
+            return (Ok((g, a.frame, b.frame)), second);
+        }
+    }
+    let why = match why {
+        "no water falls freely between the first two frames" if !starts.is_empty() => {
+            "no water falls freely between the first two frames, nor between the pairs tried further on"
+        }
+        w => w,
+    };
+    (Err(why), second)
 }

@@ -310,36 +310,94 @@ fn a_bubble_cap_that_bites_says_how_much_air_it_dropped() {
     assert!(share > 50.0, "{e}");
 }
 
-#[test]
-fn a_cache_whose_frames_cannot_be_paired_says_the_up_axis_was_not_checked() {
-    // A FLIP-like cache: no ids, and one more particle each frame.
-    let dir = tmp("unpaired");
-    for f in 1..=3 {
+/// A FLIP-like Z-up pour in `dir`, frames `frames` at 24 fps: a pool at rest
+/// on a 4 cm lattice and a jet falling along -Z from 1 m/s, with no ids, one
+/// more pool particle each frame, and the particles in reverse order. With
+/// `falls` false the jet keeps its 1 m/s.
+fn flip_cache(dir: &std::path::Path, frames: &[i64], falls: bool) -> String {
+    for &f in frames {
+        let t = f as f32 / 24.0;
         let mut c = PointCloud::default();
         let mut v = Vec::new();
-        for i in 0..(400 + f) {
-            c.positions.push([
-                (i % 20) as f32 * 0.04,
-                (i / 20 % 20) as f32 * 0.04,
-                (i / 400) as f32 * 0.04,
-            ]);
-            v.extend([0.0f32, 0.0, -0.1 * f as f32]);
+        for i in 0..(400 + f as usize) {
+            let z = (i / 400) as f32 * 0.16 + (i / 100 % 4) as f32 * 0.04;
+            c.positions
+                .push([(i % 10) as f32 * 0.04, (i / 10 % 10) as f32 * 0.04, z]);
+            v.extend([0.0f32; 3]);
         }
-        c.push_float("v", 3, v);
+        for n in 0..200 {
+            let g = if falls { 9.81 } else { 0.0 };
+            let fall = t + 0.5 * g * t * t;
+            let z = 0.6 + (n / 4) as f32 * 0.04 - fall;
+            c.positions.push([
+                0.16 + (n % 2) as f32 * 0.04,
+                0.16 + (n / 2 % 2) as f32 * 0.04,
+                z,
+            ]);
+            v.extend([0.0, 0.0, -1.0 - g * t]);
+        }
+        c.positions.reverse();
+        let mut rev: Vec<[f32; 3]> = v.chunks(3).map(|x| [x[0], x[1], x[2]]).collect();
+        rev.reverse();
+        c.push_float("v", 3, rev.concat());
         io::write(&dir.join(format!("w_{f:04}.csv")), Format::Csv, &c).unwrap();
     }
-    let input = format!("{}/w_####.csv", dir.display());
+    format!("{}/w_####.csv", dir.display())
+}
+
+#[test]
+fn a_flip_cache_with_no_ids_and_a_growing_count_shows_its_up_axis() {
+    let run = |name: &str, frames: &[i64], falls: bool| {
+        let dir = tmp(name);
+        let input = flip_cache(&dir, frames, falls);
+        let o = format!("{}/out/b_####.bgeo", dir.display());
+        let out = bin()
+            .args(["run", "-i", &input, "-o", &o])
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{e}");
+        e
+    };
+    // Consecutive frames: the axis and the frame rate.
+    let e = run("flip-every", &[1, 2, 3], true);
+    assert!(e.contains("but the up axis is Y (the default)"), "{e}");
+    assert!(e.contains("hint: --up z"), "{e}");
+    assert!(e.contains("water falls along -Z at 9.8"), "{e}");
+    assert!(!e.contains("it would be 9.81"), "{e}");
+    // Every 4th frame: the axis, and the frame rate said to be unchecked.
+    let e = run("flip-gapped", &[1, 5, 9], true);
+    assert!(e.contains("hint: --up z"), "{e}");
+    assert!(
+        e.contains("frame rate not checked: followed by their motion over 0.167 s"),
+        "{e}"
+    );
+    // A first frame the same as the second (a pour that starts from rest):
+    // the fall is seen further on.
+    let dir = tmp("flip-late");
+    let input = flip_cache(&dir, &[2, 3, 4, 5, 6], true);
+    std::fs::copy(dir.join("w_0002.csv"), dir.join("w_0001.csv")).unwrap();
     let o = format!("{}/out/b_####.bgeo", dir.display());
     let out = bin()
         .args(["run", "-i", &input, "-o", &o])
         .output()
         .unwrap();
     let e = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{e}");
     assert!(
-        e.contains("up axis and frame rate not checked: the first two frames cannot be paired (no particle ids, and their counts differ); up Y (the default), 24 fps"),
+        e.contains("(frames 2 and 3; 24 fps would make it 9.81)"),
         "{e}"
     );
+    assert!(
+        e.contains("between frames 2 and 3), but the up axis is Y"),
+        "{e}"
+    );
+    // A jet at a steady speed shows no fall: said, not guessed.
+    let e = run("flip-steady", &[1, 2, 3], false);
+    assert!(
+        e.contains("up axis and frame rate not checked: no water falls freely between the first two frames, nor between the pairs tried further on"),
+        "{e}"
+    );
+    assert!(!e.contains("falls along"), "{e}");
 }
 
 #[test]
