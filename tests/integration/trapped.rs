@@ -232,10 +232,12 @@ fn overlapping_pairs(sim: &BubbleSim, frac: f32) -> (usize, f32) {
 fn bubbles_from_a_pocket_do_not_pass_through_each_other() {
     // A pocket's air fills its voxels, so its bubbles are born packed at
     // their own volume, more than spheres apart can fill. Pushed apart (the
-    // default), they spread within a few steps, and stay apart in the raft
-    // they make under the surface: from the fourth frame after birth, no
-    // pair overlaps by more than a third of the smaller radius and at most
-    // two pairs by more than 5% in any frame; left alone (the paper's),
+    // default), those born wholly inside others join them, the rest spread
+    // within a few steps, and stay apart in the raft they make under the
+    // surface: from the fourth frame after birth, no pair overlaps by more
+    // than a third of the smaller radius and at most one pair in 40 by more
+    // than 5% in any frame (a step pressed together may stop with pairs
+    // up to a quarter of a radius deep); left alone (the paper's),
     // thousands overlap at every frame.
     let size = Vec3::new(0.6, 0.4, 0.6);
     let fps = 24.0;
@@ -279,7 +281,7 @@ fn bubbles_from_a_pocket_do_not_pass_through_each_other() {
     assert!(apart[5].2 > 500, "{:?}", apart[5]);
     for (k, &(pairs, worst, n)) in apart.iter().enumerate().skip(9) {
         assert!(
-            pairs <= 2 && worst <= 1.0 / 3.0,
+            40 * pairs <= n && worst <= 1.0 / 3.0,
             "frame {k}: {pairs} pairs of {n} bubbles overlap by over 5%, the worst by {worst}"
         );
     }

@@ -14,7 +14,9 @@
 //! voxels fitted to the largest bubble ([`sort_scale`]).
 //! Pairs are met in (voxel, id) order, so the result depends on ids,
 //! positions and velocities only, never on store order or thread count.
-//! Foam points and this step's new bubbles are left alone.
+//! Foam points and this step's new bubbles are left alone. A bubble wholly
+//! inside another is air inside air: it is joined into that one, not pushed
+//! out through it ([`join_engulfed`]).
 //!
 //! Layout: `mod.rs` holds the stage and its phases, `push.rs` the pair kernel
 //! and what a push records, `scale.rs` the voxels the sort uses, `voxels.rs`
@@ -55,6 +57,12 @@ const ITERATIONS: usize = 64;
 /// brought together.
 const SWEEPS: usize = 8;
 
+/// Most sorts a step takes again because a pushed bubble strayed from its
+/// voxel. In a crowd of a broad spread of sizes (a pour at physical sizes)
+/// a step asked for up to 7; each is a sort and a full sweep, and the
+/// pairs the strays meet late are met at the next step anyway.
+const RESORTS: usize = 1;
+
 /// A pair is near, and joins the list the later rounds go over, when its
 /// centres are closer than this factor of their summed radii.
 const NEAR: f32 = 1.25;
@@ -92,12 +100,18 @@ const OVER_RELAX: f32 = 1.5;
 /// many in a crowd, a fraction of a pair a bubble with bubbles apart), the
 /// sort's counters, one a row of voxels (at most a quarter of the bubbles
 /// and 64), the round of each bubble's last push ([`Track`], 1 B a
-/// bubble), and the cursors of the large bubbles' windows ([`Wide`], at
-/// most 11^2).
+/// bubble), the cursors of the large bubbles' windows ([`Wide`], at
+/// most 11^2), the pairs of the last full sweep one of which lies inside
+/// the other (8 B a pair) with which bubbles are kept as they are joined
+/// (1 B a bubble, only when there are such pairs), and the joins of the
+/// last separation.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SeparateScratch {
     cells: Vec<CellKey>,
     pairs: Vec<(u32, u32)>,
+    engulfed: Vec<(u32, u32)>,
+    keep: Vec<bool>,
+    joined: u64,
     rows: Vec<u32>,
     pushed: Vec<u8>,
     windows: Vec<usize>,
@@ -109,6 +123,12 @@ impl SeparateScratch {
     /// ([`Bubbles::permute_with`]).
     pub(crate) fn spare(&mut self) -> &mut Vec<CellKey> {
         &mut self.cells
+    }
+
+    /// The bubbles the last separation joined into the bubble they lay
+    /// inside ([`join_engulfed`]).
+    pub(crate) fn joined(&self) -> u64 {
+        self.joined
     }
 }
 
@@ -163,6 +183,7 @@ fn separate_in<const QUICK: bool>(
     s: &mut SeparateScratch,
     dest: &mut Vec<u32>,
 ) -> u32 {
+    s.joined = 0;
     if bubbles.len() < 2 || sep.dt.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
         return 0;
     }
@@ -176,13 +197,115 @@ fn separate_in<const QUICK: bool>(
     };
     let mut count = Count::default();
     let mut again = false;
+    let mut resorts = 0;
     loop {
         sort_cells(bubbles, &sep, s, dest, again);
         again = true;
-        if Rounds::new(bubbles, &sep, wide, s, dest).run::<QUICK>(&mut count) != Next::Resort {
-            return count.rounds;
+        let rounds = Rounds::new(bubbles, &sep, wide, s, dest);
+        let next = rounds.run::<QUICK>(&mut count, resorts < RESORTS);
+        s.joined += join_engulfed(bubbles, &sep, s);
+        match next {
+            Next::Join => {}
+            Next::Resort => resorts += 1,
+            Next::Sweep | Next::Done => return count.rounds,
         }
     }
+}
+
+/// The largest `r^3` a join may make ([`push::engulfs`]): `radius_max^3`,
+/// with room for rounding, as merging tests it.
+fn join_limit(radius_max: f32) -> f32 {
+    radius_max * radius_max * radius_max * (1.0 + 1e-6)
+}
+
+/// Joins each bubble that the last full sweep found wholly inside another
+/// (`s.engulfed`, in store order as the last sort left it) into that one:
+/// air inside air is one bubble. The one outside keeps its id, age and
+/// position (the step's, which the cull has checked) and takes the summed
+/// volume; its next position is the volume-weighted one, kept clear of the
+/// container. A join whose sphere would reach into the container waits. Pairs are taken in order of the outer bubble's id, then the
+/// inner's, so the result depends on ids and positions only; a bubble that
+/// was joined into another is not joined again, nor joined into, this step
+/// (what is left is joined at the next), and an outer bubble takes inner
+/// ones while its volume stays within the limit. No join passes `radius_max`
+/// ([`push::engulfs`]): such a pair is pushed apart. Returns the joins.
+fn join_engulfed(bubbles: &mut Bubbles, sep: &Separation<'_>, s: &mut SeparateScratch) -> u64 {
+    if s.engulfed.is_empty() {
+        return 0;
+    }
+    let (radii, ids) = (bubbles.radii(), bubbles.ids());
+    // Each pair as (outer, inner).
+    for p in s.engulfed.iter_mut() {
+        if radii[p.0 as usize] < radii[p.1 as usize] {
+            *p = (p.1, p.0);
+        }
+    }
+    s.engulfed
+        .sort_unstable_by_key(|&(o, i)| (ids[o as usize], ids[i as usize]));
+    s.keep.clear();
+    s.keep.resize(bubbles.len(), true);
+    let dt = sep.dt;
+    let limit = join_limit(sep.radius_max);
+    let mut joins = 0;
+    for k in 0..s.engulfed.len() {
+        let (o, i) = (s.engulfed[k].0 as usize, s.engulfed[k].1 as usize);
+        if !s.keep[o] || !s.keep[i] {
+            continue;
+        }
+        let (Some(outer), Some(inner)) = (bubbles.get(o), bubbles.get(i)) else {
+            continue;
+        };
+        let (ro, ri) = (outer.radius, inner.radius);
+        let (vo, vi) = (ro * ro * ro, ri * ri * ri);
+        let total = vo + vi;
+        // An outer bubble that holds others already may be full.
+        if total > limit {
+            continue;
+        }
+        let (wo, wi) = (vo / total, vi / total);
+        // The cube root may round a hair past `radius_max`, which no bubble
+        // passes without `Params::merge` (a part in a million of the
+        // bubble's volume, at most).
+        let radius = crate::math::cbrt_f32(total).min(sep.radius_max);
+        // The step's positions are final once culled (in water, inside
+        // the container): the outer bubble stays where it is, so a join
+        // that would reach into the container waits. The next position is
+        // the volume-weighted one.
+        let position = outer.position;
+        if let Some(c) = sep.contact
+            && c.clamp_sphere(position, radius, sep.flat) != position
+        {
+            continue;
+        }
+        let mut next = (outer.position + outer.velocity * dt) * wo
+            + (inner.position + inner.velocity * dt) * wi;
+        if let Some(axis) = sep.flat {
+            next[axis] = position[axis];
+        }
+        if let Some(c) = sep.contact {
+            next = c.clamp_sphere(next, radius, sep.flat);
+        }
+        bubbles.set(
+            o,
+            crate::bubbles::Bubble {
+                velocity: (next - position) / dt,
+                radius,
+                ..outer
+            },
+        );
+        s.keep[i] = false;
+        joins += 1;
+    }
+    if joins > 0 {
+        let keep = &s.keep;
+        let mut k = 0;
+        bubbles.retain(|_| {
+            let kept = keep[k];
+            k += 1;
+            kept
+        });
+    }
+    joins
 }
 
 /// What a fast sweep's pairs with large bubbles change: how far each
@@ -202,8 +325,12 @@ enum Next {
     /// Another sweep: the near pairs are apart, but pairs off the list may
     /// overlap.
     Sweep,
-    /// A bubble strayed from its voxel: sort again and sweep in full.
+    /// A bubble strayed from its voxel: sort again and sweep in full (once
+    /// a step, [`RESORTS`]).
     Resort,
+    /// A full sweep found bubbles wholly inside others: join them
+    /// ([`join_engulfed`]), then sort again and sweep in full.
+    Join,
     /// The step ends.
     Done,
 }
@@ -251,6 +378,8 @@ struct Rounds<'a> {
     cells: &'a [CellKey],
     /// The near pairs of the last sweeps.
     pairs: &'a mut Vec<(u32, u32)>,
+    /// The pairs of the last full sweep one of which lies inside the other.
+    engulfed: &'a mut Vec<(u32, u32)>,
     /// How far each bubble moved ([`Moved`]).
     moved: &'a mut [u32],
     /// The round in which a push last moved each bubble ([`Track`]).
@@ -283,6 +412,7 @@ impl<'a> Rounds<'a> {
         let SeparateScratch {
             cells,
             pairs,
+            engulfed,
             pushed,
             windows,
             ..
@@ -306,6 +436,7 @@ impl<'a> Rounds<'a> {
                 up: sep.up,
                 dt: sep.dt,
                 parting: sep.parting,
+                join_limit: join_limit(sep.radius_max),
             },
             mapping: sep.mapping,
             pos: &pos[..met],
@@ -314,6 +445,7 @@ impl<'a> Rounds<'a> {
             ids: &ids[..met],
             cells: &cells[..met],
             pairs,
+            engulfed,
             moved: &mut dest[..met],
             pushed: &mut pushed[..met],
             cap,
@@ -326,20 +458,26 @@ impl<'a> Rounds<'a> {
     }
 
     /// Sweeps, each followed by rounds over the near pairs, until the
-    /// bubbles are apart, the rounds stall, a bubble strays, or `count`
-    /// reaches its bounds.
-    fn run<const QUICK: bool>(mut self, count: &mut Count) -> Next {
+    /// bubbles are apart, the rounds stall, a bubble strays (with `resort`),
+    /// or `count` reaches its bounds. A full sweep that finds bubbles inside
+    /// others, with a sweep left, ends the pass there, for them to be joined
+    /// first.
+    fn run<const QUICK: bool>(mut self, count: &mut Count, resort: bool) -> Next {
         let mut full = true;
         let mut first = true;
         while count.sweep_left() {
-            if !first && self.strays() {
+            if !first && resort && self.strays() {
                 return Next::Resort;
             }
             first = false;
             count.sweeps += 1;
             count.rounds += 1;
             let last = if full {
-                match self.full_sweep::<QUICK>(count.rounds) {
+                let sweep = self.full_sweep::<QUICK>(count.rounds);
+                if !self.engulfed.is_empty() && count.sweep_left() {
+                    return Next::Join;
+                }
+                match sweep {
                     Some(total) => total,
                     None => return Next::Done,
                 }
@@ -348,7 +486,7 @@ impl<'a> Rounds<'a> {
                 f32::INFINITY
             };
             full = self.capped;
-            match self.near_rounds::<QUICK>(count, last) {
+            match self.near_rounds::<QUICK>(count, last, resort) {
                 Next::Sweep => {}
                 next => return next,
             }
@@ -385,6 +523,7 @@ impl<'a> Rounds<'a> {
             ids,
             cells,
             pairs,
+            engulfed,
             moved,
             pushed,
             cap,
@@ -394,10 +533,12 @@ impl<'a> Rounds<'a> {
         } = self;
         let (pos, vel, radii, ids, cells) = (*pos, &mut **vel, *radii, *ids, *cells);
         pairs.clear();
+        engulfed.clear();
         moved.fill(0);
         let mut full = FullSweep {
             track: Track::at(moved, pushed, round),
             pairs,
+            engulfed,
             cap: *cap,
             capped: false,
             worst: 0.0,
@@ -525,14 +666,20 @@ impl<'a> Rounds<'a> {
     /// Rounds over the near pairs until they are apart, after a sweep
     /// whose summed overlap was `last`. Apart, the step is done unless a
     /// pair off the list may overlap ([`Moved`]: then another sweep) or a
-    /// bubble strays ([`Rounds::resort_if_strayed`]). A stall ends the step.
-    fn near_rounds<const QUICK: bool>(&mut self, count: &mut Count, mut last: f32) -> Next {
+    /// bubble strays (with `resort`: [`Rounds::resort_if_strayed`]). A stall
+    /// ends the step.
+    fn near_rounds<const QUICK: bool>(
+        &mut self,
+        count: &mut Count,
+        mut last: f32,
+        resort: bool,
+    ) -> Next {
         for k in 1..ITERATIONS / SWEEPS {
             count.rounds += 1;
             let (worst, total) = self.near_round::<QUICK>(count.rounds, k > 1);
             if worst <= MAX_OVERLAP {
                 if !self.capped && self.all_slow() {
-                    return self.resort_if_strayed(count);
+                    return self.resort_if_strayed(resort && count.sweeps < SWEEPS);
                 }
                 return Next::Sweep;
             }
@@ -592,10 +739,10 @@ impl<'a> Rounds<'a> {
         self.moved.iter().zip(self.radii.iter()).all(slow)
     }
 
-    /// The step ends apart, unless a bubble strays from its voxel while a
-    /// sweep is left: then the bubbles are sorted again.
-    fn resort_if_strayed(&self, count: &Count) -> Next {
-        if count.sweeps < SWEEPS && self.strays() {
+    /// The step ends apart, unless a bubble strays from its voxel and the
+    /// step may sort again (`resort`).
+    fn resort_if_strayed(&self, resort: bool) -> Next {
+        if resort && self.strays() {
             Next::Resort
         } else {
             Next::Done

@@ -97,6 +97,9 @@ impl<'a> Track<'a> {
 pub(super) struct FullSweep<'a> {
     pub(super) track: Track<'a>,
     pub(super) pairs: &'a mut Vec<(u32, u32)>,
+    /// The pairs one of whose spheres lies inside the other's ([`engulfs`]):
+    /// not pushed, joined after the rounds.
+    pub(super) engulfed: &'a mut Vec<(u32, u32)>,
     /// The most pairs the list holds.
     pub(super) cap: usize,
     /// Whether a near pair found the list full.
@@ -110,6 +113,18 @@ pub(super) struct FullSweep<'a> {
 /// The columns of the bubbles the rounds meet: positions, velocities,
 /// radii and ids.
 pub(super) type Columns<'a, 'b> = (&'a [Vec3], &'b mut [Vec3], &'a [f32], &'a [u64]);
+
+/// Whether one of spheres at `pa` and `pb` lies wholly inside the other
+/// (their centres at most the difference of their radii apart, so never
+/// for equal radii), and their summed volume's `r^3` is within `limit`
+/// ([`Push::join_limit`]). No film of water parts two such bubbles: they
+/// are one bubble of air, and [`super::separate`] joins them rather than
+/// pushing the smaller out through the larger.
+#[inline(always)]
+pub(super) fn engulfs((pa, ra): (Vec3, f32), (pb, rb): (Vec3, f32), limit: f32) -> bool {
+    let gap = ra - rb;
+    gap != 0.0 && (pb - pa).length_squared() <= gap * gap && ra * ra * ra + rb * rb * rb <= limit
+}
 
 /// Whether spheres at `pa` and `pb` are at least [`NEAR`] times their
 /// summed radii apart: [`Push::pair`]'s tests as it makes them, so such a
@@ -132,6 +147,15 @@ impl FullSweep<'_> {
         a: usize,
         b: usize,
     ) {
+        let dt = ctx.dt;
+        if engulfs(
+            (pos[a] + vel[a] * dt, radii[a]),
+            (pos[b] + vel[b] * dt, radii[b]),
+            ctx.join_limit,
+        ) {
+            self.engulfed.push((a as u32, b as u32));
+            return;
+        }
         let (o, near) = ctx.pair(pos, vel, radii, ids, &mut self.track, (a, b));
         if near {
             list(self.pairs, self.cap, &mut self.capped, (a as u32, b as u32));
@@ -202,6 +226,9 @@ pub(super) struct Push<'a> {
     pub(super) up: usize,
     pub(super) dt: f32,
     pub(super) parting: Parting<'a>,
+    /// The largest `r^3` a join may make: `radius_max^3`, with room for
+    /// rounding (as merging tests it), so no join passes `radius_max`.
+    pub(super) join_limit: f32,
 }
 
 /// How fast two overlapping bubbles may part (m/s): as fast as the larger of

@@ -324,3 +324,80 @@ fn the_sort_voxels_fit_the_bubbles() {
     };
     assert!((edge - 0.08 / 64.0).abs() < 1e-9, "{edge}");
 }
+
+#[test]
+fn a_bubble_wholly_inside_another_joins_it_and_keeps_the_air() {
+    // A 4 mm bubble inside a 2 cm one, and one apart: joined where the
+    // summed volume fits `radius_max` (the outer keeps its id, age and
+    // position), pushed apart where it does not.
+    let p = Params {
+        cell_size: 0.1,
+        bounds: Some(crate::Aabb::new(Vec3::ZERO, Vec3::ONE)),
+        ..Params::default()
+    };
+    let container = p.container();
+    let big = Bubble {
+        position: Vec3::splat(0.5),
+        velocity: Vec3::ZERO,
+        radius: 0.02,
+        age: 1.0,
+        id: 9,
+        foam: false,
+    };
+    let small = Bubble {
+        position: big.position + Vec3::new(0.01, 0.0, 0.0),
+        radius: 0.004,
+        age: 0.5,
+        id: 4,
+        ..big
+    };
+    let apart = Bubble {
+        position: Vec3::splat(0.8),
+        radius: 0.004,
+        id: 5,
+        ..big
+    };
+    let dt = 1.0 / 24.0;
+    let volume = |r: f32| r * r * r;
+    for radius_max in [0.05, 0.02] {
+        let mut store: Bubbles = [big, small, apart].into_iter().collect();
+        let mut s = SeparateScratch::default();
+        separate(
+            &mut store,
+            &Separation {
+                mapping: &CellMapping::new(&p),
+                contact: container.as_ref(),
+                flat: None,
+                up: 1,
+                dt,
+                parting: parting(),
+                radius_max,
+                fresh: 0,
+            },
+            &mut s,
+            &mut Vec::new(),
+        );
+        let out: Vec<Bubble> = store.iter().collect();
+        let by = |id: u64| out.iter().find(|b| b.id == id).copied();
+        let outer = by(9).unwrap();
+        assert_eq!(by(5).map(|b| b.position), Some(apart.position));
+        if radius_max == 0.05 {
+            assert_eq!((out.len(), s.joined()), (2, 1));
+            let air = volume(big.radius) + volume(small.radius);
+            assert!(
+                (volume(outer.radius) - air).abs() <= 1e-6 * air,
+                "{outer:?}"
+            );
+            assert_eq!((outer.position, outer.age), (big.position, big.age));
+        } else {
+            assert_eq!((out.len(), s.joined()), (3, 0));
+            let inner = by(4).unwrap();
+            let next = |b: Bubble| b.position + b.velocity * dt;
+            assert!(
+                next(inner).distance(next(outer)) > 0.01,
+                "{inner:?} {outer:?}"
+            );
+            assert_eq!(outer.radius, big.radius);
+        }
+    }
+}

@@ -208,6 +208,7 @@ impl BubbleSim {
         emitted.capped += entrained.capped;
         self.velocities_stage(dt, split, run_all);
         let _ = self.separate_stage(dt, emitted.emitted as usize);
+        let merged = merged + self.separate.joined();
         self.frame += 1;
         Ok(StepStats {
             frame,

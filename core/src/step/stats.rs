@@ -96,7 +96,8 @@ step_stats! {
     culled_isolated: u64,
     /// Bubbles that burst at the surface.
     burst: u64,
-    /// Pairs merged into one (with `Params::merge`).
+    /// Pairs merged into one (with `Params::merge`), and bubbles joined into
+    /// the bubble they lay wholly inside (with `Params::separate`).
     merged: u64,
     /// Bubbles turned into foam at the surface (with `Params::foam`).
     foamed: u64,
