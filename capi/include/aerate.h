@@ -41,7 +41,8 @@ typedef struct AerateStepStats {
   uint64_t culled_isolated;
   // Bubbles burst at the surface.
   uint64_t burst;
-  // Pairs merged into one.
+  // Pairs merged into one, and bubbles joined into the bubble they lay
+  // wholly inside.
   uint64_t merged;
   // Bubbles turned to foam.
   uint64_t foamed;

@@ -90,7 +90,8 @@ pub struct AerateStepStats {
     pub culled_isolated: u64,
     /// Bubbles burst at the surface.
     pub burst: u64,
-    /// Pairs merged into one.
+    /// Pairs merged into one, and bubbles joined into the bubble they lay
+    /// wholly inside.
     pub merged: u64,
     /// Bubbles turned to foam.
     pub foamed: u64,

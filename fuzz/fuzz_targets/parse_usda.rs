@@ -1,8 +1,9 @@
 //! The OpenUSD text reader, behind a valid header, half the time inside a
-//! `Points` prim.
+//! `Points` prim; and the time codes of a layer that holds a sequence, each
+//! frame read at its own.
 #![no_main]
 
-use aerate::io::Format;
+use aerate::io::{Format, usda};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -11,8 +12,18 @@ fuzz_target!(|data: &[u8]| {
     };
     let mut input = b"#usda 1.0\n".to_vec();
     if mode & 1 == 1 {
-        input.extend_from_slice(b"def Points \"water\"\n{\n    point3f[] points = ");
+        input.extend_from_slice(b"def Points \"water\"\n{\n    point3f[] points");
+        input.extend_from_slice(if mode & 2 == 2 {
+            b".timeSamples = "
+        } else {
+            b" = "
+        });
     }
     input.extend_from_slice(body);
     aerate_fuzz::parse_and_reencode(Format::Usda, &input);
+    if let Ok(codes) = usda::time_codes(&input) {
+        for t in codes.into_iter().take(4) {
+            let _ = usda::parse_at(&input, None, Some(t));
+        }
+    }
 });

@@ -151,3 +151,33 @@ def test_water_written_by_pxr_gives_the_bubbles_of_the_same_particles_in_bgeo(tm
     run(tmp_path / "bubbles" / "b_####.usda", "--fps", "25")
     w = aerate.read(str(tmp_path / "bubbles" / "b_0041.usda"))
     assert set(w) >= {"position", "velocity", "id"}
+
+
+def test_one_time_sampled_water_layer_written_by_pxr_is_the_sequence(tmp_path):
+    # The whole fixture sequence in one layer, a time sample a frame, as a
+    # Solaris USD ROP writes a frame range to one file: the same bubbles as
+    # the BGEO frames, byte for byte.
+    from pxr import Vt
+
+    stage = Usd.Stage.CreateNew(str(tmp_path / "water.usda"))
+    UsdGeom.SetStageUpAxis(stage, "Y")
+    stage.SetTimeCodesPerSecond(25)
+    pts = UsdGeom.Points.Define(stage, "/sim/water")
+    frames = sorted(FIXTURE.glob("ParticleData_Fluid_*.bgeo"), key=lambda p: int(p.stem.split("_")[-1]))
+    for f in frames:
+        t = int(f.stem.split("_")[-1])
+        w = aerate.read(f)
+        pts.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(w["position"], dtype=np.float32)), t)
+        pts.GetVelocitiesAttr().Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(w["velocity"], dtype=np.float32)), t)
+        pts.GetIdsAttr().Set(Vt.Int64Array.FromNumpy(np.ascontiguousarray(w["id"], dtype=np.int64)), t)
+    stage.SetStartTimeCode(39)
+    stage.SetEndTimeCode(41)
+    stage.GetRootLayer().Save()
+    run(tmp_path / "from-bgeo" / "b_####.bgeo", "--fps", "25")
+    args = [cli(), "run", "-q", "-i", str(tmp_path / "water.usda"), "-o", str(tmp_path / "from-usd" / "b_####.bgeo"), "--fps", "25"]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    names = sorted(p.name for p in (tmp_path / "from-bgeo").glob("*.bgeo"))
+    assert len(names) == 3 and names == sorted(p.name for p in (tmp_path / "from-usd").glob("*.bgeo"))
+    for name in names:
+        assert (tmp_path / "from-bgeo" / name).read_bytes() == (tmp_path / "from-usd" / name).read_bytes(), name

@@ -68,8 +68,9 @@ pub struct ConvertArgs {
     #[arg(value_name = "INPUT", required_unless_present = "input_flag")]
     pub input: Option<String>,
     /// The output file, or a pattern when the input is a sequence (or give
-    /// it with `-o`). The extension picks the format: .bgeo, .bgeo.gz,
-    /// .vtk, .ply, .pdc, .bin, .csv, .xyz, .usda.
+    /// it with `-o`); a sequence into one `.usda` file is one stage,
+    /// time-sampled at its frames. The extension picks the format: .bgeo,
+    /// .bgeo.gz, .vtk, .ply, .pdc, .bin, .csv, .xyz, .usda.
     #[arg(value_name = "OUTPUT", required_unless_present = "output_flag")]
     pub output: Option<String>,
     /// The input, as `aerate run` takes it.
@@ -129,7 +130,15 @@ pub fn inspect(args: &InspectArgs) -> Result<(), CliError> {
     let first = &seq.frames[0];
     let last = &seq.frames[seq.frames.len() - 1];
     out!("input:      {}", args.input());
-    if seq.pattern.is_none() {
+    if first.sampled {
+        // One layer holding the sequence, a frame a time code.
+        out!(
+            "frames:     {} ({}..{}), the time codes of one time-sampled layer",
+            seq.frames.len(),
+            first.frame,
+            last.frame
+        );
+    } else if seq.pattern.is_none() {
         // One file: no sequence to describe (its frame number, taken from
         // the digits of its name, is what `aerate run` would call it).
         out!(
@@ -195,7 +204,7 @@ impl Scan {
         let mut failures = Vec::new();
         let mut first_cloud = None;
         for f in &seq.frames {
-            match io::read(&f.path) {
+            match f.read() {
                 Ok((format, cloud)) => {
                     for p in &cloud.positions {
                         let v = Vec3::from_array(*p);
@@ -305,7 +314,7 @@ impl Scan {
 /// volume per particle in the water's interior: `estimate_spacing`), with
 /// the frame's number; `None` when it cannot be read or measured.
 fn spacing_of(f: &crate::sequence::FrameFile) -> Option<(f32, i64)> {
-    let (_, cloud) = io::read(&f.path).ok()?;
+    let (_, cloud) = f.read().ok()?;
     let p: Vec<Vec3> = cloud
         .positions
         .iter()
@@ -392,7 +401,9 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
         ));
     }
     let out_pattern = Pattern::parse(args.output());
-    if seq.frames.len() > 1 && out_pattern.is_none() {
+    // A sequence into one `.usda`: one stage, time-sampled at the frames.
+    let one_stage = seq.frames.len() > 1 && out_pattern.is_none() && format == Format::Usda;
+    if seq.frames.len() > 1 && out_pattern.is_none() && !one_stage {
         return Err(CliError::usage(
             format!("{} frames in, one file out", seq.frames.len()),
             format!(
@@ -405,21 +416,33 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     // up where --axes y-to-z turned the scene (else Y, which the file's own
     // up axis may not be: convert does not know it).
     let mut encoder = io::Encoder::default();
+    let z_up = args.axes == Some(crate::water::Axes::YToZ);
+    let stage_path = std::path::PathBuf::from(args.output());
+    // Its frames first go to a hidden folder beside it, one stage each.
+    let parts_dir = one_stage.then(|| {
+        let name = stage_path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        stage_path.with_file_name(format!(".{name}.convert-frames"))
+    });
+    let mut parts: Vec<(i64, std::path::PathBuf)> = Vec::new();
     for f in &seq.frames {
-        let (_, mut cloud) = io::read(&f.path).map_err(|e| CliError::frame(f.frame, &e))?;
+        let (_, mut cloud) = f.read().map_err(|e| CliError::frame(f.frame, &e))?;
         crate::water::transform_cloud(&mut cloud, args.scale, args.axes);
         encoder.set_stage(io::usd::Stage {
             frame: f.frame,
-            z_up: args.axes == Some(crate::water::Axes::YToZ),
+            z_up,
             ..io::usd::Stage::default()
         });
         conventions(&mut cloud, format);
         if format == Format::RealFlow {
             keep_realflow_channels(&mut cloud);
         }
-        let out: std::path::PathBuf = out_pattern
-            .as_ref()
-            .map_or_else(|| args.output().into(), |p| p.path(f.frame));
+        let out: std::path::PathBuf = match (&parts_dir, &out_pattern) {
+            (Some(dir), _) => dir.join(format!("frame_{:06}.usda", f.frame)),
+            (None, Some(p)) => p.path(f.frame),
+            (None, None) => args.output().into(),
+        };
         if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| {
                 CliError::new(
@@ -430,11 +453,38 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
         }
         io::write_with(&mut encoder, &out, format, &cloud)
             .map_err(|e| CliError::frame(f.frame, &e))?;
+        if parts_dir.is_some() {
+            parts.push((f.frame, out));
+            continue;
+        }
         out!(
             "{} -> {} ({} particles)",
             f.path.display(),
             out.display(),
             cloud.len()
+        );
+    }
+    if let Some(dir) = parts_dir {
+        let stage = io::usd::Stage {
+            z_up,
+            ..io::usd::Stage::default()
+        };
+        io::usd::assemble(&parts, &stage, &stage_path).map_err(|e| {
+            CliError::new(
+                e.to_string(),
+                "check that the output's folder can be written",
+            )
+        })?;
+        for (_, p) in &parts {
+            let _ = std::fs::remove_file(p);
+        }
+        let _ = std::fs::remove_dir(&dir);
+        out!(
+            "{} frames -> {} (one stage, time-sampled at frames {} to {})",
+            parts.len(),
+            stage_path.display(),
+            parts.first().map_or(0, |p| p.0),
+            parts.last().map_or(0, |p| p.0)
         );
     }
     Ok(())

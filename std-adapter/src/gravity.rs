@@ -83,7 +83,7 @@ fn slip_of(magnitude: f32) -> Option<i32> {
 
 /// The free fall seen between `a` and `b`, `dt` seconds apart. Particles
 /// are paired by id, else by index when the counts are equal, else (or when
-/// pairing by index shows no fall) by their motion ([`pairs_by_motion`]).
+/// pairing by index shows no fall) by their motion (`pairs_by_motion`).
 /// `None` when the frames cannot be paired, have no velocities, or show no
 /// clear fall: the fastest tenth accelerates by under
 /// 2 m/s^2 on average, or not mostly along one axis (at least 80% of the

@@ -205,6 +205,78 @@ pub struct FrameFile {
     pub frame: i64,
     /// The file.
     pub path: PathBuf,
+    /// Whether the frame is the time code `frame` of a file that holds the
+    /// whole sequence (a time-sampled `.usda` layer), not a file of its own.
+    pub sampled: bool,
+}
+
+impl FrameFile {
+    /// Reads the frame's file: for a time-sampled layer ([`FrameFile::sampled`]),
+    /// its values at the frame's time code.
+    ///
+    /// # Errors
+    /// As [`crate::io::read`].
+    pub fn read(&self) -> Result<(crate::io::Format, crate::io::PointCloud), crate::io::IoError> {
+        let mut buffers = crate::io::ReadBuffers::default();
+        buffers.usd_time = self.sampled.then_some(self.frame as f64);
+        crate::io::read_with(&self.path, &mut buffers)
+    }
+}
+
+/// The frames of a `.usda` file that holds a whole sequence: one a time code
+/// of its points' samples (`io::usda::time_codes`), within `range`, when it
+/// has more than one. `None` for any other file, and for a layer that does
+/// not parse (reading its frame then names the fault).
+///
+/// # Errors
+/// A time code that is not a whole frame number, or none in `range`.
+fn time_sampled(
+    path: &Path,
+    input: &str,
+    range: FrameRange,
+) -> Result<Option<Vec<FrameFile>>, SequenceError> {
+    let usda = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("usda"));
+    if !usda {
+        return Ok(None);
+    }
+    let raw = fs::read(path).map_err(|e| SequenceError::Unreadable {
+        path: input.to_owned(),
+        message: e.to_string(),
+    })?;
+    let Ok(codes) = crate::io::usda::time_codes(&raw) else {
+        return Ok(None);
+    };
+    if codes.len() < 2 {
+        return Ok(None);
+    }
+    if let Some(t) = codes.iter().find(|t| t.fract() != 0.0 || t.abs() > 1e15) {
+        return Err(SequenceError::Unreadable {
+            path: input.to_owned(),
+            message: format!(
+                "its points are sampled at time code {t}: aerate reads a time-sampled layer a frame a whole time code (write the frames at whole time codes, or a file a frame)"
+            ),
+        });
+    }
+    let frames: Vec<FrameFile> = codes
+        .iter()
+        .map(|&t| t as i64)
+        .filter(|&f| range.contains(f))
+        .map(|frame| FrameFile {
+            frame,
+            path: path.to_path_buf(),
+            sampled: true,
+        })
+        .collect();
+    if frames.is_empty() {
+        return Err(SequenceError::NoMatch {
+            input: input.to_owned(),
+            range,
+            found: None,
+        });
+    }
+    Ok(Some(frames))
 }
 
 /// An inclusive frame range, from `--frames A-B` (either end may be left out).
@@ -412,10 +484,20 @@ impl Sequence {
                     found: sequences_in(&path).into_iter().next(),
                 });
             }
+            if let Some(frames) = time_sampled(&path, input, range)? {
+                return Ok(Self {
+                    pattern: None,
+                    frames,
+                });
+            }
             let frame = trailing_number(&path).unwrap_or(0);
             return Ok(Self {
                 pattern: None,
-                frames: vec![FrameFile { frame, path }],
+                frames: vec![FrameFile {
+                    frame,
+                    path,
+                    sampled: false,
+                }],
             });
         };
         let dir = pattern.dir();
@@ -431,7 +513,11 @@ impl Sequence {
             {
                 let path = entry.path();
                 if path.is_file() {
-                    frames.push(FrameFile { frame, path });
+                    frames.push(FrameFile {
+                        frame,
+                        path,
+                        sampled: false,
+                    });
                 }
             }
         }

@@ -89,6 +89,13 @@ pub struct ReadBuffers {
     /// of its path ([`usda::prim_key`], `--usd-prim`); `None`: the layer's
     /// one `Points` prim.
     pub usd_prim: Option<u64>,
+    /// The time code a `.usda` frame's water is read at, for a layer that
+    /// holds a whole sequence ([`usda::time_codes`]); `None`: its default
+    /// values, or its one sample.
+    pub usd_time: Option<f64>,
+    /// The last time-sampled layer read, by its bytes' hash, and its
+    /// samples' offsets ([`usda::Index`]): its next frame is read from them.
+    usd_index: Option<(u64, usda::Index)>,
 }
 
 /// [`parse`] through `buffers`: a gzip BGEO inflated into their inflated
@@ -106,7 +113,10 @@ pub fn parse_kept(
         format,
         raw,
         (&mut buffers.inflated, &mut buffers.gunzip),
-        (&mut buffers.spare, buffers.usd_prim),
+        (
+            &mut buffers.spare,
+            (buffers.usd_prim, buffers.usd_time, &mut buffers.usd_index),
+        ),
     )
 }
 
@@ -135,7 +145,10 @@ fn read_through(
         format,
         raw,
         (&mut buffers.inflated, &mut buffers.gunzip),
-        (&mut buffers.spare, buffers.usd_prim),
+        (
+            &mut buffers.spare,
+            (buffers.usd_prim, buffers.usd_time, &mut buffers.usd_index),
+        ),
     )
     .map_err(|e| e.in_file(path))?;
     if format == Format::Uni {
@@ -240,18 +253,23 @@ pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseEr
         format,
         raw,
         (&mut Vec::new(), &mut inflater),
-        (&mut Spare::default(), None),
+        (&mut Spare::default(), (None, None, &mut None)),
     )
 }
 
+/// What a `.usda` frame is read with: the prim (`usd_prim`), the time code
+/// (`usd_time`) and the last time-sampled layer's index.
+type UsdRead<'a> = (Option<u64>, Option<f64>, &'a mut Option<(u64, usda::Index)>);
+
 /// [`parse`], a gzip BGEO inflated into `inflated` by its inflater, and
 /// every format but Mantaflow's decoded into vectors from `spare` where it
-/// has them; a `.usda` frame's water from the prim `usd_prim` names.
+/// has them; a `.usda` frame's water from the prim `usd_prim` names, at
+/// the time code `usd_time`.
 fn parse_with(
     format: Format,
     raw: &[u8],
     (inflated, inflater): (&mut Vec<u8>, &mut gunzip::Gunzip),
-    (spare, usd_prim): (&mut Spare, Option<u64>),
+    (spare, (usd_prim, usd_time, usd_index)): (&mut Spare, UsdRead<'_>),
 ) -> Result<(Format, PointCloud), ParseError> {
     let cloud = match format {
         Format::Bgeo { .. } => {
@@ -275,7 +293,21 @@ fn parse_with(
         Format::Csv => csv::parse_with(raw, csv::Dialect::Csv, spare)?,
         Format::Xyz => csv::parse_with(raw, csv::Dialect::Xyz, spare)?,
         Format::Uni => uni::cloud(uni::parse_with(uni_bytes(raw, inflater, inflated)?, spare)?)?,
-        Format::Usda => usda::parse_with(raw, usd_prim)?,
+        Format::Usda => match usd_time {
+            // A frame of a layer that holds the sequence: the layer's
+            // samples are listed once, and each frame read from its own.
+            Some(t) => {
+                let hash = content_hash(raw);
+                if usd_index.as_ref().is_none_or(|(h, _)| *h != hash) {
+                    *usd_index = Some((hash, usda::index(raw)?));
+                }
+                match usd_index {
+                    Some((_, index)) => usda::parse_indexed(raw, index, usd_prim, Some(t))?,
+                    None => usda::parse_at(raw, usd_prim, Some(t))?,
+                }
+            }
+            None => usda::parse_with(raw, usd_prim)?,
+        },
     };
     Ok((format, cloud))
 }

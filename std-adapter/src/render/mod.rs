@@ -433,7 +433,7 @@ pub fn render(
         let mut enc = gif::Encoder::new(&mut gif_bytes, gw, gh, &[]).map_err(gif_error)?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(gif_error)?;
         for (i, f) in seq.frames.iter().enumerate() {
-            let (_, wc) = read_frame(f.frame, &f.path)?;
+            let (_, wc) = read_frame(f)?;
             let w = water_of(&wc, 1.0);
             let b = match &bub {
                 Some(p) => BubbleFrame::read(f.frame, &p.path(f.frame))?,
@@ -486,9 +486,12 @@ pub fn render(
     Ok(done)
 }
 
-/// Frame `frame`'s file at `path`.
-fn read_frame(frame: i64, path: &Path) -> Result<(io::Format, io::PointCloud), DrawError> {
-    io::read(path).map_err(|source| DrawError::Frame { frame, source })
+/// The water of frame `f` (at its time code, for a time-sampled layer).
+fn read_frame(f: &crate::sequence::FrameFile) -> Result<(io::Format, io::PointCloud), DrawError> {
+    f.read().map_err(|source| DrawError::Frame {
+        frame: f.frame,
+        source,
+    })
 }
 
 /// The box that frames every picture of `seq` (the water's over 12 frames
@@ -498,7 +501,7 @@ fn framing(seq: &Sequence) -> Result<(Vec3, Vec3, Option<f32>), DrawError> {
     let mut spacing = None;
     for k in evenly_spaced(seq.frames.len(), 12) {
         let f = &seq.frames[k];
-        let (_, c) = read_frame(f.frame, &f.path)?;
+        let (_, c) = read_frame(f)?;
         let w = water_of(&c, 1.0);
         if spacing.is_none() {
             spacing = aerate_core::estimate_spacing(&w.positions);
@@ -526,7 +529,7 @@ struct BubbleFrame {
 impl BubbleFrame {
     /// The bubbles of frame `frame` in the file at `path`.
     fn read(frame: i64, path: &Path) -> Result<Self, DrawError> {
-        let (_, bc) = read_frame(frame, path)?;
+        let (_, bc) = io::read(path).map_err(|source| DrawError::Frame { frame, source })?;
         Ok(Self {
             radii: radii_of(&bc),
             foam: bc

@@ -408,6 +408,7 @@ mod tests {
                 .map(|f| FrameFile {
                     frame: f,
                     path: format!("w_{f}.bgeo").into(),
+                    sampled: false,
                 })
                 .collect(),
             out: Pattern::parse("b_####.bgeo").unwrap(),

@@ -127,6 +127,7 @@ pub(crate) fn read_water_with(
     buffers: &mut io::ReadBuffers,
 ) -> Result<(Water, u64), RunError> {
     buffers.usd_prim = units.usd_prim;
+    buffers.usd_time = f.sampled.then_some(f.frame as f64);
     let (format, mut cloud, hash) =
         io::read_hashed_with(&f.path, buffers).map_err(|source| RunError::Read {
             frame: f.frame,

@@ -743,6 +743,50 @@ fn a_usda_output_is_a_points_stage_a_frame_with_the_runs_axis_units_and_rate() {
 }
 
 #[test]
+fn one_time_sampled_usda_layer_is_a_sequence_a_frame_a_time_code() {
+    // The fixture's frames as one stage (convert joins them, time-sampled),
+    // read back as water: the same bubbles, byte for byte, as the BGEO
+    // frames give, on the whole layer and on part of it.
+    let dir = tmp("usda-sampled");
+    let layer = format!("{}/water.usda", dir.display());
+    let said = run_ok(&["convert", "-i", &fixture_pattern(), "-o", &layer]);
+    assert!(
+        String::from_utf8_lossy(&said.stdout).contains("3 frames -> "),
+        "{}",
+        String::from_utf8_lossy(&said.stdout)
+    );
+    let text = std::fs::read_to_string(&layer).unwrap();
+    assert!(
+        text.contains("point3f[] points.timeSamples = {"),
+        "{text:.300}"
+    );
+    assert!(!dir.join(".water.usda.convert-frames").exists());
+    for (name, input, frames) in [
+        ("bgeo", fixture_pattern(), "39-41"),
+        ("usd", layer.clone(), "39-41"),
+        ("part", layer.clone(), "40-41"),
+    ] {
+        let o = format!("{}/{name}/b_####.bgeo", dir.display());
+        run_ok(&[
+            "run", "-q", "-i", &input, "-o", &o, "--fps", "25", "--frames", frames,
+        ]);
+    }
+    let bytes =
+        |name: &str, f: i64| std::fs::read(dir.join(format!("{name}/b_{f:04}.bgeo"))).unwrap();
+    for f in 39..=41 {
+        assert_eq!(bytes("usd", f), bytes("bgeo", f), "frame {f}");
+    }
+    assert!(!dir.join("part/b_0039.bgeo").exists());
+    assert!(dir.join("part/b_0041.bgeo").exists());
+    let seen = run_ok(&["inspect", &layer]);
+    let said = String::from_utf8_lossy(&seen.stdout);
+    assert!(
+        said.contains("frames:     3 (39..41), the time codes of one time-sampled layer"),
+        "{said}"
+    );
+}
+
+#[test]
 fn every_command_takes_its_input_with_i_and_its_output_with_o_and_the_old_spellings() {
     let dir = tmp("io-spelling");
     let d = |p: &str| format!("{}/{p}", dir.display());

@@ -67,12 +67,73 @@ fn number_type(ty: &[u8]) -> Option<(usize, bool)> {
 }
 
 /// What a read of the layer found.
-#[derive(Default)]
+#[derive(Debug, Default)]
 struct Layer {
     prims: Vec<Prim>,
     /// The layer's start and end time codes, where given.
     start: Option<f64>,
     end: Option<f64>,
+}
+
+/// When a frame's values are read: the time code (else the default value,
+/// or the one sample), and the samples of the layer's sampled values where
+/// they were listed once ([`Index`]).
+#[derive(Clone, Copy)]
+struct At<'a> {
+    time: Option<f64>,
+    index: Option<&'a Index>,
+}
+
+/// A layer read once for all its frames: its prims and, for each sampled
+/// value of theirs, each sample's time code and offset. A frame is then
+/// read from its samples' offsets alone ([`parse_indexed`]), not by reading
+/// the layer through again.
+#[derive(Debug, Default)]
+pub struct Index {
+    layer: Layer,
+    /// By the value's offset, in order.
+    samples: Vec<(usize, Vec<(f64, usize)>)>,
+}
+
+/// The [`Index`] of a layer.
+///
+/// # Errors
+/// As [`parse`].
+pub fn index(raw: &[u8]) -> Result<Index, ParseError> {
+    let layer = layer_of(raw)?;
+    let mut samples = Vec::new();
+    for prim in &layer.prims {
+        let values = [prim.points, prim.velocities, prim.ids, prim.widths]
+            .into_iter()
+            .flatten()
+            .chain(prim.primvars.iter().map(|p| p.1));
+        for v in values.filter(|v| v.sampled) {
+            samples.push((v.at, samples_of(raw, v)?));
+        }
+    }
+    samples.sort_by_key(|s| s.0);
+    Ok(Index { layer, samples })
+}
+
+/// [`parse_at`] through the layer's [`Index`] (of these same bytes).
+///
+/// # Errors
+/// As [`parse_at`].
+pub fn parse_indexed(
+    raw: &[u8],
+    index: &Index,
+    want: Option<u64>,
+    time: Option<f64>,
+) -> Result<PointCloud, ParseError> {
+    water(
+        raw,
+        &index.layer,
+        want,
+        At {
+            time,
+            index: Some(index),
+        },
+    )
 }
 
 /// Parses a `.usda` file's water.
@@ -98,6 +159,49 @@ pub fn prim_key(path: &str) -> u64 {
 /// As [`parse`]; also when no `Points` prim has that path (the layer's are
 /// named).
 pub fn parse_with(raw: &[u8], want: Option<u64>) -> Result<PointCloud, ParseError> {
+    parse_at(raw, want, None)
+}
+
+/// [`parse_with`], the time-sampled values taken at time code `time` (a
+/// frame of a layer that holds a whole sequence, [`time_codes`]); a value
+/// with one sample holds at every time, as in USD.
+///
+/// # Errors
+/// As [`parse_with`]; also when a value with several samples has none at
+/// `time`.
+pub fn parse_at(
+    raw: &[u8],
+    want: Option<u64>,
+    time: Option<f64>,
+) -> Result<PointCloud, ParseError> {
+    let layer = layer_of(raw)?;
+    water(raw, &layer, want, At { time, index: None })
+}
+
+/// The time codes of the `points` samples of the layer's `Points` prims,
+/// in order: a layer that holds a whole sequence has one a frame. Empty
+/// when no prim's points are time-sampled, or hold one sample.
+///
+/// # Errors
+/// As [`parse`].
+pub fn time_codes(raw: &[u8]) -> Result<Vec<f64>, ParseError> {
+    let layer = layer_of(raw)?;
+    let mut codes = Vec::new();
+    for prim in &layer.prims {
+        if let Some(v) = prim.points.filter(|v| v.sampled) {
+            let times = samples_of(raw, v)?;
+            if times.len() > 1 {
+                codes.extend(times.into_iter().map(|(t, _)| t));
+            }
+        }
+    }
+    codes.sort_by(f64::total_cmp);
+    codes.dedup();
+    Ok(codes)
+}
+
+/// The layer's prims and time codes, read through.
+fn layer_of(raw: &[u8]) -> Result<Layer, ParseError> {
     if !raw.starts_with(b"#usda ") {
         return Err(ParseError::at_byte(
             0,
@@ -125,7 +229,7 @@ pub fn parse_with(raw: &[u8], want: Option<u64>) -> Result<PointCloud, ParseErro
             (_, at) => return Err(lx.err(at, "expected a prim (`def`, `over` or `class`)")),
         }
     }
-    water(raw, &layer, want)
+    Ok(layer)
 }
 
 /// The layer's metadata, after its `(`: the start and end time codes kept.
@@ -300,7 +404,12 @@ fn property(lx: &mut Lexer<'_>, first: &[u8], me: &mut Prim) -> Result<(), Parse
 }
 
 /// The chosen prim's water as a cloud.
-fn water(raw: &[u8], layer: &Layer, want: Option<u64>) -> Result<PointCloud, ParseError> {
+fn water(
+    raw: &[u8],
+    layer: &Layer,
+    want: Option<u64>,
+    at: At<'_>,
+) -> Result<PointCloud, ParseError> {
     let names = || {
         let names: Vec<&str> = layer.prims.iter().map(|p| p.path.as_str()).collect();
         if names.is_empty() {
@@ -316,7 +425,7 @@ fn water(raw: &[u8], layer: &Layer, want: Option<u64>) -> Result<PointCloud, Par
                 names()
             )));
         };
-        return points_of(raw, layer, prim);
+        return points_of(raw, layer, prim, at);
     }
     let prim = match layer.prims.as_slice() {
         [] => {
@@ -333,11 +442,12 @@ fn water(raw: &[u8], layer: &Layer, want: Option<u64>) -> Result<PointCloud, Par
             )));
         }
     };
-    points_of(raw, layer, prim)
+    points_of(raw, layer, prim, at)
 }
 
-/// The water of `prim`.
-fn points_of(raw: &[u8], layer: &Layer, prim: &Prim) -> Result<PointCloud, ParseError> {
+/// The water of `prim`, at time code `time` if given, else at the layer's
+/// start time code when its end is the same.
+fn points_of(raw: &[u8], layer: &Layer, prim: &Prim, at: At<'_>) -> Result<PointCloud, ParseError> {
     if prim.moved {
         return Err(ParseError::new(format!(
             "the points of {} are under a transform (xformOp): aerate reads them as written; flatten the transforms when exporting",
@@ -350,7 +460,10 @@ fn points_of(raw: &[u8], layer: &Layer, prim: &Prim) -> Result<PointCloud, Parse
             prim.path
         )));
     };
-    let time = layer.start.filter(|s| Some(*s) == layer.end);
+    let time = At {
+        time: at.time.or(layer.start.filter(|s| Some(*s) == layer.end)),
+        ..at
+    };
     let positions = read_array(raw, points, time, (3, f32_of))?;
     let n = positions.len() / 3;
     let mut cloud = PointCloud {
@@ -435,13 +548,53 @@ fn points_of(raw: &[u8], layer: &Layer, prim: &Prim) -> Result<PointCloud, Parse
 fn read_array<T>(
     raw: &[u8],
     v: Value,
-    time: Option<f64>,
+    at: At<'_>,
     (k, parse): (usize, fn(&str) -> Option<T>),
 ) -> Result<Vec<T>, ParseError> {
     let mut lx = Lexer { b: raw, i: v.at };
     if !v.sampled {
         return numbers(&mut lx, k, parse);
     }
+    let listed = at.index.and_then(|ix| {
+        ix.samples
+            .binary_search_by_key(&v.at, |s| s.0)
+            .ok()
+            .map(|i| &ix.samples[i].1)
+    });
+    let read;
+    let samples = match listed {
+        Some(s) => s,
+        None => {
+            read = samples_of(raw, v)?;
+            &read
+        }
+    };
+    let time = at.time;
+    let pick = match (samples.as_slice(), time) {
+        ([one], _) => Some(one.1),
+        (many, Some(t)) => many.iter().find(|s| s.0 == t).map(|s| s.1),
+        _ => None,
+    };
+    let Some(at) = pick else {
+        return Err(ParseError::at_byte(
+            v.at,
+            match time {
+                Some(t) => format!("{} time samples, none at time code {t}", samples.len()),
+                None => format!(
+                    "{} time samples: give the file alone as the input (-i water.usda) to read one frame a time code, or write the water a file a frame",
+                    samples.len()
+                ),
+            },
+        ));
+    };
+    lx.i = at;
+    numbers(&mut lx, k, parse)
+}
+
+/// The time samples of the sampled value at `v`: each one's time code and
+/// the offset of its value.
+fn samples_of(raw: &[u8], v: Value) -> Result<Vec<(f64, usize)>, ParseError> {
+    let mut lx = Lexer { b: raw, i: v.at };
     let open = lx.expect(b'{', "to open the time samples")?;
     let mut samples: Vec<(f64, usize)> = Vec::new();
     loop {
@@ -464,22 +617,7 @@ fn read_array<T>(
             (_, at) => return Err(lx.err(at, "expected `time: value`")),
         }
     }
-    let pick = match (samples.as_slice(), time) {
-        ([one], _) => Some(one.1),
-        (many, Some(t)) => many.iter().find(|s| s.0 == t).map(|s| s.1),
-        _ => None,
-    };
-    let Some(at) = pick else {
-        return Err(ParseError::at_byte(
-            v.at,
-            format!(
-                "{} time samples: aerate reads water a file a frame (one sample, or the layer's start and end time code equal)",
-                samples.len()
-            ),
-        ));
-    };
-    lx.i = at;
-    numbers(&mut lx, k, parse)
+    Ok(samples)
 }
 
 /// An f32 as its text gives it, rounded once (as USD reads a `float`).

@@ -116,3 +116,38 @@ fn what_is_not_water_is_named() {
     );
     assert!(e(&deep).contains("too deep"), "{}", e(&deep));
 }
+
+#[test]
+fn a_layer_of_a_whole_sequence_gives_a_frame_a_time_code() {
+    // Points and velocities sampled at 1, 2 and 3; ids one default for all
+    // times, widths one sample (which holds at every time, as in USD).
+    let layer = "#usda 1.0\n(\n    startTimeCode = 1\n    endTimeCode = 3\n)\ndef Points \"water\"\n{\n    int64[] ids = [7, 8]\n    point3f[] points.timeSamples = {\n        1: [(1, 0, 0), (1, 1, 1)],\n        2: [(2, 0, 0), (2, 1, 1)],\n        3: [(3, 0, 0), (3, 1, 1)],\n    }\n    vector3f[] velocities.timeSamples = {\n        1: [(0, -1, 0), (0, -1, 0)],\n        2: [(0, -2, 0), (0, -2, 0)],\n        3: [(0, -3, 0), (0, -3, 0)],\n    }\n    float[] widths.timeSamples = {\n        1: [0.5, 0.5],\n    }\n}\n";
+    assert_eq!(time_codes(layer.as_bytes()).unwrap(), vec![1.0, 2.0, 3.0]);
+    let c = parse_at(layer.as_bytes(), None, Some(2.0)).unwrap();
+    assert_eq!(c.positions, vec![[2.0, 0.0, 0.0], [2.0, 1.0, 1.0]]);
+    assert_eq!(
+        c.attribute("velocity").unwrap().values,
+        Values::Float(vec![0.0, -2.0, 0.0, 0.0, -2.0, 0.0])
+    );
+    assert_eq!(c.attribute("id").unwrap().values, Values::Int(vec![7, 8]));
+    assert_eq!(
+        c.attribute("radius").unwrap().values,
+        Values::Float(vec![0.25, 0.25])
+    );
+    // Read through the layer's index, each frame is the same.
+    let ix = index(layer.as_bytes()).unwrap();
+    for t in [1.0, 2.0, 3.0] {
+        assert_eq!(
+            parse_indexed(layer.as_bytes(), &ix, None, Some(t)).unwrap(),
+            parse_at(layer.as_bytes(), None, Some(t)).unwrap()
+        );
+    }
+    let e = parse_at(layer.as_bytes(), None, Some(4.0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("3 time samples, none at time code 4"), "{e}");
+    let e = parse(layer.as_bytes()).unwrap_err().to_string();
+    assert!(e.contains("give the file alone as the input"), "{e}");
+    // One sample, or default values: no sequence.
+    assert!(time_codes(PXR.as_bytes()).unwrap().is_empty());
+}
