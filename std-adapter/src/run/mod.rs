@@ -23,6 +23,7 @@ mod plan;
 mod readers;
 mod report;
 mod sample;
+#[cfg(feature = "cli")]
 pub(crate) use sample::detect_gravity;
 mod stage;
 mod stepper;
