@@ -182,13 +182,7 @@ pub(crate) fn merge(
         merges += 1;
     }
     if merges > 0 {
-        let keep = &s.keep;
-        let mut i = 0;
-        bubbles.retain(|_| {
-            let k = keep[i];
-            i += 1;
-            k
-        });
+        bubbles.retain_marked(&s.keep);
     }
     merges
 }

@@ -418,14 +418,14 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     let mut encoder = io::Encoder::default();
     let z_up = args.axes == Some(crate::water::Axes::YToZ);
     let stage_path = std::path::PathBuf::from(args.output());
-    // Its frames first go to a hidden folder beside it, one stage each.
-    let parts_dir = one_stage.then(|| {
-        let name = stage_path
-            .file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-        stage_path.with_file_name(format!(".{name}.convert-frames"))
-    });
-    let mut parts: Vec<(i64, std::path::PathBuf)> = Vec::new();
+    // Its frames first go to a hidden folder beside it, one stage each, as
+    // `aerate run -o bubbles.usda` writes them.
+    let parts = if one_stage {
+        Some(crate::run::output_patterns(args.output())?.0)
+    } else {
+        None
+    };
+    let mut written: Vec<(i64, std::path::PathBuf)> = Vec::new();
     for f in &seq.frames {
         let (_, mut cloud) = f.read().map_err(|e| CliError::frame(f.frame, &e))?;
         crate::water::transform_cloud(&mut cloud, args.scale, args.axes);
@@ -438,9 +438,8 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
         if format == Format::RealFlow {
             keep_realflow_channels(&mut cloud);
         }
-        let out: std::path::PathBuf = match (&parts_dir, &out_pattern) {
-            (Some(dir), _) => dir.join(format!("frame_{:06}.usda", f.frame)),
-            (None, Some(p)) => p.path(f.frame),
+        let out: std::path::PathBuf = match (&parts, &out_pattern) {
+            (Some(p), _) | (None, Some(p)) => p.path(f.frame),
             (None, None) => args.output().into(),
         };
         if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -453,8 +452,8 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
         }
         io::write_with(&mut encoder, &out, format, &cloud)
             .map_err(|e| CliError::frame(f.frame, &e))?;
-        if parts_dir.is_some() {
-            parts.push((f.frame, out));
+        if parts.is_some() {
+            written.push((f.frame, out));
             continue;
         }
         out!(
@@ -464,27 +463,29 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
             cloud.len()
         );
     }
-    if let Some(dir) = parts_dir {
+    if parts.is_some() {
         let stage = io::usd::Stage {
             z_up,
             ..io::usd::Stage::default()
         };
-        io::usd::assemble(&parts, &stage, &stage_path).map_err(|e| {
+        io::usd::assemble(&written, &stage, &stage_path).map_err(|e| {
             CliError::new(
                 e.to_string(),
                 "check that the output's folder can be written",
             )
         })?;
-        for (_, p) in &parts {
+        for (_, p) in &written {
             let _ = std::fs::remove_file(p);
         }
-        let _ = std::fs::remove_dir(&dir);
+        if let Some(dir) = written.first().and_then(|(_, p)| p.parent()) {
+            let _ = std::fs::remove_dir(dir);
+        }
         out!(
             "{} frames -> {} (one stage, time-sampled at frames {} to {})",
-            parts.len(),
+            written.len(),
             stage_path.display(),
-            parts.first().map_or(0, |p| p.0),
-            parts.last().map_or(0, |p| p.0)
+            written.first().map_or(0, |p| p.0),
+            written.last().map_or(0, |p| p.0)
         );
     }
     Ok(())

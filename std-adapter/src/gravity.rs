@@ -56,22 +56,6 @@ impl Gravity {
     }
 }
 
-/// Why [`detect`] saw no fall between `a` and `b`, `dt` seconds apart: the
-/// words the run prints after "up axis not checked".
-#[must_use]
-pub fn why_not(a: &Water, b: &Water, dt: f32) -> &'static str {
-    if a.velocities.is_empty() || b.velocities.is_empty() {
-        return "the cache has no velocities";
-    }
-    let paired =
-        matches!((&a.ids, &b.ids), (Some(_), Some(_))) || a.velocities.len() == b.velocities.len();
-    if paired || pairs_by_motion(a, b, dt).is_some() {
-        "no water falls freely between the first two frames"
-    } else {
-        "the first two frames' particles cannot be followed (no particle ids, their counts differ, and under half move as their velocities say)"
-    }
-}
-
 /// The power of ten `k` (not 0, at most 6 either way) when `magnitude`
 /// (m/s^2) is `10^k` g within 30%.
 fn slip_of(magnitude: f32) -> Option<i32> {
@@ -94,21 +78,41 @@ fn slip_of(magnitude: f32) -> Option<i32> {
 /// magnitude): water that drifts or jitters does not.
 #[must_use]
 pub fn detect(a: &Water, b: &Water, dt: f32) -> Option<Gravity> {
-    if dt.is_nan() || dt <= 0.0 || a.velocities.is_empty() || b.velocities.is_empty() {
-        return None;
+    fall(a, b, dt).ok()
+}
+
+/// What [`detect`] sees (its rules), or why it saw no fall: the words the
+/// run prints after "up axis not checked".
+///
+/// # Errors
+/// No velocities, no clear fall, or frames whose particles cannot be
+/// followed from one to the next.
+pub fn fall(a: &Water, b: &Water, dt: f32) -> Result<Gravity, &'static str> {
+    const NO_FALL: &str = "no water falls freely between the first two frames";
+    if a.velocities.is_empty() || b.velocities.is_empty() {
+        return Err("the cache has no velocities");
+    }
+    if dt.is_nan() || dt <= 0.0 {
+        return Err(NO_FALL);
     }
     if let (Some(_), Some(_)) = (&a.ids, &b.ids) {
-        return fall_of(&paired(a, b)?, dt);
+        return paired(a, b).and_then(|p| fall_of(&p, dt)).ok_or(NO_FALL);
     }
-    if a.velocities.len() == b.velocities.len()
-        && let Some(g) = paired(a, b).and_then(|p| fall_of(&p, dt))
-    {
-        return Some(g);
+    let same_count = a.velocities.len() == b.velocities.len();
+    if same_count && let Some(g) = paired(a, b).and_then(|p| fall_of(&p, dt)) {
+        return Ok(g);
     }
+    let Some(pairs) = pairs_by_motion(a, b, dt) else {
+        return Err(if same_count {
+            NO_FALL
+        } else {
+            "the first two frames' particles cannot be followed (no particle ids, their counts differ, and under half move as their velocities say)"
+        });
+    };
     // Pairs by motion are neighbours, not the very particles: the fastest
     // tenth's accelerations then hold the pairing's noise too.
-    let g = falling_cone(&accelerations(&pairs_by_motion(a, b, dt)?, dt))?;
-    Some(Gravity {
+    let g = falling_cone(&accelerations(&pairs, dt)).ok_or(NO_FALL)?;
+    Ok(Gravity {
         rate_checked: dt <= MOTION_RATE_DT,
         ..g
     })
@@ -446,8 +450,18 @@ mod tests {
             *p += Vec3::new(5.0 + (k % 7) as f32 * 0.11, 0.0, 0.0);
         }
         assert_eq!(detect(&a, &scrambled, dt), None);
-        assert!(why_not(&a, &scrambled, dt).contains("cannot be followed"));
-        assert!(why_not(&a, &b, 1.0 / 24.0).contains("no water falls"));
+        assert!(
+            fall(&a, &scrambled, dt)
+                .unwrap_err()
+                .contains("cannot be followed")
+        );
+        // Read at the wrong rate the water is still followed: a fall along Z,
+        // or no fall, never "cannot be followed".
+        let fast = fall(&a, &b, 1.0 / 24.0);
+        assert!(
+            fast.map_or_else(|why| why.contains("no water falls"), |g| g.axis == 2),
+            "{fast:?}"
+        );
     }
 
     #[test]

@@ -211,6 +211,13 @@ pub struct FrameFile {
 }
 
 impl FrameFile {
+    /// The time code a `.usda` reader takes the frame's values at: its
+    /// frame, for a time-sampled layer ([`FrameFile::sampled`]).
+    #[must_use]
+    pub fn usd_time(&self) -> Option<f64> {
+        self.sampled.then_some(self.frame as f64)
+    }
+
     /// Reads the frame's file: for a time-sampled layer ([`FrameFile::sampled`]),
     /// its values at the frame's time code.
     ///
@@ -218,7 +225,7 @@ impl FrameFile {
     /// As [`crate::io::read`].
     pub fn read(&self) -> Result<(crate::io::Format, crate::io::PointCloud), crate::io::IoError> {
         let mut buffers = crate::io::ReadBuffers::default();
-        buffers.usd_time = self.sampled.then_some(self.frame as f64);
+        buffers.usd_time = self.usd_time();
         crate::io::read_with(&self.path, &mut buffers)
     }
 }

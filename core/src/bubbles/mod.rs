@@ -296,6 +296,17 @@ impl Bubbles {
         self.truncate(write);
     }
 
+    /// Keeps the bubbles whose entry of `keep` (one a bubble, in store
+    /// order) is true, in their order.
+    pub(crate) fn retain_marked(&mut self, keep: &[bool]) {
+        let mut i = 0;
+        self.retain(|_| {
+            let k = keep[i];
+            i += 1;
+            k
+        });
+    }
+
     /// Removes every bubble, keeping the storage.
     pub fn clear(&mut self) {
         self.truncate(0);

@@ -297,13 +297,7 @@ fn join_engulfed(bubbles: &mut Bubbles, sep: &Separation<'_>, s: &mut SeparateSc
         joins += 1;
     }
     if joins > 0 {
-        let keep = &s.keep;
-        let mut k = 0;
-        bubbles.retain(|_| {
-            let kept = keep[k];
-            k += 1;
-            kept
-        });
+        bubbles.retain_marked(&s.keep);
     }
     joins
 }

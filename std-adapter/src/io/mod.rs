@@ -115,7 +115,12 @@ pub fn parse_kept(
         (&mut buffers.inflated, &mut buffers.gunzip),
         (
             &mut buffers.spare,
-            (buffers.usd_prim, buffers.usd_time, &mut buffers.usd_index),
+            (
+                buffers.usd_prim,
+                buffers.usd_time,
+                &mut buffers.usd_index,
+                None,
+            ),
         ),
     )
 }
@@ -147,7 +152,12 @@ fn read_through(
         (&mut buffers.inflated, &mut buffers.gunzip),
         (
             &mut buffers.spare,
-            (buffers.usd_prim, buffers.usd_time, &mut buffers.usd_index),
+            (
+                buffers.usd_prim,
+                buffers.usd_time,
+                &mut buffers.usd_index,
+                hashed.then_some(hash),
+            ),
         ),
     )
     .map_err(|e| e.in_file(path))?;
@@ -253,13 +263,19 @@ pub fn parse(format: Format, raw: &[u8]) -> Result<(Format, PointCloud), ParseEr
         format,
         raw,
         (&mut Vec::new(), &mut inflater),
-        (&mut Spare::default(), (None, None, &mut None)),
+        (&mut Spare::default(), (None, None, &mut None, None)),
     )
 }
 
 /// What a `.usda` frame is read with: the prim (`usd_prim`), the time code
-/// (`usd_time`) and the last time-sampled layer's index.
-type UsdRead<'a> = (Option<u64>, Option<f64>, &'a mut Option<(u64, usda::Index)>);
+/// (`usd_time`), the last time-sampled layer's index, and the bytes'
+/// [`content_hash`] where the caller has it already.
+type UsdRead<'a> = (
+    Option<u64>,
+    Option<f64>,
+    &'a mut Option<(u64, usda::Index)>,
+    Option<u64>,
+);
 
 /// [`parse`], a gzip BGEO inflated into `inflated` by its inflater, and
 /// every format but Mantaflow's decoded into vectors from `spare` where it
@@ -269,7 +285,7 @@ fn parse_with(
     format: Format,
     raw: &[u8],
     (inflated, inflater): (&mut Vec<u8>, &mut gunzip::Gunzip),
-    (spare, (usd_prim, usd_time, usd_index)): (&mut Spare, UsdRead<'_>),
+    (spare, (usd_prim, usd_time, usd_index, hashed)): (&mut Spare, UsdRead<'_>),
 ) -> Result<(Format, PointCloud), ParseError> {
     let cloud = match format {
         Format::Bgeo { .. } => {
@@ -297,7 +313,7 @@ fn parse_with(
             // A frame of a layer that holds the sequence: the layer's
             // samples are listed once, and each frame read from its own.
             Some(t) => {
-                let hash = content_hash(raw);
+                let hash = hashed.unwrap_or_else(|| content_hash(raw));
                 if usd_index.as_ref().is_none_or(|(h, _)| *h != hash) {
                     *usd_index = Some((hash, usda::index(raw)?));
                 }

@@ -26,6 +26,8 @@ mod sample;
 #[cfg(feature = "cli")]
 pub(crate) use sample::detect_gravity;
 mod stage;
+#[cfg(feature = "cli")]
+pub(crate) use stage::output_patterns;
 mod stepper;
 mod writer;
 
@@ -128,7 +130,7 @@ pub(crate) fn read_water_with(
     buffers: &mut io::ReadBuffers,
 ) -> Result<(Water, u64), RunError> {
     buffers.usd_prim = units.usd_prim;
-    buffers.usd_time = f.sampled.then_some(f.frame as f64);
+    buffers.usd_time = f.usd_time();
     let (format, mut cloud, hash) =
         io::read_hashed_with(&f.path, buffers).map_err(|source| RunError::Read {
             frame: f.frame,

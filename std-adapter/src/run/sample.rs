@@ -138,13 +138,8 @@ fn water_bytes(w: &Water) -> usize {
     w.positions.len() * 12 + w.velocities.len() * 12 + w.ids.as_ref().map_or(0, |v| v.len() * 8)
 }
 
-/// Frame pairs tried for the fall beyond the first: the second and third
-/// frames, and the pairs a third and half way through the sequence (a pour
-/// may start from rest, its jet not yet falling between frames 1 and 2).
-const MORE_PAIRS: [fn(usize) -> usize; 3] = [|_| 1, |n| n / 3, |n| n / 2];
-
 /// The free fall between the whole sequence's first two frames or, when
-/// they show none, between a few pairs further on ([`MORE_PAIRS`]); and the
+/// they show none, between a few pairs further on; and the
 /// second frame as read when it was not sampled, with its number and hash
 /// (for the run). Frames with velocities are reused from `samples` when
 /// they are there. A frame that cannot be read says nothing here: the run
@@ -174,15 +169,17 @@ pub(crate) fn detect_gravity(
         return (Err("its second frame cannot be read"), None);
     };
     let dt = (b.frame - a.frame) as f32 / fps;
-    let seen = crate::gravity::detect(&wa, &wb, dt).map(|g| (g, a.frame, b.frame));
-    let why = crate::gravity::why_not(&wa, &wb, dt);
+    let seen = crate::gravity::fall(&wa, &wb, dt).map(|g| (g, a.frame, b.frame));
     let second = hash.map(|h| (b.frame, wb.into_owned(), h));
-    if let Some(fall) = seen {
-        return (Ok(fall), second);
-    }
-    let mut starts: Vec<usize> = MORE_PAIRS
-        .iter()
-        .map(|at| at(n))
+    let why = match seen {
+        Ok(fall) => return (Ok(fall), second),
+        Err(why) => why,
+    };
+    // Then the second and third frames, and the pairs a third and half way
+    // through (a pour may start from rest, its jet not yet falling between
+    // frames 1 and 2).
+    let mut starts: Vec<usize> = [1, n / 3, n / 2]
+        .into_iter()
         .filter(|&i| i >= 1 && i + 1 < n)
         .collect();
     starts.dedup();

@@ -15,7 +15,7 @@ use crate::sequence::Pattern;
 /// into: `-o bubbles.usda` (no placeholder) writes its frames as
 /// `.bubbles.usda.frames/bubbles_####.usda` beside it, each a stage of its
 /// own, which `--resume` continues from and the end of the run joins.
-pub(super) fn output_patterns(output: &str) -> Result<(Pattern, Option<PathBuf>), RunError> {
+pub(crate) fn output_patterns(output: &str) -> Result<(Pattern, Option<PathBuf>), RunError> {
     if let Some(p) = Pattern::parse(output) {
         return Ok((p, None));
     }

@@ -760,7 +760,7 @@ fn one_time_sampled_usda_layer_is_a_sequence_a_frame_a_time_code() {
         text.contains("point3f[] points.timeSamples = {"),
         "{text:.300}"
     );
-    assert!(!dir.join(".water.usda.convert-frames").exists());
+    assert!(!dir.join(".water.usda.frames").exists());
     for (name, input, frames) in [
         ("bgeo", fixture_pattern(), "39-41"),
         ("usd", layer.clone(), "39-41"),
