@@ -127,6 +127,37 @@ fn air_under_a_falling_drop_or_a_sheet_or_an_overhang_is_open() {
     }
 }
 
+#[test]
+fn air_under_water_that_spans_the_container_is_trapped_however_high_it_is() {
+    // A lid of water from wall to wall, lifted off the floor: the air under
+    // it cannot leave without passing through water. With a gap at one
+    // wall it can.
+    let size = Vec3::new(0.4, 0.6, 0.4);
+    let params = params_in(size);
+    for lift in [0.06, 0.2, 0.3] {
+        let lid = boxes(
+            &[(Vec3::new(0.0, lift, 0.0), Vec3::new(0.4, lift + 0.1, 0.4))],
+            SPACING,
+        );
+        let (n, v) = total(&births(&params, Emission::Trapped, &[lid], 1.0 / 24.0));
+        let under = f64::from(size.x * size.z * lift);
+        assert!(n > 0, "lift {lift}: no air trapped under the lid");
+        assert!(
+            v > 0.5 * under && v < 1.2 * under,
+            "lift {lift}: {v} m^3 trapped of {under} under the lid"
+        );
+        let gap = boxes(
+            &[(Vec3::new(0.0, lift, 0.0), Vec3::new(0.3, lift + 0.1, 0.4))],
+            SPACING,
+        );
+        let (n, _) = total(&births(&params, Emission::Trapped, &[gap], 1.0 / 24.0));
+        assert_eq!(
+            n, 0,
+            "lift {lift}: air trapped under a lid open at one wall"
+        );
+    }
+}
+
 fn cavity(close: f32) -> Cavity {
     Cavity {
         centre: Vec3::new(0.3, 0.2, 0.3),

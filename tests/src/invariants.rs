@@ -548,12 +548,20 @@ pub fn enclosed_cells(p: &Params, covered: &HashSet<IVec3>) -> HashSet<IVec3> {
     // The test stays within the container grown by one voxel: a layer of
     // wall beside and below it, a layer of sky above it (any path through
     // the sky comes down through that layer, whose dry voxels are open).
+    // It always reaches down to the wall below, so that no face of the box
+    // under the water seeds the flood.
     if let Some((wlo, whi)) = range {
         for a in 0..3 {
             if Some(a) == flat {
                 continue;
             }
-            lo[a] = lo[a].max(wlo[a] - 1);
+            // Down to the floor's layer: air below water that spans the
+            // container is enclosed, so no face under the water seeds.
+            lo[a] = if a == up {
+                wlo[a] - 1
+            } else {
+                lo[a].max(wlo[a] - 1)
+            };
             hi[a] = hi[a].min(whi[a] + 1);
             hi[a] = hi[a].max(lo[a]);
         }

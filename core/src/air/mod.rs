@@ -8,8 +8,12 @@
 //! below, that layer is wall; above its top, it is sky: the flood starts
 //! from every dry voxel of it, so any path of air through the sky enters
 //! there, and water far above the container, a stray particle, cannot
-//! grow the box). A voxel is wall when its centre lies beyond the floor or
-//! a wall. In order:
+//! grow the box). Below, the box always reaches the floor's layer: air
+//! under water that spans the container from wall to wall is cut off from
+//! the sky, so the box's bottom face may not seed the flood. Its other
+//! faces may: beyond a side face that is not wall, and above the top face,
+//! dry voxels rise to the sky. A voxel is wall when its centre lies beyond
+//! the floor or a wall. In order:
 //!
 //! 1. *water*: every voxel that a particle's sphere of
 //!    [`Params::particle_radius`] overlaps;
@@ -310,7 +314,15 @@ impl Air {
                 i64::from(icomp(hi, axis)) + 2,
             );
             if let Some((wlo, whi)) = self.inside {
-                l = l.max(i64::from(icomp(wlo, axis)) - 1);
+                // Down to the floor's layer whatever the water: air below
+                // the box would be taken for open air by the flood's seeds
+                // on the box's bottom face, and it is not when the water
+                // spans the container from wall to wall above it.
+                l = if axis == self.up {
+                    i64::from(icomp(wlo, axis)) - 1
+                } else {
+                    l.max(i64::from(icomp(wlo, axis)) - 1)
+                };
                 h = h.min(i64::from(icomp(whi, axis)) + 1);
                 h = h.max(l);
             }
