@@ -1,7 +1,8 @@
 //! Steps a generated scene repeatedly, for `perf record`:
 //! `cargo run --release -p aerate-benches --features examples --example profile_step -- splash 1000000 30 [bubbles]`
 //! (with `AERATE_STEP_TIMES` set, it prints each step's time; with
-//! `AERATE_NO_SEPARATE` set, the bubbles are not pushed apart).
+//! `AERATE_NO_SEPARATE` set, the bubbles are not pushed apart; with
+//! `AERATE_SEPARATE_ONLY` set, it times the separation stage alone).
 //!
 //! Scenes: `pool`, `splash`, `sheet` (at 4 cm, the bubbles at random through
 //! the water at spacing-scaled radii), and `plume` and `raft` (a plunging
@@ -53,6 +54,25 @@ fn main() {
         t.elapsed().as_secs_f64()
     );
     let frame = WaterFrame::try_new(&water.positions, &water.velocities).expect("same lengths");
+    if std::env::var_os("AERATE_SEPARATE_ONLY").is_some() {
+        // The separation stage alone, on clones advanced and given the
+        // water's velocities (as a step has them when it pushes apart).
+        let mut best = f64::MAX;
+        let mut rounds = 0;
+        for _ in 0..steps {
+            let mut s = sim.clone();
+            s.bench_advance(1.0 / 25.0);
+            s.bench_velocities(1.0 / 25.0);
+            let t = std::time::Instant::now();
+            rounds = s.bench_separate(1.0 / 25.0, 0);
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        println!(
+            "{scene} {n}: separation alone {:.2} ms (best of {steps}), {rounds} rounds",
+            best * 1e3
+        );
+        return;
+    }
     let verbose = std::env::var_os("AERATE_STEP_TIMES").is_some();
     let t = std::time::Instant::now();
     for _ in 0..steps {

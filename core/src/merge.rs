@@ -30,7 +30,7 @@ pub(crate) struct MergeScratch {
     cells: Vec<(CellKey, u64, u32)>,
     keys: Vec<CellKey>,
     radii: Vec<f32>,
-    windows: Vec<usize>,
+    windows: crate::separate::Windows,
     order: Vec<(u64, u32)>,
     pairs: Vec<(u32, u32)>,
     starts: Vec<u32>,

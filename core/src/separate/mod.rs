@@ -42,7 +42,7 @@ use scale::Scale;
 pub(crate) use scale::sort_scale;
 pub(crate) use voxels::sweep as sweep_pairs;
 use voxels::{Around, sort_cells, sweep, sweep_voxels};
-pub(crate) use wide::Wide;
+pub(crate) use wide::{Wide, Windows};
 
 /// The overlap (of the smaller radius) a pair may keep: the iterations stop
 /// once no pair overlaps by more.
@@ -98,8 +98,8 @@ const OVER_RELAX: f32 = 1.5;
 /// rounds meet, in store order once sorted (12 B a bubble), the near
 /// pairs a sweep found (8 B a pair, at most [`PAIRS_PER_BUBBLE`] a bubble;
 /// many in a crowd, a fraction of a pair a bubble with bubbles apart), the
-/// sort's counters, one a row of voxels (at most a quarter of the bubbles
-/// and 64), the round of each bubble's last push ([`Track`], 1 B a
+/// sort's counters, one a row of voxels (at most half the bubbles and
+/// 64), the round of each bubble's last push ([`Track`], 1 B a
 /// bubble), the cursors of the large bubbles' windows ([`Wide`], at
 /// most 11^2), the pairs of the last full sweep one of which lies inside
 /// the other (8 B a pair) with which bubbles are kept as they are joined
@@ -112,9 +112,10 @@ pub(crate) struct SeparateScratch {
     engulfed: Vec<(u32, u32)>,
     keep: Vec<bool>,
     joined: u64,
+    carry: Carry,
     rows: Vec<u32>,
     pushed: Vec<u8>,
-    windows: Vec<usize>,
+    windows: Windows,
 }
 
 impl SeparateScratch {
@@ -130,6 +131,16 @@ impl SeparateScratch {
     pub(crate) fn joined(&self) -> u64 {
         self.joined
     }
+}
+
+/// What a pass that ends to join bubbles leaves to the pass that resumes
+/// after the joins, besides the near list, how far each bubble moved and
+/// the round of its last push (compacted with the store): the summed
+/// overlap of its last full sweep, and whether the list was full.
+#[derive(Clone, Copy, Debug, Default)]
+struct Carry {
+    last_sweep: f32,
+    capped: bool,
 }
 
 /// What one separation reads besides the bubbles and its buffers.
@@ -190,6 +201,7 @@ fn separate_in<const QUICK: bool>(
     // Voxels at least as large as the largest bubble across: two bubbles
     // that touch, neither straying, are then in neighbouring voxels.
     let scale = sort_scale(bubbles.radii(), sep.radius_max, sep.mapping);
+    let largest = bubbles.radii().iter().fold(0.0f32, |m, &r| m.max(r));
     let (scaled, wide) = scale.of(sep.mapping);
     let sep = Separation {
         mapping: &scaled,
@@ -197,16 +209,24 @@ fn separate_in<const QUICK: bool>(
     };
     let mut count = Count::default();
     let mut again = false;
+    let mut resume = false;
     let mut resorts = 0;
     loop {
-        sort_cells(bubbles, &sep, s, dest, again);
-        again = true;
-        let rounds = Rounds::new(bubbles, &sep, wide, s, dest);
+        if !resume {
+            sort_cells(bubbles, &sep, s, dest, again);
+            again = true;
+        }
+        let rounds = Rounds::new(bubbles, &sep, wide, s, dest, resume);
         let next = rounds.run::<QUICK>(&mut count, resorts < RESORTS);
-        s.joined += join_engulfed(bubbles, &sep, s);
+        let (joins, grew) = join_engulfed(bubbles, &sep, s, dest, (count.rounds, largest));
+        s.joined += joins;
+        resume = !grew;
         match next {
             Next::Join => {}
-            Next::Resort => resorts += 1,
+            Next::Resort => {
+                resorts += 1;
+                resume = false;
+            }
             Next::Sweep | Next::Done => return count.rounds,
         }
     }
@@ -223,15 +243,30 @@ fn join_limit(radius_max: f32) -> f32 {
 /// air inside air is one bubble. The one outside keeps its id, age and
 /// position (the step's, which the cull has checked) and takes the summed
 /// volume; its next position is the volume-weighted one, kept clear of the
-/// container. A join whose sphere would reach into the container waits. Pairs are taken in order of the outer bubble's id, then the
-/// inner's, so the result depends on ids and positions only; a bubble that
+/// container. A join whose sphere would reach into the container waits.
+/// Pairs are taken in order of the outer bubble's id, then the inner's,
+/// so the result depends on ids and positions only; a bubble that
 /// was joined into another is not joined again, nor joined into, this step
 /// (what is left is joined at the next), and an outer bubble takes inner
 /// ones while its volume stays within the limit. No join passes `radius_max`
-/// ([`push::engulfs`]): such a pair is pushed apart. Returns the joins.
-fn join_engulfed(bubbles: &mut Bubbles, sep: &Separation<'_>, s: &mut SeparateScratch) -> u64 {
+/// ([`push::engulfs`]): such a pair is pushed apart.
+///
+/// The rounds then resume where they were ([`compact_after_joins`]): the
+/// voxels of the sort, how far each bubble moved (`moved`) and the round of
+/// its last push lose the joined bubbles' places, the near list loses their
+/// pairs, and each outer bubble is pushed in round `round` and fast, so
+/// that the next sweep meets its pairs at its new size. Returns the joins, and whether a
+/// join made a bubble larger than `largest`, the largest radius the voxels
+/// of the sort were fitted to: then the bubbles are sorted again.
+fn join_engulfed(
+    bubbles: &mut Bubbles,
+    sep: &Separation<'_>,
+    s: &mut SeparateScratch,
+    moved: &mut Vec<u32>,
+    (round, largest): (u32, f32),
+) -> (u64, bool) {
     if s.engulfed.is_empty() {
-        return 0;
+        return (0, false);
     }
     let (radii, ids) = (bubbles.radii(), bubbles.ids());
     // Each pair as (outer, inner).
@@ -247,6 +282,7 @@ fn join_engulfed(bubbles: &mut Bubbles, sep: &Separation<'_>, s: &mut SeparateSc
     let dt = sep.dt;
     let limit = join_limit(sep.radius_max);
     let mut joins = 0;
+    let mut grew = false;
     for k in 0..s.engulfed.len() {
         let (o, i) = (s.engulfed[k].0 as usize, s.engulfed[k].1 as usize);
         if !s.keep[o] || !s.keep[i] {
@@ -294,12 +330,68 @@ fn join_engulfed(bubbles: &mut Bubbles, sep: &Separation<'_>, s: &mut SeparateSc
             },
         );
         s.keep[i] = false;
+        grew |= radius > largest;
         joins += 1;
     }
     if joins > 0 {
+        // The outer bubbles, as the store's places will be once compacted.
+        s.engulfed.retain(|&(_, i)| !s.keep[i as usize]);
         bubbles.retain_marked(&s.keep);
+        compact_after_joins(s, moved, round);
     }
-    joins
+    s.engulfed.clear();
+    (joins, grew)
+}
+
+/// Compacts the rounds' own columns (the voxels of the sort, how far each
+/// bubble moved in `moved`, the round of its last push: their first
+/// `s.cells.len()` places) as [`Bubbles::retain_marked`] compacts the store
+/// by `s.keep`, drops the near pairs with a joined bubble and renumbers the
+/// rest, and marks the outer bubbles (`s.engulfed`'s first of each pair, in
+/// places before compaction) pushed in `round` and fast: a pass resumes
+/// after joins without a sort or a full sweep.
+fn compact_after_joins(s: &mut SeparateScratch, moved: &mut Vec<u32>, round: u32) {
+    let SeparateScratch {
+        cells,
+        pairs,
+        engulfed,
+        keep,
+        pushed,
+        rows,
+        ..
+    } = s;
+    let met = cells.len();
+    let keep = &keep[..met];
+    // The new place of each kept place: the kept places before it, counted
+    // from the sorted list of the places joined (the sort's counters'
+    // buffer, free between sorts).
+    rows.clear();
+    rows.extend((0..met as u32).filter(|&k| !keep[k as usize]));
+    let place = |k: u32| k - rows.partition_point(|&g| g < k) as u32;
+    pairs.retain_mut(|(a, b)| {
+        if !keep[*a as usize] || !keep[*b as usize] {
+            return false;
+        }
+        (*a, *b) = (place(*a), place(*b));
+        true
+    });
+    for &(o, _) in engulfed.iter() {
+        moved[o as usize] |= FAST;
+        pushed[o as usize] = round as u8;
+    }
+    let kept = |k: &mut usize| {
+        let kept = keep[*k];
+        *k += 1;
+        kept
+    };
+    let mut k = 0;
+    cells.retain(|_| kept(&mut k));
+    k = 0;
+    moved.truncate(met);
+    moved.retain(|_| kept(&mut k));
+    k = 0;
+    pushed.truncate(met);
+    pushed.retain(|_| kept(&mut k));
 }
 
 /// What a fast sweep's pairs with large bubbles change: how far each
@@ -323,7 +415,8 @@ enum Next {
     /// a step, [`RESORTS`]).
     Resort,
     /// A full sweep found bubbles wholly inside others: join them
-    /// ([`join_engulfed`]), then sort again and sweep in full.
+    /// ([`join_engulfed`]), then resume: a fast sweep meets the joined
+    /// bubbles' pairs.
     Join,
     /// The step ends.
     Done,
@@ -390,17 +483,25 @@ struct Rounds<'a> {
     /// How many of the bubbles met are large.
     large: usize,
     /// The cursors of their windows.
-    windows: &'a mut Vec<usize>,
+    windows: &'a mut Windows,
+    /// What a pass that ends to join bubbles leaves to the next.
+    carry: &'a mut Carry,
+    /// Whether the pass resumes after joins: its first sweep is a fast one.
+    resumed: bool,
 }
 
 impl<'a> Rounds<'a> {
-    /// The rounds over the store as [`sort_cells`] left it.
+    /// The rounds over the store as [`sort_cells`] left it, or (`resume`)
+    /// as the joins after the last pass left it ([`join_engulfed`]): the
+    /// near list, how far each bubble moved (in `dest`) and the rounds of
+    /// the last pushes carry on.
     fn new(
         bubbles: &'a mut Bubbles,
         sep: &Separation<'a>,
         wide: Wide,
         s: &'a mut SeparateScratch,
         dest: &'a mut Vec<u32>,
+        resume: bool,
     ) -> Self {
         let cap = PAIRS_PER_BUBBLE * s.cells.len();
         let SeparateScratch {
@@ -409,6 +510,7 @@ impl<'a> Rounds<'a> {
             engulfed,
             pushed,
             windows,
+            carry,
             ..
         } = s;
         let met = cells.len();
@@ -419,10 +521,19 @@ impl<'a> Rounds<'a> {
             id: ids,
         } = bubbles.separation_mut();
         // The sort's buffer is free now: it holds how far each bubble moved.
-        dest.clear();
-        dest.resize(met, 0);
-        pushed.clear();
-        pushed.resize(met, 0);
+        if !resume {
+            dest.clear();
+            dest.resize(met, 0);
+            pushed.clear();
+            pushed.resize(met, 0);
+            *carry = Carry {
+                last_sweep: f32::INFINITY,
+                capped: false,
+            };
+        }
+        let Carry {
+            last_sweep, capped, ..
+        } = *carry;
         Self {
             push: Push {
                 contact: sep.contact,
@@ -443,11 +554,13 @@ impl<'a> Rounds<'a> {
             moved: &mut dest[..met],
             pushed: &mut pushed[..met],
             cap,
-            capped: false,
-            last_sweep: f32::INFINITY,
+            capped,
+            last_sweep,
             wide,
             large: radii[..met].iter().filter(|&&r| wide.is_large(r)).count(),
             windows,
+            carry,
+            resumed: resume,
         }
     }
 
@@ -457,7 +570,9 @@ impl<'a> Rounds<'a> {
     /// others, with a sweep left, ends the pass there, for them to be joined
     /// first.
     fn run<const QUICK: bool>(mut self, count: &mut Count, resort: bool) -> Next {
-        let mut full = true;
+        // A pass resumed after joins has met every pair once: a fast sweep
+        // meets the joined bubbles' pairs, unless the list was full.
+        let mut full = !self.resumed || self.capped;
         let mut first = true;
         while count.sweep_left() {
             if !first && resort && self.strays() {
@@ -469,6 +584,10 @@ impl<'a> Rounds<'a> {
             let last = if full {
                 let sweep = self.full_sweep::<QUICK>(count.rounds);
                 if !self.engulfed.is_empty() && count.sweep_left() {
+                    *self.carry = Carry {
+                        last_sweep: self.last_sweep,
+                        capped: self.capped,
+                    };
                     return Next::Join;
                 }
                 match sweep {

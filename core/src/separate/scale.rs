@@ -54,7 +54,7 @@ impl Scale {
                 if f64::from(large) > 0.5 * edge {
                     large = f32::from_bits(large.to_bits() - 1);
                 }
-                (mapping, Wide { large, reach })
+                (mapping, Wide { large, reach, edge })
             }
         }
     }

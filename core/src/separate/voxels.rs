@@ -148,10 +148,12 @@ pub(super) fn sort_cells(
 /// into `out` (which holds them in store order): a counting sort by row of
 /// voxels (z, then y) over the box of their rows, then each row by (x, id),
 /// each row in store order first (nearly sorted, from the last step's
-/// sort). False, with `out` as it was, when that box has more rows than a
-/// quarter of the bubbles (and 64): far-apart bubbles, whose rows would
-/// cost more than the sort. `cells` holds each old bubble's voxel by store
-/// index, [`NONE`] for those left alone; `rows` is the counters' buffer.
+/// sort). False, with `out` as it was, when that box has more rows than
+/// half the bubbles (and 64): far-apart bubbles, whose rows would cost
+/// more than a comparison sort (a row costs 4 B and a look; that sort, 17
+/// comparisons a bubble for 100k). `cells` holds each old bubble's voxel
+/// by store index, [`NONE`] for those left alone; `rows` is the counters'
+/// buffer.
 fn sort_by_rows(out: &mut [u32], cells: &[CellKey], ids: &[u64], rows: &mut Vec<u32>) -> bool {
     let (mut lo, mut hi) = ((i32::MAX, i32::MAX), (i32::MIN, i32::MIN));
     for &i in out.iter() {
@@ -164,7 +166,7 @@ fn sort_by_rows(out: &mut [u32], cells: &[CellKey], ids: &[u64], rows: &mut Vec<
     }
     let ny = i64::from(hi.1) - i64::from(lo.1) + 1;
     let count = (i64::from(hi.0) - i64::from(lo.0) + 1).saturating_mul(ny);
-    if count > (out.len() / 4 + 64) as i64 {
+    if count > (out.len() / 2 + 64) as i64 {
         return false;
     }
     let row = |c: CellKey| {
@@ -448,6 +450,66 @@ mod tests {
                 "seed {seed}: {} pairs",
                 want.len()
             );
+            assert_eq!(found, want, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn the_windows_from_some_bubbles_meet_each_of_their_pairs_once() {
+        // A fast sweep's windows: from every third bubble (small or large),
+        // each overlapping pair with one of them and one large, beyond the
+        // neighbouring voxels, once; against brute force.
+        for seed in 1..6 {
+            let bs = crate::separate::tests::broad_cloud(800, seed);
+            let mut store: Bubbles = bs.iter().copied().collect();
+            let water = CellMapping::new(&Params {
+                cell_size: 0.5,
+                ..Params::default()
+            });
+            let (mapping, wide) = super::super::sort_scale(store.radii(), 0.0, &water).of(&water);
+            let mut s = SeparateScratch::default();
+            sort_cells(
+                &mut store,
+                &sep_of(&mapping),
+                &mut s,
+                &mut Vec::new(),
+                false,
+            );
+            let sorted: Vec<Bubble> = store.iter().collect();
+            let chosen = |b: &Bubble| b.id.is_multiple_of(3);
+            let neighbours = |a: usize, b: usize| {
+                let (p, q) = (s.cells[a], s.cells[b]);
+                (p.x - q.x).abs() <= 1 && (p.y - q.y).abs() <= 1 && (p.z - q.z).abs() <= 1
+            };
+            let mut found = Vec::new();
+            let from = |(): &(), a: usize| chosen(&sorted[a]);
+            let radii = store.radii();
+            wide.visit_from(
+                &s.cells,
+                radii,
+                &mut s.windows,
+                &mut (),
+                from,
+                |(), a, b| {
+                    assert!(a < b);
+                    found.extend(touching(&sorted[a], &sorted[b]));
+                },
+            );
+            found.sort_unstable();
+            let mut want = Vec::new();
+            for a in 0..sorted.len() {
+                for b in a + 1..sorted.len() {
+                    let (x, y) = (&sorted[a], &sorted[b]);
+                    if (chosen(x) || chosen(y))
+                        && (wide.is_large(x.radius) || wide.is_large(y.radius))
+                        && !neighbours(a, b)
+                    {
+                        want.extend(touching(x, y));
+                    }
+                }
+            }
+            want.sort_unstable();
+            assert!(want.len() > 20, "seed {seed}: {} pairs", want.len());
             assert_eq!(found, want, "seed {seed}");
         }
     }
