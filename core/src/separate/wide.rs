@@ -35,14 +35,15 @@ pub(crate) struct Wide {
 
 /// Buffers of [`Wide::visit_from`]: the cursors of the windows' rows over
 /// all bubbles and over the large ones ((`2 reach + 1)^2` each, at most
-/// 11^2), and the large bubbles' places and voxels (at most one bubble in
-/// 64 at physical sizes: 16 B each).
+/// 11^2), and the large bubbles' places, voxels and reach towards small
+/// ones (at most one bubble in 64 at physical sizes: 20 B each).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Windows {
     rows: Vec<usize>,
     large_rows: Vec<usize>,
     large: Vec<u32>,
     large_cells: Vec<CellKey>,
+    large_reach: Vec<i32>,
 }
 
 impl Wide {
@@ -77,7 +78,9 @@ impl Wide {
     }
 
     /// Voxels on an axis two bubbles of radii `ra` and `rb`, one of them
-    /// large, may be apart and touch (the type's rule).
+    /// large, may be apart and touch (the type's rule). [`Wide::visit_from`]
+    /// takes the one-large cases from its buffers, where they are worked
+    /// out once a bubble.
     #[inline(always)]
     fn between(&self, ra: f32, rb: f32) -> i32 {
         match (self.is_large(ra), self.is_large(rb)) {
@@ -135,6 +138,7 @@ impl Wide {
             large_rows,
             large,
             large_cells,
+            large_reach,
         } = windows;
         let side = (2 * m + 1) as usize;
         for r in [&mut *rows, &mut *large_rows] {
@@ -143,10 +147,12 @@ impl Wide {
         }
         large.clear();
         large_cells.clear();
+        large_reach.clear();
         for (a, &r) in radii.iter().enumerate().take(cells.len()) {
             if self.is_large(r) {
                 large.push(a as u32);
                 large_cells.push(cells[a]);
+                large_reach.push(self.voxels(f64::from(r)));
             }
         }
         let largest = large.iter().fold(0.0f32, |w, &a| w.max(radii[a as usize]));
@@ -156,38 +162,47 @@ impl Wide {
             }
             let ra = radii[a];
             let key = cells[a];
-            // Whether `j` (voxel `at`) is a pair to meet from `a`: not one
-            // of the sweeps', near enough to touch, and not met from `j`.
-            let mut meet = |state: &mut S, j: usize, at: CellKey| {
+            let a_large = self.is_large(ra);
+            // Whether `j` (voxel `at`, within `far` of `a`'s on each axis
+            // when two bubbles touch: [`Wide::between`]) is a pair to meet
+            // from `a`: not one of the sweeps', near enough to touch, and
+            // not met from `j`.
+            let mut meet = |state: &mut S, j: usize, at: CellKey, far: i32| {
                 let d = [(at.x, key.x), (at.y, key.y), (at.z, key.z)]
                     .map(|(p, q)| (i64::from(p) - i64::from(q)).abs());
-                let far = i64::from(self.between(ra, radii[j]));
                 if j == a
                     || d.iter().all(|&d| d <= 1)
-                    || d.iter().any(|&d| d > far)
+                    || d.iter().any(|&d| d > i64::from(far))
                     || (j < a && from(state, j))
                 {
                     return;
                 }
                 f(state, a.min(j), a.max(j));
             };
-            if self.is_large(ra) {
-                // Its small partners, over all bubbles.
+            if a_large {
+                // Its small partners, over all bubbles: the window is as
+                // wide as they may be.
                 let w = self.voxels(f64::from(ra));
                 window(cells, rows, key, (m, w), |j| {
                     if !self.is_large(radii[j]) {
-                        meet(state, j, cells[j]);
+                        meet(state, j, cells[j], w);
                     }
                 });
             }
             // Its large partners, over the large bubbles alone.
-            let w = if self.is_large(ra) {
+            let w = if a_large {
                 self.voxels(f64::from(ra) + f64::from(largest))
             } else {
                 self.voxels(f64::from(largest))
             };
             window(large_cells, large_rows, key, (m, w), |k| {
-                meet(state, large[k] as usize, large_cells[k]);
+                let j = large[k] as usize;
+                let far = if a_large {
+                    self.between(ra, radii[j])
+                } else {
+                    large_reach[k]
+                };
+                meet(state, j, large_cells[k], far);
             });
         }
     }
