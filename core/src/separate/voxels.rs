@@ -413,27 +413,37 @@ mod tests {
         }
     }
 
+    /// A broad spread of sizes (`broad_cloud`) sorted in voxels that fit
+    /// the small ones: the bubbles as made, the sorted store, the large
+    /// bubbles' reach and the scratch the sort filled.
+    fn sorted_broad_cloud(
+        seed: u64,
+    ) -> (Vec<Bubble>, Bubbles, crate::separate::Wide, SeparateScratch) {
+        let bs = crate::separate::tests::broad_cloud(800, seed);
+        let mut store: Bubbles = bs.iter().copied().collect();
+        let water = CellMapping::new(&Params {
+            cell_size: 0.5,
+            ..Params::default()
+        });
+        let (mapping, wide) = super::super::sort_scale(store.radii(), 0.0, &water).of(&water);
+        let mut s = SeparateScratch::default();
+        sort_cells(
+            &mut store,
+            &sep_of(&mapping),
+            &mut s,
+            &mut Vec::new(),
+            false,
+        );
+        (bs, store, wide, s)
+    }
+
     #[test]
     fn the_sweep_and_the_large_bubbles_windows_meet_every_overlapping_pair_once() {
         // A broad spread of sizes in voxels that fit the small ones,
         // against brute force.
         for seed in 1..6 {
-            let bs = crate::separate::tests::broad_cloud(800, seed);
-            let mut store: Bubbles = bs.iter().copied().collect();
-            let water = CellMapping::new(&Params {
-                cell_size: 0.5,
-                ..Params::default()
-            });
-            let (mapping, wide) = super::super::sort_scale(store.radii(), 0.0, &water).of(&water);
+            let (bs, store, wide, mut s) = sorted_broad_cloud(seed);
             assert!(wide.reach > 1, "seed {seed}");
-            let mut s = SeparateScratch::default();
-            sort_cells(
-                &mut store,
-                &sep_of(&mapping),
-                &mut s,
-                &mut Vec::new(),
-                false,
-            );
             let sorted: Vec<Bubble> = store.iter().collect();
             let mut found = Vec::new();
             let mut touch = |a: usize, b: usize| found.extend(touching(&sorted[a], &sorted[b]));
@@ -460,21 +470,7 @@ mod tests {
         // each overlapping pair with one of them and one large, beyond the
         // neighbouring voxels, once; against brute force.
         for seed in 1..6 {
-            let bs = crate::separate::tests::broad_cloud(800, seed);
-            let mut store: Bubbles = bs.iter().copied().collect();
-            let water = CellMapping::new(&Params {
-                cell_size: 0.5,
-                ..Params::default()
-            });
-            let (mapping, wide) = super::super::sort_scale(store.radii(), 0.0, &water).of(&water);
-            let mut s = SeparateScratch::default();
-            sort_cells(
-                &mut store,
-                &sep_of(&mapping),
-                &mut s,
-                &mut Vec::new(),
-                false,
-            );
+            let (_, store, wide, mut s) = sorted_broad_cloud(seed);
             let sorted: Vec<Bubble> = store.iter().collect();
             let chosen = |b: &Bubble| b.id.is_multiple_of(3);
             let neighbours = |a: usize, b: usize| {
