@@ -155,17 +155,16 @@ fn compact_after_joins(s: &mut SeparateScratch, moved: &mut Vec<u32>, round: u32
         moved[o as usize] |= FAST;
         pushed[o as usize] = round as u8;
     }
-    let kept = |k: &mut usize| {
-        let kept = keep[*k];
-        *k += 1;
-        kept
-    };
-    let mut k = 0;
-    cells.retain(|_| kept(&mut k));
-    k = 0;
     moved.truncate(met);
-    moved.retain(|_| kept(&mut k));
-    k = 0;
     pushed.truncate(met);
-    pushed.retain(|_| kept(&mut k));
+    retain_kept(cells, keep);
+    retain_kept(moved, keep);
+    retain_kept(pushed, keep);
+}
+
+/// Keeps the elements of `v` whose mark in `keep` (one an element) is set,
+/// in order.
+fn retain_kept<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut marks = keep.iter();
+    v.retain(|_| marks.next().copied().unwrap_or(true));
 }
